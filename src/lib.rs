@@ -1,0 +1,17 @@
+//! # sphsolid
+//!
+//! Smoothed particle hydrodynamics for 2D and 3D elastic-plastic solids, after Song, Sakai &
+//! Yamashita (2001): cubic spline kernel, the Libersky–Petschek momentum equation, strain rate
+//! from the SPH velocity gradient, and von Mises plasticity by the FEM "Dp matrix" or by radial
+//! return. `ARCHITECTURE.md` maps modules to the stages of one time step.
+//!
+//! The solver is generic over the dimension `D` (2 or 3); stresses are always full symmetric
+//! 3×3 tensors so plane strain keeps σzz.
+
+pub mod error;
+pub mod kernel;
+pub mod material;
+pub mod math;
+pub mod neighbours;
+
+pub use error::{Error, Result};
