@@ -1,0 +1,209 @@
+//! Scenes: the TOML schema (`schema`), its validation into the typed [`Scene`] below with errors
+//! that name the file, the field and the allowed range (`validate`), and the lattice fill of
+//! shapes and selection of regions (`geometry`). See `scenes/README.md` for the file format.
+
+pub mod geometry;
+pub mod schema;
+pub mod validate;
+
+use crate::kernel::KernelKind;
+use crate::material::Material;
+use std::path::{Path, PathBuf};
+
+pub use validate::{load, parse};
+
+/// 2D kinematic assumption (ignored in 3D).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlaneMode {
+    Strain,
+    Stress,
+}
+
+/// Time ramp r(t) ∈ [0, 1] applied to prescribed velocities and tractions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ramp {
+    /// r = 1 from t = 0.
+    None,
+    /// r = min(t / duration, 1).
+    Linear { duration: f64 },
+    /// r = smoothstep: 3τ² − 2τ³ with τ = min(t / duration, 1).
+    Smooth { duration: f64 },
+}
+
+impl Ramp {
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            Ramp::None => 1.0,
+            Ramp::Linear { duration } => (t / duration).clamp(0.0, 1.0),
+            Ramp::Smooth { duration } => {
+                let tau = (t / duration).clamp(0.0, 1.0);
+                tau * tau * (3.0 - 2.0 * tau)
+            }
+        }
+    }
+}
+
+/// Axis-aligned box [min, max] (inclusive) in scene coordinates (m); only the first D
+/// components are used in D dimensions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl Region {
+    pub fn contains(&self, p: &[f64], dim: usize) -> bool {
+        (0..dim).all(|k| p[k] >= self.min[k] && p[k] <= self.max[k])
+    }
+}
+
+/// A shape filled with particles on a cell-centred lattice. Vectors are 3-component; in 2D
+/// the third component is ignored.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Box { min: [f64; 3], max: [f64; 3] },
+    /// 2D: a disc (axis and length ignored). 3D: a solid cylinder along `axis` (0, 1, 2)
+    /// centred at `centre`, of total `length`.
+    Cylinder { centre: [f64; 3], axis: usize, radius: f64, length: f64 },
+    /// A pipe: as the cylinder, between `inner_radius` and `outer_radius` (2D: a ring).
+    Tube { centre: [f64; 3], axis: usize, inner_radius: f64, outer_radius: f64, length: f64 },
+    /// 2D: a disc; 3D: a ball.
+    Sphere { centre: [f64; 3], radius: f64 },
+}
+
+/// Initial velocity of a body.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitialVelocity {
+    /// The same velocity for every particle (m/s).
+    Uniform([f64; 3]),
+    /// First cantilever mode of DESIGN §5 (oscillating plate): v_y(x) with kL = 1.875,
+    /// zero for x < clamp_x; x measured from clamp_x.
+    CantileverMode { amplitude: f64, clamp_x: f64, length: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub name: String,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+    /// Lattice spacing dx (m).
+    pub spacing: f64,
+    pub shape: Shape,
+    /// Rigid: moves with `velocity` (prescribed, constant) and carries no stress.
+    pub rigid: bool,
+    pub initial_velocity: InitialVelocity,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum BoundaryKind {
+    /// Velocity held at zero.
+    Fixed,
+    /// Velocity components `components` (mask over x, y, z) prescribed to ramp(t)·velocity.
+    Velocity { velocity: [f64; 3], components: [bool; 3] },
+    /// Surface traction ramp(t)·traction (Pa) on the selected surface particles, each taking a
+    /// share dx^(D−1) of the surface.
+    Traction { traction: [f64; 3] },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Boundary {
+    pub kind: BoundaryKind,
+    /// Index into [`Scene::bodies`].
+    pub body: usize,
+    pub region: Region,
+    pub ramp: Ramp,
+}
+
+/// Mirror plane x_axis = position; mirror ghost particles enforce symmetry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SymmetryPlane {
+    pub axis: usize,
+    pub position: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    pub name: String,
+    pub point: [f64; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArtificialViscosity {
+    pub alpha: f64,
+    pub beta: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArtificialStress {
+    /// ε of Gray–Monaghan–Swift (typically 0.3).
+    pub epsilon: f64,
+    /// Exponent n of f = (W(r)/W(dx))^n (typically 4).
+    pub exponent: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactModel {
+    /// Penalty force between particles of different bodies closer than their spacing; only pushes.
+    Penalty,
+    /// The paper's: bodies see each other through the SPH sums (glues, transmits tension).
+    Sph,
+    /// Bodies do not interact.
+    None,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SphSettings {
+    pub kernel: KernelKind,
+    /// h / dx.
+    pub support_ratio: f64,
+    pub gradient_correction: bool,
+    /// Verlet skin as a fraction of h.
+    pub skin: f64,
+    pub artificial_viscosity: Option<ArtificialViscosity>,
+    pub artificial_stress: Option<ArtificialStress>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunControl {
+    pub end_time: f64,
+    pub output_interval: f64,
+    pub cfl: f64,
+    pub dt: Option<f64>,
+    pub allow_unstable_dt: bool,
+    /// Mass-proportional damping coefficient (1/s).
+    pub damping: f64,
+    pub max_steps: u64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    pub model: ContactModel,
+    /// Penalty factor κ.
+    pub stiffness: f64,
+}
+
+/// A validated scene: every number is in range and every name resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The file it came from (for messages).
+    pub file: PathBuf,
+    pub name: String,
+    pub dimension: usize,
+    pub plane: PlaneMode,
+    pub run: RunControl,
+    pub sph: SphSettings,
+    pub contact: Contact,
+    /// Materials by name, in file order.
+    pub material_names: Vec<String>,
+    pub materials: Vec<Material>,
+    pub bodies: Vec<Body>,
+    pub boundaries: Vec<Boundary>,
+    pub symmetry: Vec<SymmetryPlane>,
+    pub probes: Vec<Probe>,
+}
+
+impl Scene {
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+}
