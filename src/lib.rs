@@ -8,10 +8,20 @@
 //! The solver is generic over the dimension `D` (2 or 3); stresses are always full symmetric
 //! 3×3 tensors so plane strain keeps σzz.
 
+pub mod analytical;
+pub mod boundary;
 pub mod error;
+pub mod forces;
+pub mod integrator;
 pub mod kernel;
+pub mod kinematics;
 pub mod material;
 pub mod math;
+pub mod monitor;
 pub mod neighbours;
+pub mod particles;
+pub mod scene;
+pub mod simulation;
 
 pub use error::{Error, Result};
+pub use simulation::Simulation;

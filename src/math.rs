@@ -189,6 +189,26 @@ pub fn in_plane<const D: usize>(s: &SymTensor) -> Matrix<D> {
     r
 }
 
+/// Inverse of a D×D matrix with its relative determinant det(M/max|M_ij|), through the 3×3
+/// padded with the identity (nalgebra's generic inverse needs bounds a const generic can't
+/// carry); `None` if singular.
+#[inline]
+pub fn inverse_with_relative_det<const D: usize>(m: &Matrix<D>) -> Option<(Matrix<D>, f64)> {
+    let scale = m.abs().max();
+    if !(scale > 0.0) {
+        return None;
+    }
+    let mut m3 = Matrix3::identity();
+    for i in 0..D {
+        for j in 0..D {
+            m3[(i, j)] = m[(i, j)] / scale;
+        }
+    }
+    let det = m3.determinant();
+    let inv = m3.try_inverse()?;
+    Some((Matrix::<D>::from_fn(|i, j| inv[(i, j)] / scale), det))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -130,8 +130,13 @@ impl<const D: usize> CellGrid<D> {
     /// Neighbour lists of all particles within `radius`, gathered in parallel; the result is
     /// the same for any number of threads.
     pub fn neighbour_list(&self, positions: &[Vector<D>], radius: f64) -> NeighbourList {
+        self.neighbour_list_of_first(positions, positions.len(), radius)
+    }
+
+    /// Neighbour lists (among all binned particles) of the first `n` particles only — the real
+    /// particles, when mirror ghosts follow them.
+    pub fn neighbour_list_of_first(&self, positions: &[Vector<D>], n: usize, radius: f64) -> NeighbourList {
         const CHUNK: usize = 2048;
-        let n = positions.len();
         let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {

@@ -32,3 +32,19 @@ impl NeighbourList {
         if self.is_empty() { 0.0 } else { self.indices.len() as f64 / self.len() as f64 }
     }
 }
+
+impl NeighbourList {
+    /// Splits each list by a predicate on (i, j), keeping order: (pairs where it holds, the rest).
+    pub fn split(&self, keep: impl Fn(usize, usize) -> bool) -> (NeighbourList, NeighbourList) {
+        let mut a = NeighbourList { offsets: vec![0], indices: Vec::with_capacity(self.indices.len()) };
+        let mut b = NeighbourList { offsets: vec![0], indices: Vec::new() };
+        for i in 0..self.len() {
+            for &j in self.of(i) {
+                if keep(i, j as usize) { a.indices.push(j) } else { b.indices.push(j) }
+            }
+            a.offsets.push(a.indices.len());
+            b.offsets.push(b.indices.len());
+        }
+        (a, b)
+    }
+}

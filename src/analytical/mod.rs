@@ -1,0 +1,3 @@
+//! Closed-form solutions shared by the tests and the reports.
+
+pub mod cantilever;

@@ -1,0 +1,184 @@
+//! Boundary conditions: prescribed velocities (fixed supports, driven regions, rigid bodies),
+//! surface tractions, and symmetry planes by mirror ghost particles. Free surfaces need nothing:
+//! they are where the particles end.
+
+use crate::math::{SymTensor, Vector};
+use crate::particles::Particles;
+use crate::scene::{Ramp, SymmetryPlane};
+
+/// A prescribed velocity on some components of one particle.
+#[derive(Clone, Copy, Debug)]
+pub struct VelocityConstraint<const D: usize> {
+    pub particle: usize,
+    /// Which components are prescribed.
+    pub mask: [bool; D],
+    /// Target velocity at full ramp (m/s).
+    pub velocity: Vector<D>,
+    pub ramp: Ramp,
+}
+
+/// An external force on one particle (N; N/m in 2D) at full ramp.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceForce<const D: usize> {
+    pub particle: usize,
+    pub force: Vector<D>,
+    pub ramp: Ramp,
+}
+
+/// Sets the prescribed velocity components at time t and returns the work increment
+/// Σ J·v_p of the constraint impulses J = m (v_p − v_free) (J): the energy the supports and
+/// drivers put in (zero for fixed supports). The impulse is also added to `reaction`
+/// (N·s per constraint), from which the reaction forces are reported.
+pub fn apply_velocity_constraints<const D: usize>(
+    particles: &mut Particles<D>,
+    constraints: &[VelocityConstraint<D>],
+    t: f64,
+    impulse: &mut [Vector<D>],
+) -> f64 {
+    let mut work = 0.0;
+    for (c, imp) in constraints.iter().zip(impulse.iter_mut()) {
+        let r = c.ramp.value(t);
+        let v = &mut particles.velocity[c.particle];
+        let m = particles.mass[c.particle];
+        for k in 0..D {
+            if c.mask[k] {
+                let target = r * c.velocity[k];
+                let j = m * (target - v[k]);
+                work += j * target;
+                imp[k] += j;
+                v[k] = target;
+            }
+        }
+    }
+    work
+}
+
+/// Adds the surface forces at time t to the accelerations and returns their power Σ F·v (W).
+pub fn apply_surface_forces<const D: usize>(particles: &mut Particles<D>, forces: &[SurfaceForce<D>], t: f64) -> f64 {
+    let mut power = 0.0;
+    for f in forces {
+        let force = f.force * f.ramp.value(t);
+        let i = f.particle;
+        particles.acceleration[i] += force / particles.mass[i];
+        power += force.dot(&particles.velocity[i]);
+    }
+    power
+}
+
+/// Mirror ghosts of the real particles near the symmetry planes (and their corners).
+#[derive(Clone, Debug, Default)]
+pub struct Ghosts<const D: usize> {
+    /// Real particle each ghost mirrors.
+    pub source: Vec<u32>,
+    /// Per-axis sign of the mirror map x' = sign ∘ x + offset.
+    pub sign: Vec<Vector<D>>,
+    pub offset: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Ghosts<D> {
+    /// Appends to `particles` (after the `n_real` real ones, dropping old ghosts) the images of
+    /// every real particle within `radius` of a plane, and of every subset of planes it is near
+    /// (corner and edge images), so each real particle near a plane sees a full neighbourhood.
+    pub fn generate(particles: &mut Particles<D>, n_real: usize, planes: &[SymmetryPlane], radius: f64) -> Self {
+        particles.truncate(n_real);
+        let mut g = Ghosts { source: Vec::new(), sign: Vec::new(), offset: Vec::new() };
+        if planes.is_empty() {
+            return g;
+        }
+        let np = planes.len();
+        for i in 0..n_real {
+            let x = particles.position[i];
+            let near: Vec<usize> = (0..np).filter(|&p| (x[planes[p].axis] - planes[p].position).abs() < radius).collect();
+            if near.is_empty() {
+                continue;
+            }
+            // Every non-empty subset of the nearby planes, one plane per axis.
+            for subset in 1u32..(1 << near.len()) {
+                let mut sign = Vector::<D>::repeat(1.0);
+                let mut offset = Vector::<D>::zeros();
+                let mut ok = true;
+                for (b, &p) in near.iter().enumerate() {
+                    if subset & (1 << b) != 0 {
+                        let a = planes[p].axis;
+                        if sign[a] < 0.0 {
+                            ok = false;
+                        }
+                        sign[a] = -1.0;
+                        offset[a] = 2.0 * planes[p].position;
+                    }
+                }
+                if ok {
+                    g.source.push(i as u32);
+                    g.sign.push(sign);
+                    g.offset.push(offset);
+                }
+            }
+        }
+        for k in 0..g.source.len() {
+            let s = g.source[k] as usize;
+            let x = particles.position[s].component_mul(&g.sign[k]) + g.offset[k];
+            let v = particles.velocity[s].component_mul(&g.sign[k]);
+            let (m, rho, dx, body) = (particles.mass[s], particles.density[s], particles.spacing[s], particles.body[s]);
+            particles.push(x, v, m, rho, dx, body);
+            if !particles.artificial_stress.is_empty() {
+                particles.artificial_stress.push(particles.artificial_stress[s]);
+            }
+        }
+        g.update_kinematics(particles, n_real);
+        g.update_state(particles, n_real);
+        g
+    }
+
+    pub fn len(&self) -> usize {
+        self.source.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.source.is_empty()
+    }
+
+    /// Ghost positions and velocities from their sources.
+    pub fn update_kinematics(&self, p: &mut Particles<D>, n_real: usize) {
+        for k in 0..self.source.len() {
+            let s = self.source[k] as usize;
+            let g = n_real + k;
+            p.position[g] = p.position[s].component_mul(&self.sign[k]) + self.offset[k];
+            p.velocity[g] = p.velocity[s].component_mul(&self.sign[k]);
+        }
+    }
+
+    /// Ghost density and stress (σ'_ab = s_a s_b σ_ab) from their sources.
+    pub fn update_state(&self, p: &mut Particles<D>, n_real: usize) {
+        for k in 0..self.source.len() {
+            let s = self.source[k] as usize;
+            let g = n_real + k;
+            let sign = &self.sign[k];
+            let mut s3 = [1.0; 3];
+            for a in 0..D {
+                s3[a] = sign[a];
+            }
+            let st = p.stress[s].0;
+            p.stress[g] = SymTensor([
+                st[0],
+                st[1],
+                st[2],
+                st[3] * s3[1] * s3[2],
+                st[4] * s3[2] * s3[0],
+                st[5] * s3[0] * s3[1],
+            ]);
+            p.density[g] = p.density[s];
+            let mirror = |m: &crate::math::Matrix<D>| {
+                let mut r = *m;
+                for a in 0..D {
+                    for b in 0..D {
+                        r[(a, b)] *= sign[a] * sign[b];
+                    }
+                }
+                r
+            };
+            p.stress_over_rho2[g] = mirror(&p.stress_over_rho2[s]);
+            if !p.artificial_stress.is_empty() {
+                p.artificial_stress[g] = mirror(&p.artificial_stress[s]);
+            }
+        }
+    }
+}

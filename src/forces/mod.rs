@@ -1,0 +1,99 @@
+//! Stage 3 of a step: accelerations. The momentum equation (eq. 10) with artificial viscosity
+//! and artificial stress over the SPH neighbours of the same body, and the penalty contact
+//! between bodies, in one gather loop per particle.
+//!
+//! Sign convention: Cauchy stress σ (tension positive), so eq. 10 reads
+//! a_I = Σ_J m_J (σ_I/ρ_I² + σ_J/ρ_J² + (R_I + R_J) f_IJⁿ − Π_IJ 1) · ∇_I W_IJ
+//! with Monaghan's Π_IJ ≥ 0 (DESIGN's "+Π·1" is the same term with Π written as a stress).
+
+pub mod artificial_stress;
+pub mod artificial_viscosity;
+pub mod contact;
+
+use crate::kernel::Kernel;
+use crate::math::Vector;
+use crate::neighbours::NeighbourList;
+use crate::particles::Particles;
+pub use artificial_stress::ArtificialStressTerm;
+pub use artificial_viscosity::MonaghanViscosity;
+pub use contact::PenaltyContact;
+use rayon::prelude::*;
+
+/// Per-particle by-products of the force stage that the energy monitor needs.
+#[derive(Clone, Debug, Default)]
+pub struct ForceWork {
+    /// m_I v_I · a_I(viscosity + artificial stress) (W): the power of the numerical forces.
+    pub numerical_power: Vec<f64>,
+    /// Half the penalty energy of I's contact pairs (J), so the sum over particles counts each pair once.
+    pub contact_energy: Vec<f64>,
+}
+
+/// Everything the force loop needs besides the particles.
+pub struct ForceModel<'a, const D: usize> {
+    pub kernel: &'a Kernel<D>,
+    /// Sound speed c of each particle (m/s), ghosts included.
+    pub sound_speed: &'a [f64],
+    pub viscosity: Option<MonaghanViscosity>,
+    pub artificial_stress: Option<ArtificialStressTerm>,
+    pub contact: Option<PenaltyContact<'a>>,
+}
+
+/// Writes `acceleration` of the first `n_real` particles (momentum eq. 10 + contact) and the
+/// work by-products.
+pub fn accelerations<const D: usize>(
+    particles: &mut Particles<D>,
+    n_real: usize,
+    sph_neighbours: &NeighbourList,
+    contact_neighbours: &NeighbourList,
+    model: &ForceModel<'_, D>,
+    work: &mut ForceWork,
+) {
+    work.numerical_power.resize(n_real, 0.0);
+    work.contact_energy.resize(n_real, 0.0);
+    let Particles {
+        position, velocity, mass, density, stress_over_rho2, artificial_stress, acceleration, spacing, ..
+    } = particles;
+    let (position, velocity, mass, density, s_rho2, r_art, spacing) =
+        (&position[..], &velocity[..], &mass[..], &density[..], &stress_over_rho2[..], &artificial_stress[..], &spacing[..]);
+    let kernel = model.kernel;
+    let sound_speed = model.sound_speed;
+    acceleration[..n_real]
+        .par_iter_mut()
+        .zip(work.numerical_power.par_iter_mut())
+        .zip(work.contact_energy.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, ((acc, num_power), contact_energy))| {
+            let xi = position[i];
+            let vi = velocity[i];
+            let mut a = Vector::<D>::zeros();
+            let mut a_num = Vector::<D>::zeros();
+            for &j in sph_neighbours.of(i) {
+                let j = j as usize;
+                let x_ij = xi - position[j];
+                let r = x_ij.norm();
+                let grad = kernel.gradient(&x_ij, r);
+                let s = s_rho2[i] + s_rho2[j];
+                a += (s * grad) * mass[j];
+                if let Some(av) = &model.viscosity {
+                    let pi = av.pi(&x_ij, r, &(vi - velocity[j]), density[i], density[j], sound_speed[i], sound_speed[j]);
+                    a_num -= grad * (mass[j] * pi);
+                }
+                if let Some(ast) = &model.artificial_stress {
+                    let f = ast.weight(kernel, r);
+                    a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
+                }
+            }
+            let mut e_contact = 0.0;
+            if let Some(pc) = &model.contact {
+                for &j in contact_neighbours.of(i) {
+                    let j = j as usize;
+                    let (f, e) = pc.pair(i, j, &(xi - position[j]), spacing[i], spacing[j]);
+                    a += f / mass[i];
+                    e_contact += 0.5 * e;
+                }
+            }
+            *acc = a + a_num;
+            *num_power = mass[i] * vi.dot(&a_num);
+            *contact_energy = e_contact;
+        });
+}

@@ -1,0 +1,93 @@
+//! Structure-of-arrays particle storage. Real particles come first, grouped by body (each body
+//! a contiguous range, so per-body stages branch on the material once per body, not per
+//! particle); mirror ghosts of the symmetry planes follow them and are rewritten from their
+//! sources every step.
+
+use crate::math::{Matrix, SymTensor, Vector};
+use std::ops::Range;
+
+#[derive(Clone, Debug, Default)]
+pub struct Particles<const D: usize> {
+    /// Current position x (m).
+    pub position: Vec<Vector<D>>,
+    /// Position at t = 0 (m), for displacements.
+    pub initial_position: Vec<Vector<D>>,
+    /// Velocity v (m/s).
+    pub velocity: Vec<Vector<D>>,
+    /// Acceleration dv/dt (m/s²).
+    pub acceleration: Vec<Vector<D>>,
+    /// Mass m (kg; per metre of thickness in 2D).
+    pub mass: Vec<f64>,
+    /// Density ρ (kg/m³).
+    pub density: Vec<f64>,
+    /// dρ/dt by continuity (kg/m³/s).
+    pub density_rate: Vec<f64>,
+    /// Cauchy stress σ (Pa), full 3×3 even in 2D.
+    pub stress: Vec<SymTensor>,
+    /// Accumulated strain ∫ε̇ dt (the rate-of-deformation integral; small-strain strain).
+    pub strain: Vec<SymTensor>,
+    /// Velocity gradient L = ∇v (1/s), eq. 11.
+    pub velocity_gradient: Vec<Matrix<D>>,
+    /// Specific internal (stress-work) energy e, de/dt = σ:ε̇/ρ (J/kg).
+    pub internal_energy: Vec<f64>,
+    /// Lattice spacing dx of the particle's body (m).
+    pub spacing: Vec<f64>,
+    /// Body index (into `Simulation::bodies`).
+    pub body: Vec<u32>,
+    /// σ/ρ² + R (Pa·m⁶/kg²): the per-particle factor of the momentum sum (eq. 10), with the
+    /// artificial stress R folded in only for the pair weight (see `forces`).
+    pub stress_over_rho2: Vec<Matrix<D>>,
+    /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
+    pub artificial_stress: Vec<Matrix<D>>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Appends one particle at rest, stress free.
+    pub fn push(&mut self, x: Vector<D>, v: Vector<D>, mass: f64, density: f64, spacing: f64, body: u32) {
+        self.position.push(x);
+        self.initial_position.push(x);
+        self.velocity.push(v);
+        self.acceleration.push(Vector::<D>::zeros());
+        self.mass.push(mass);
+        self.density.push(density);
+        self.density_rate.push(0.0);
+        self.stress.push(SymTensor::ZERO);
+        self.strain.push(SymTensor::ZERO);
+        self.velocity_gradient.push(Matrix::<D>::zeros());
+        self.internal_energy.push(0.0);
+        self.spacing.push(spacing);
+        self.body.push(body);
+        self.stress_over_rho2.push(Matrix::<D>::zeros());
+    }
+
+    /// Drops every particle from index `n` on (the ghosts).
+    pub fn truncate(&mut self, n: usize) {
+        self.position.truncate(n);
+        self.initial_position.truncate(n);
+        self.velocity.truncate(n);
+        self.acceleration.truncate(n);
+        self.mass.truncate(n);
+        self.density.truncate(n);
+        self.density_rate.truncate(n);
+        self.stress.truncate(n);
+        self.strain.truncate(n);
+        self.velocity_gradient.truncate(n);
+        self.internal_energy.truncate(n);
+        self.spacing.truncate(n);
+        self.body.truncate(n);
+        self.stress_over_rho2.truncate(n);
+        if !self.artificial_stress.is_empty() {
+            self.artificial_stress.truncate(n);
+        }
+    }
+}
+
+/// Index range of each body's particles.
+pub type BodyRange = Range<usize>;

@@ -1,0 +1,593 @@
+//! The simulation state and one time step. [`Simulation::step`] reads like the paper's flow
+//! chart (Fig. 2): neighbours → velocity gradient and strain rate (eq. 11) → stress update
+//! (eq. 12, Dp or radial return, Jaumann rate) → accelerations (eq. 10) → move the particles.
+
+use crate::analytical::cantilever;
+use crate::boundary::{self, Ghosts, SurfaceForce, VelocityConstraint};
+use crate::forces::{self, ArtificialStressTerm, ForceModel, ForceWork, MonaghanViscosity, PenaltyContact};
+use crate::integrator;
+use crate::kernel::Kernel;
+use crate::kinematics;
+use crate::material::{Material, PlasticPoint};
+use crate::math::{embed_matrix, in_plane, Matrix, SymTensor, Vector};
+use crate::monitor::{EnergyAccount, EnergyReport};
+use crate::neighbours::{CellGrid, NeighbourList};
+use crate::particles::Particles;
+use crate::scene::{geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Scene};
+use crate::{Error, Result};
+use rayon::prelude::*;
+use std::ops::Range;
+use std::time::Instant;
+
+/// One body of the scene as the solver sees it.
+#[derive(Clone, Debug)]
+pub struct BodyState {
+    pub name: String,
+    pub material: usize,
+    pub range: Range<usize>,
+    pub rigid: bool,
+    /// Plastic state per particle (indexed from `range.start`); empty for elastic and rigid bodies.
+    pub plastic: Vec<PlasticPoint>,
+}
+
+/// Seconds spent in each stage, summed over the run.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct StageTimes {
+    pub neighbour_search: f64,
+    pub velocity_gradient: f64,
+    pub constitutive_update: f64,
+    pub forces: f64,
+    pub integration: f64,
+    pub output: f64,
+}
+
+/// A boundary condition's particles and its latest reaction.
+#[derive(Clone, Debug)]
+pub struct BoundaryGroup<const D: usize> {
+    /// Index into the scene's boundaries.
+    pub boundary: usize,
+    /// Range in `Simulation::constraints` (velocity-type boundaries only).
+    pub constraints: Range<usize>,
+    /// Force the boundary exerts on the body, averaged over the last step (N; N/m in 2D).
+    pub reaction: Vector<D>,
+}
+
+pub struct Simulation<const D: usize> {
+    pub scene: Scene,
+    pub particles: Particles<D>,
+    /// Number of real particles; ghosts follow.
+    pub n_real: usize,
+    pub bodies: Vec<BodyState>,
+    pub kernel: Kernel<D>,
+    pub time: f64,
+    pub steps: u64,
+    /// Last step size (s).
+    pub dt: f64,
+    pub stage_times: StageTimes,
+    pub energy: EnergyAccount,
+    pub boundary_groups: Vec<BoundaryGroup<D>>,
+    /// Per-step impulse of each constraint (N·s), for reactions.
+    constraint_impulse: Vec<Vector<D>>,
+    constraints: Vec<VelocityConstraint<D>>,
+    surface_forces: Vec<SurfaceForce<D>>,
+    ghosts: Ghosts<D>,
+    sph_neighbours: NeighbourList,
+    contact_neighbours: NeighbourList,
+    /// Positions at the last neighbour rebuild (real particles).
+    rebuild_position: Vec<Vector<D>>,
+    pub rebuilds: u64,
+    /// Search radius h·(1 + skin) (m).
+    search_radius: f64,
+    sound_speed: Vec<f64>,
+    contact_modulus: Vec<f64>,
+    /// True for real particles that move freely (not constrained, not rigid): damping acts on them.
+    damped: Vec<bool>,
+    viscosity: Option<MonaghanViscosity>,
+    artificial_stress: Option<ArtificialStressTerm>,
+    force_work: ForceWork,
+}
+
+fn vec_d<const D: usize>(a: &[f64; 3]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| a[k])
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Builds particles, boundary sets and neighbour lists from a validated scene; refuses a
+    /// fixed time step above the stable limit unless the scene allows it.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        assert_eq!(scene.dimension, D, "scene dimension and solver dimension differ");
+        let mut particles = Particles::<D>::default();
+        let mut bodies = Vec::new();
+        let mut point_lists = Vec::new();
+        let deformable_spacing = scene
+            .bodies
+            .iter()
+            .filter(|b| !b.rigid)
+            .map(|b| b.spacing)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let max_spacing = if deformable_spacing.is_finite() {
+            deformable_spacing
+        } else {
+            scene.bodies.iter().map(|b| b.spacing).fold(0.0, f64::max)
+        };
+        for (b, body) in scene.bodies.iter().enumerate() {
+            let mat = &scene.materials[body.material];
+            let rho = mat.elastic().density;
+            let pts = geometry::fill(&body.shape, body.spacing, D);
+            if pts.is_empty() {
+                return Err(Error::scene(&scene.file, format!("bodies[{b}].shape"), "the shape holds no particle at this spacing"));
+            }
+            let mass = rho * body.spacing.powi(D as i32);
+            let start = particles.len();
+            for p in &pts {
+                let v = match &body.initial_velocity {
+                    InitialVelocity::Uniform(v) => vec_d::<D>(v),
+                    InitialVelocity::CantileverMode { amplitude, clamp_x, length } => {
+                        let e = mat.elastic();
+                        let mut v = Vector::<D>::zeros();
+                        v[1] = cantilever::first_mode_velocity(p[0] - clamp_x, *length, *amplitude, e);
+                        v
+                    }
+                };
+                particles.push(vec_d::<D>(p), v, mass, rho, body.spacing, b as u32);
+            }
+            let plastic = if mat.is_plastic() && !body.rigid { vec![PlasticPoint::default(); pts.len()] } else { Vec::new() };
+            bodies.push(BodyState {
+                name: body.name.clone(),
+                material: body.material,
+                range: start..particles.len(),
+                rigid: body.rigid,
+                plastic,
+            });
+            point_lists.push(pts);
+        }
+        let n_real = particles.len();
+
+        // Boundary conditions, in scene order (a later one overrides an earlier on shared components).
+        let mut constraints = Vec::new();
+        let mut surface_forces = Vec::new();
+        let mut boundary_groups = Vec::new();
+        for (k, bc) in scene.boundaries.iter().enumerate() {
+            let body = &bodies[bc.body];
+            let sel = geometry::select(&point_lists[bc.body], &bc.region, D);
+            if sel.is_empty() {
+                return Err(Error::scene(&scene.file, format!("boundaries[{k}].region"), "selects no particle of its body"));
+            }
+            let start = constraints.len();
+            for &local in &sel {
+                let i = body.range.start + local;
+                match &bc.kind {
+                    BoundaryKind::Fixed => constraints.push(VelocityConstraint {
+                        particle: i,
+                        mask: [true; D],
+                        velocity: Vector::<D>::zeros(),
+                        ramp: bc.ramp,
+                    }),
+                    BoundaryKind::Velocity { velocity, components } => {
+                        let mut mask = [false; D];
+                        for a in 0..D {
+                            mask[a] = components[a];
+                        }
+                        constraints.push(VelocityConstraint { particle: i, mask, velocity: vec_d::<D>(velocity), ramp: bc.ramp });
+                    }
+                    BoundaryKind::Traction { traction } => {
+                        let area = scene.bodies[bc.body].spacing.powi(D as i32 - 1);
+                        surface_forces.push(SurfaceForce { particle: i, force: vec_d::<D>(traction) * area, ramp: bc.ramp });
+                    }
+                }
+            }
+            boundary_groups.push(BoundaryGroup { boundary: k, constraints: start..constraints.len(), reaction: Vector::<D>::zeros() });
+        }
+        // Rigid bodies: every particle's whole velocity is prescribed.
+        for (b, body) in bodies.iter().enumerate() {
+            if body.rigid {
+                for i in body.range.clone() {
+                    let v = particles.velocity[i];
+                    constraints.push(VelocityConstraint { particle: i, mask: [true; D], velocity: v, ramp: crate::scene::Ramp::None });
+                }
+                let _ = b;
+            }
+        }
+        let mut damped = vec![true; n_real];
+        for c in &constraints {
+            damped[c.particle] = false;
+        }
+
+        let h = scene.sph.support_ratio * max_spacing;
+        let kernel = Kernel::<D>::new(scene.sph.kernel, h);
+        let search_radius = h * (1.0 + scene.sph.skin);
+        let viscosity = scene
+            .sph
+            .artificial_viscosity
+            .map(|av| MonaghanViscosity { alpha: av.alpha, beta: av.beta, smoothing_length: 0.5 * h });
+        let artificial_stress = scene
+            .sph
+            .artificial_stress
+            .map(|a| ArtificialStressTerm::new(a.epsilon, a.exponent, &kernel, max_spacing));
+        if artificial_stress.is_some() {
+            particles.artificial_stress = vec![Matrix::<D>::zeros(); n_real];
+        }
+
+        let mut sim = Simulation {
+            scene: scene.clone(),
+            particles,
+            n_real,
+            bodies,
+            kernel,
+            time: 0.0,
+            steps: 0,
+            dt: 0.0,
+            stage_times: StageTimes::default(),
+            energy: EnergyAccount::default(),
+            boundary_groups,
+            constraint_impulse: vec![Vector::<D>::zeros(); constraints.len()],
+            constraints,
+            surface_forces,
+            ghosts: Ghosts::default(),
+            sph_neighbours: NeighbourList::default(),
+            contact_neighbours: NeighbourList::default(),
+            rebuild_position: Vec::new(),
+            rebuilds: 0,
+            search_radius,
+            sound_speed: Vec::new(),
+            contact_modulus: Vec::new(),
+            damped,
+            viscosity,
+            artificial_stress,
+            force_work: ForceWork::default(),
+        };
+        // Prescribed velocities hold from t = 0 (ramps start at zero).
+        let mut scratch = vec![Vector::<D>::zeros(); sim.constraints.len()];
+        boundary::apply_velocity_constraints(&mut sim.particles, &sim.constraints, 0.0, &mut scratch);
+        sim.rebuild_neighbours();
+        let limit = sim.stable_time_step();
+        if let Some(dt) = scene.run.dt {
+            if dt > limit && !scene.run.allow_unstable_dt {
+                return Err(Error::UnstableTimeStep { file: scene.file.clone(), dt, limit });
+            }
+        }
+        sim.update_stress_factors();
+        sim.compute_accelerations();
+        sim.energy.start(&sim.energy_state());
+        Ok(sim)
+    }
+
+    pub fn material_of(&self, body: usize) -> &Material {
+        &self.scene.materials[self.bodies[body].material]
+    }
+
+    /// Mirror ghosts, per-particle material constants and the neighbour lists: SPH neighbours
+    /// (same body, or any body under the paper's contact model) and contact neighbours
+    /// (other bodies, penalty model).
+    fn rebuild_neighbours(&mut self) {
+        let t0 = Instant::now();
+        let n_real = self.n_real;
+        self.ghosts = Ghosts::generate(&mut self.particles, n_real, &self.scene.symmetry, self.search_radius);
+        let n_all = self.particles.len();
+        self.sound_speed.clear();
+        self.contact_modulus.clear();
+        for i in 0..n_all {
+            let m = self.scene.materials[self.bodies[self.particles.body[i] as usize].material].elastic();
+            self.sound_speed.push(m.sound_speed());
+            self.contact_modulus.push(self.scene.contact.stiffness * m.p_wave_modulus());
+        }
+        let grid = CellGrid::build(&self.particles.position, self.search_radius);
+        let all = grid.neighbour_list_of_first(&self.particles.position, n_real, self.search_radius);
+        let body = &self.particles.body;
+        let (sph, contact) = match self.scene.contact.model {
+            ContactModel::Sph => (all, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() }),
+            ContactModel::Penalty => all.split(|i, j| body[i] == body[j]),
+            ContactModel::None => {
+                let (s, _) = all.split(|i, j| body[i] == body[j]);
+                (s, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() })
+            }
+        };
+        self.sph_neighbours = sph;
+        self.contact_neighbours = contact;
+        self.rebuild_position = self.particles.position[..n_real].to_vec();
+        self.rebuilds += 1;
+        self.stage_times.neighbour_search += t0.elapsed().as_secs_f64();
+    }
+
+    /// Mean number of SPH neighbours of a real particle.
+    pub fn mean_neighbours(&self) -> f64 {
+        self.sph_neighbours.mean_count()
+    }
+
+    /// The stable step C_cfl · min dx/(c + |v|) over real particles (s).
+    pub fn stable_time_step(&self) -> f64 {
+        let n = self.n_real;
+        integrator::stable_time_step(
+            self.scene.run.cfl,
+            &self.particles.spacing[..n],
+            &self.sound_speed[..n],
+            &self.particles.velocity[..n],
+        )
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        let half_skin = 0.5 * self.scene.sph.skin * self.kernel.support_radius;
+        let limit2 = half_skin * half_skin;
+        self.particles.position[..self.n_real]
+            .par_iter()
+            .zip(self.rebuild_position.par_iter())
+            .any(|(x, x0)| (x - x0).norm_squared() > limit2)
+    }
+
+    /// Advances one step; `max_dt` caps the step (to land on output times).
+    pub fn step(&mut self, max_dt: f64) -> Result<()> {
+        let stable = self.stable_time_step();
+        if !stable.is_finite() || stable <= 0.0 {
+            return Err(self.unstable("non-finite velocity (the time step limit is not finite)"));
+        }
+        let dt = self.scene.run.dt.unwrap_or(stable).min(max_dt);
+        let n = self.n_real;
+        let t_half = self.time + 0.5 * dt;
+        let t_new = self.time + dt;
+        for imp in self.constraint_impulse.iter_mut() {
+            *imp = Vector::<D>::zeros();
+        }
+
+        // Kick to t + dt/2, prescribe velocities, drift to t + dt.
+        let t0 = Instant::now();
+        integrator::kick(&mut self.particles.velocity[..n], &self.particles.acceleration[..n], 0.5 * dt);
+        let w1 = boundary::apply_velocity_constraints(&mut self.particles, &self.constraints, t_half, &mut self.constraint_impulse);
+        integrator::drift(&mut self.particles.position[..n], &self.particles.velocity[..n], dt);
+        self.stage_times.integration += t0.elapsed().as_secs_f64();
+
+        // Neighbours (Verlet skin) and ghosts.
+        if self.needs_rebuild() {
+            self.rebuild_neighbours();
+        } else {
+            self.ghosts.update_kinematics(&mut self.particles, n);
+        }
+
+        // Velocity gradient (eq. 11) and continuity.
+        let t0 = Instant::now();
+        kinematics::velocity_gradient(
+            &mut self.particles,
+            n,
+            &self.sph_neighbours,
+            &self.kernel,
+            self.scene.sph.gradient_correction,
+        );
+        self.stage_times.velocity_gradient += t0.elapsed().as_secs_f64();
+
+        // Stress update (eq. 12 with the Jaumann rate; plasticity inside the material).
+        let t0 = Instant::now();
+        self.update_stress(dt);
+        self.update_stress_factors();
+        self.stage_times.constitutive_update += t0.elapsed().as_secs_f64();
+
+        // Accelerations at t + dt (eq. 10), tractions and damping.
+        self.time = t_new;
+        let t0 = Instant::now();
+        let (traction_power, damping_power) = self.compute_accelerations();
+        self.stage_times.forces += t0.elapsed().as_secs_f64();
+
+        // Second kick to t + dt.
+        let t0 = Instant::now();
+        integrator::kick(&mut self.particles.velocity[..n], &self.particles.acceleration[..n], 0.5 * dt);
+        let w2 = boundary::apply_velocity_constraints(&mut self.particles, &self.constraints, t_new, &mut self.constraint_impulse);
+        for g in self.boundary_groups.iter_mut() {
+            let mut sum = Vector::<D>::zeros();
+            for c in g.constraints.clone() {
+                sum += self.constraint_impulse[c];
+            }
+            g.reaction = sum / dt;
+        }
+        self.stage_times.integration += t0.elapsed().as_secs_f64();
+
+        let numerical_power: f64 = deterministic_sum(&self.force_work.numerical_power);
+        self.energy.add_step(w1 + w2 + traction_power * dt, -numerical_power * dt, damping_power * dt);
+        self.dt = dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Recomputes the velocity gradient and density rate from the current velocities (as the
+    /// step does after its drift); for tests and diagnostics.
+    pub fn compute_velocity_gradient(&mut self) {
+        let n = self.n_real;
+        self.ghosts.update_kinematics(&mut self.particles, n);
+        kinematics::velocity_gradient(&mut self.particles, n, &self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
+    }
+
+    /// Number of SPH neighbours of real particle i (ghosts included).
+    pub fn neighbour_count(&self, i: usize) -> usize {
+        self.sph_neighbours.of(i).len()
+    }
+
+    fn unstable(&self, diagnosis: &str) -> Error {
+        Error::Unstable { step: self.steps, time: self.time, diagnosis: diagnosis.to_string() }
+    }
+
+    /// Jaumann rotation, then the material's update with Δε = ε̇ Δt, per body (one branch on
+    /// the material per body); accumulates strain and stress work; updates the density.
+    fn update_stress(&mut self, dt: f64) {
+        let plane_stress = D == 2 && self.scene.plane == PlaneMode::Stress;
+        let Particles { stress, strain, velocity_gradient, density, density_rate, internal_energy, .. } = &mut self.particles;
+        for body in self.bodies.iter_mut() {
+            if body.rigid {
+                continue;
+            }
+            let material = &self.scene.materials[body.material];
+            let r = body.range.clone();
+            let update_one = |sigma: &mut SymTensor,
+                              eps: &mut SymTensor,
+                              l: &Matrix<D>,
+                              rho: &mut f64,
+                              rho_rate: f64,
+                              e: &mut f64,
+                              point: Option<&mut PlasticPoint>| {
+                *rho += dt * rho_rate;
+                let l3 = embed_matrix(l);
+                let rate = SymTensor::sym_part(&l3);
+                let spin = 0.5 * (l3 - l3.transpose());
+                let before = *sigma;
+                *sigma += sigma.jaumann_spin_term(&spin) * dt;
+                let mut de = rate * dt;
+                if plane_stress {
+                    de.0[2] = material.update_plane_stress(sigma, &de, point);
+                } else {
+                    material.update(sigma, &de, point);
+                }
+                *eps += de;
+                // Stress power with the mid-step stress (trapezoidal in σ).
+                *e += 0.5 * (before + *sigma).ddot(&de) / *rho;
+            };
+            let zipped = stress[r.clone()]
+                .par_iter_mut()
+                .zip(strain[r.clone()].par_iter_mut())
+                .zip(velocity_gradient[r.clone()].par_iter())
+                .zip(density[r.clone()].par_iter_mut())
+                .zip(density_rate[r.clone()].par_iter())
+                .zip(internal_energy[r.clone()].par_iter_mut());
+            if body.plastic.is_empty() {
+                zipped.for_each(|(((((s, eps), l), rho), rr), e)| update_one(s, eps, l, rho, *rr, e, None));
+            } else {
+                zipped
+                    .zip(body.plastic.par_iter_mut())
+                    .for_each(|((((((s, eps), l), rho), rr), e), p)| update_one(s, eps, l, rho, *rr, e, Some(p)));
+            }
+        }
+    }
+
+    /// σ/ρ² (and the artificial stress R) of every real particle, then the ghosts' copies.
+    fn update_stress_factors(&mut self) {
+        let n = self.n_real;
+        let ast = self.artificial_stress;
+        let Particles { stress, density, stress_over_rho2, artificial_stress, .. } = &mut self.particles;
+        stress_over_rho2[..n]
+            .par_iter_mut()
+            .zip(stress[..n].par_iter())
+            .zip(density[..n].par_iter())
+            .for_each(|((s, sigma), rho)| *s = in_plane::<D>(sigma) / (rho * rho));
+        if let Some(a) = ast {
+            artificial_stress[..n]
+                .par_iter_mut()
+                .zip(stress[..n].par_iter())
+                .zip(density[..n].par_iter())
+                .for_each(|((r, sigma), rho)| *r = a.tensor::<D>(&in_plane::<D>(sigma), *rho));
+        }
+        self.ghosts.update_state(&mut self.particles, n);
+    }
+
+    /// Accelerations from the current state; returns (traction power, damping power) in W.
+    fn compute_accelerations(&mut self) -> (f64, f64) {
+        let n = self.n_real;
+        let contact = match self.scene.contact.model {
+            ContactModel::Penalty => Some(PenaltyContact { modulus: &self.contact_modulus }),
+            _ => None,
+        };
+        let model = ForceModel {
+            kernel: &self.kernel,
+            sound_speed: &self.sound_speed,
+            viscosity: self.viscosity,
+            artificial_stress: self.artificial_stress,
+            contact,
+        };
+        forces::accelerations(
+            &mut self.particles,
+            n,
+            &self.sph_neighbours,
+            &self.contact_neighbours,
+            &model,
+            &mut self.force_work,
+        );
+        let traction_power = boundary::apply_surface_forces(&mut self.particles, &self.surface_forces, self.time);
+        let zeta = self.scene.run.damping;
+        let mut damping_power = 0.0;
+        if zeta > 0.0 {
+            let Particles { acceleration, velocity, mass, .. } = &mut self.particles;
+            for i in 0..n {
+                if self.damped[i] {
+                    acceleration[i] -= velocity[i] * zeta;
+                    damping_power += zeta * mass[i] * velocity[i].norm_squared();
+                }
+            }
+        }
+        (traction_power, damping_power)
+    }
+
+    /// Stored energies now (J; J/m in 2D).
+    pub fn energy_state(&self) -> crate::monitor::EnergyState {
+        let p = &self.particles;
+        let n = self.n_real;
+        let kinetic: Vec<f64> = (0..n).map(|i| 0.5 * p.mass[i] * p.velocity[i].norm_squared()).collect();
+        let mut strain = 0.0;
+        let mut plastic = 0.0;
+        for body in &self.bodies {
+            if body.rigid {
+                continue;
+            }
+            let e = self.scene.materials[body.material].elastic();
+            let stored: Vec<f64> = body.range.clone().map(|i| p.mass[i] / p.density[i] * e.strain_energy_density(&p.stress[i])).collect();
+            let s = deterministic_sum(&stored);
+            strain += s;
+            if !body.plastic.is_empty() {
+                let work: Vec<f64> = body.range.clone().map(|i| p.mass[i] * p.internal_energy[i]).collect();
+                plastic += deterministic_sum(&work) - s;
+            }
+        }
+        crate::monitor::EnergyState {
+            kinetic: deterministic_sum(&kinetic),
+            strain,
+            plastic,
+            contact: deterministic_sum(&self.force_work.contact_energy),
+        }
+    }
+
+    pub fn energy_report(&mut self) -> EnergyReport {
+        let s = self.energy_state();
+        self.energy.report(self.time, &s)
+    }
+
+    /// Checks the state for signs of instability (non-finite values, escaped particles).
+    pub fn check_health(&self) -> Result<()> {
+        let n = self.n_real;
+        let p = &self.particles;
+        let bad = (0..n).into_par_iter().find_first(|&i| !(p.position[i].iter().all(|v| v.is_finite()) && p.stress[i].is_finite()));
+        if let Some(i) = bad {
+            return Err(self.unstable(&format!("non-finite position or stress at particle {i} (body `{}`); the time step or the method settings are unstable for this scene", self.bodies[p.body[i] as usize].name)));
+        }
+        let mut lo = Vector::<D>::repeat(f64::INFINITY);
+        let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
+        for x in &p.initial_position[..n] {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        let size = (hi - lo).norm().max(1e-12);
+        let far = (0..n).into_par_iter().find_first(|&i| (p.position[i] - p.initial_position[i]).norm() > 10.0 * size);
+        if let Some(i) = far {
+            return Err(self.unstable(&format!("particle {i} moved more than 10× the model size from its start: particles are escaping")));
+        }
+        Ok(())
+    }
+
+    /// Index of the real particle nearest to a point.
+    pub fn nearest_particle(&self, point: &[f64; 3]) -> usize {
+        let q = vec_d::<D>(point);
+        (0..self.n_real)
+            .min_by(|&a, &b| {
+                let da = (self.particles.initial_position[a] - q).norm_squared();
+                let db = (self.particles.initial_position[b] - q).norm_squared();
+                da.partial_cmp(&db).unwrap()
+            })
+            .unwrap_or(0)
+    }
+
+    /// ε̄p and the plastic flag of a real particle (0, false for elastic bodies).
+    pub fn plastic_point(&self, i: usize) -> PlasticPoint {
+        let b = &self.bodies[self.particles.body[i] as usize];
+        if b.plastic.is_empty() { PlasticPoint::default() } else { b.plastic[i - b.range.start] }
+    }
+}
+
+/// Sum in a fixed order (fixed blocks, then the block sums in sequence): the same result for
+/// any number of threads.
+pub fn deterministic_sum(values: &[f64]) -> f64 {
+    const BLOCK: usize = 4096;
+    let blocks: Vec<f64> = values.par_chunks(BLOCK).map(|c| c.iter().sum::<f64>()).collect();
+    blocks.iter().sum()
+}

@@ -1,0 +1,56 @@
+//! Helpers shared by the integration tests: scenes built in code, relative errors.
+#![allow(dead_code)]
+
+use sphsolid::kernel::KernelKind;
+use sphsolid::material::{Elastic, Material};
+use sphsolid::scene::*;
+use std::path::PathBuf;
+
+pub fn elastic(density: f64, youngs_modulus: f64, poisson_ratio: f64) -> Material {
+    Material::Elastic(Elastic { density, youngs_modulus, poisson_ratio })
+}
+
+/// A one-body box scene with no boundaries, for tests to adjust.
+pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, material: Material) -> Scene {
+    Scene {
+        file: PathBuf::from("<test>"),
+        name: "test".into(),
+        dimension,
+        plane: PlaneMode::Strain,
+        run: RunControl {
+            end_time: 1.0,
+            output_interval: 1.0,
+            cfl: 0.3,
+            dt: None,
+            allow_unstable_dt: false,
+            damping: 0.0,
+            max_steps: u64::MAX,
+        },
+        sph: SphSettings {
+            kernel: KernelKind::CubicSpline,
+            support_ratio: 2.4,
+            gradient_correction: true,
+            skin: 0.1,
+            artificial_viscosity: None,
+            artificial_stress: None,
+        },
+        contact: Contact { model: ContactModel::None, stiffness: 1.0 },
+        material_names: vec!["m".into()],
+        materials: vec![material],
+        bodies: vec![Body {
+            name: "b".into(),
+            material: 0,
+            spacing,
+            shape: Shape::Box { min, max },
+            rigid: false,
+            initial_velocity: InitialVelocity::Uniform([0.0; 3]),
+        }],
+        boundaries: vec![],
+        symmetry: vec![],
+        probes: vec![],
+    }
+}
+
+pub fn relative_error(measured: f64, expected: f64) -> f64 {
+    (measured - expected).abs() / expected.abs()
+}
