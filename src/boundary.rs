@@ -175,7 +175,8 @@ impl<const D: usize> Ghosts<D> {
                 }
                 r
             };
-            p.stress_over_rho2[g] = mirror(&p.stress_over_rho2[s]);
+            p.momentum_factor[g] = mirror(&p.momentum_factor[s]);
+            p.pair_weight[g] = p.pair_weight[s];
             if !p.artificial_stress.is_empty() {
                 p.artificial_stress[g] = mirror(&p.artificial_stress[s]);
             }

@@ -20,13 +20,14 @@ pub fn velocity_gradient<const D: usize>(
     kernel: &Kernel<D>,
     gradient_correction: bool,
 ) {
-    let Particles { position, velocity, mass, density, velocity_gradient, density_rate, .. } = particles;
+    let Particles { position, velocity, mass, density, velocity_gradient, density_rate, correction, .. } = particles;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
+        .zip(correction[..n_real].par_iter_mut())
         .enumerate()
-        .for_each(|(i, (l_out, rho_rate))| {
+        .for_each(|(i, ((l_out, rho_rate), b_out))| {
             let xi = position[i];
             let vi = velocity[i];
             let mut l = Matrix::<D>::zeros();
@@ -44,9 +45,8 @@ pub fn velocity_gradient<const D: usize>(
                 drho -= mass[j] * v_ji.dot(&grad);
             }
             if gradient_correction {
-                if let Some(b) = invert_well_conditioned(&m) {
-                    l *= b;
-                }
+                *b_out = invert_well_conditioned(&m).unwrap_or_else(Matrix::<D>::identity);
+                l *= *b_out;
             }
             *l_out = l;
             *rho_rate = drho;

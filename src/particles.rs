@@ -34,9 +34,13 @@ pub struct Particles<const D: usize> {
     pub spacing: Vec<f64>,
     /// Body index (into `Simulation::bodies`).
     pub body: Vec<u32>,
-    /// σ/ρ² + R (Pa·m⁶/kg²): the per-particle factor of the momentum sum (eq. 10), with the
-    /// artificial stress R folded in only for the pair weight (see `forces`).
-    pub stress_over_rho2: Vec<Matrix<D>>,
+    /// X_I, the per-particle factor of the momentum sum a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ
+    /// (see `forces`): σ/ρ² for the paper's eq. 10, σ Bᵀ with the gradient correction.
+    pub momentum_factor: Vec<Matrix<D>>,
+    /// w_J of the momentum sum: m for eq. 10, m/ρ with the gradient correction.
+    pub pair_weight: Vec<f64>,
+    /// Bonet–Lok correction matrix B (identity when switched off).
+    pub correction: Vec<Matrix<D>>,
     /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
     pub artificial_stress: Vec<Matrix<D>>,
 }
@@ -64,7 +68,9 @@ impl<const D: usize> Particles<D> {
         self.internal_energy.push(0.0);
         self.spacing.push(spacing);
         self.body.push(body);
-        self.stress_over_rho2.push(Matrix::<D>::zeros());
+        self.momentum_factor.push(Matrix::<D>::zeros());
+        self.pair_weight.push(mass);
+        self.correction.push(Matrix::<D>::identity());
     }
 
     /// Drops every particle from index `n` on (the ghosts).
@@ -82,7 +88,9 @@ impl<const D: usize> Particles<D> {
         self.internal_energy.truncate(n);
         self.spacing.truncate(n);
         self.body.truncate(n);
-        self.stress_over_rho2.truncate(n);
+        self.momentum_factor.truncate(n);
+        self.pair_weight.truncate(n);
+        self.correction.truncate(n);
         if !self.artificial_stress.is_empty() {
             self.artificial_stress.truncate(n);
         }

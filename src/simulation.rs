@@ -457,12 +457,25 @@ impl<const D: usize> Simulation<D> {
     fn update_stress_factors(&mut self) {
         let n = self.n_real;
         let ast = self.artificial_stress;
-        let Particles { stress, density, stress_over_rho2, artificial_stress, .. } = &mut self.particles;
-        stress_over_rho2[..n]
+        let corrected = self.scene.sph.gradient_correction;
+        let Particles { stress, density, mass, momentum_factor, pair_weight, correction, artificial_stress, .. } =
+            &mut self.particles;
+        momentum_factor[..n]
             .par_iter_mut()
+            .zip(pair_weight[..n].par_iter_mut())
             .zip(stress[..n].par_iter())
             .zip(density[..n].par_iter())
-            .for_each(|((s, sigma), rho)| *s = in_plane::<D>(sigma) / (rho * rho));
+            .zip(mass[..n].par_iter())
+            .zip(correction[..n].par_iter())
+            .for_each(|(((((x, w), sigma), rho), m), b)| {
+                if corrected {
+                    *x = in_plane::<D>(sigma) * b.transpose();
+                    *w = m / rho;
+                } else {
+                    *x = in_plane::<D>(sigma) / (rho * rho);
+                    *w = *m;
+                }
+            });
         if let Some(a) = ast {
             artificial_stress[..n]
                 .par_iter_mut()
@@ -483,6 +496,7 @@ impl<const D: usize> Simulation<D> {
         let model = ForceModel {
             kernel: &self.kernel,
             sound_speed: &self.sound_speed,
+            corrected: self.scene.sph.gradient_correction,
             viscosity: self.viscosity,
             artificial_stress: self.artificial_stress,
             contact,

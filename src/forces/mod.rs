@@ -5,6 +5,12 @@
 //! Sign convention: Cauchy stress σ (tension positive), so eq. 10 reads
 //! a_I = Σ_J m_J (σ_I/ρ_I² + σ_J/ρ_J² + (R_I + R_J) f_IJⁿ − Π_IJ 1) · ∇_I W_IJ
 //! with Monaghan's Π_IJ ≥ 0 (DESIGN's "+Π·1" is the same term with Π written as a stress).
+//!
+//! With the Bonet–Lok gradient correction the stress term takes the variationally consistent
+//! form of Bonet & Lok (1999), a_I = (1/ρ_I) Σ_J V_J (σ_I B_Iᵀ + σ_J B_Jᵀ) · ∇_I W_IJ: the
+//! momentum equation whose work is exactly the stress power σ:L of the corrected gradient, so
+//! energy balances (eq. 10 with a corrected L misses it by several per cent at free surfaces).
+//! Both are a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ with per-particle X, w, s — one loop.
 
 pub mod artificial_stress;
 pub mod artificial_viscosity;
@@ -33,6 +39,8 @@ pub struct ForceModel<'a, const D: usize> {
     pub kernel: &'a Kernel<D>,
     /// Sound speed c of each particle (m/s), ghosts included.
     pub sound_speed: &'a [f64],
+    /// Bonet–Lok form of the stress term (X = σBᵀ, w = V, s = 1/ρ) instead of eq. 10.
+    pub corrected: bool,
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
     pub contact: Option<PenaltyContact<'a>>,
@@ -51,12 +59,21 @@ pub fn accelerations<const D: usize>(
     work.numerical_power.resize(n_real, 0.0);
     work.contact_energy.resize(n_real, 0.0);
     let Particles {
-        position, velocity, mass, density, stress_over_rho2, artificial_stress, acceleration, spacing, ..
+        position, velocity, mass, density, momentum_factor, pair_weight, artificial_stress, acceleration, spacing, ..
     } = particles;
-    let (position, velocity, mass, density, s_rho2, r_art, spacing) =
-        (&position[..], &velocity[..], &mass[..], &density[..], &stress_over_rho2[..], &artificial_stress[..], &spacing[..]);
+    let (position, velocity, mass, density, factor, weight, r_art, spacing) = (
+        &position[..],
+        &velocity[..],
+        &mass[..],
+        &density[..],
+        &momentum_factor[..],
+        &pair_weight[..],
+        &artificial_stress[..],
+        &spacing[..],
+    );
     let kernel = model.kernel;
     let sound_speed = model.sound_speed;
+    let corrected = model.corrected;
     acceleration[..n_real]
         .par_iter_mut()
         .zip(work.numerical_power.par_iter_mut())
@@ -65,15 +82,14 @@ pub fn accelerations<const D: usize>(
         .for_each(|(i, ((acc, num_power), contact_energy))| {
             let xi = position[i];
             let vi = velocity[i];
-            let mut a = Vector::<D>::zeros();
+            let mut a_stress = Vector::<D>::zeros();
             let mut a_num = Vector::<D>::zeros();
             for &j in sph_neighbours.of(i) {
                 let j = j as usize;
                 let x_ij = xi - position[j];
                 let r = x_ij.norm();
                 let grad = kernel.gradient(&x_ij, r);
-                let s = s_rho2[i] + s_rho2[j];
-                a += (s * grad) * mass[j];
+                a_stress += ((factor[i] + factor[j]) * grad) * weight[j];
                 if let Some(av) = &model.viscosity {
                     let pi = av.pi(&x_ij, r, &(vi - velocity[j]), density[i], density[j], sound_speed[i], sound_speed[j]);
                     a_num -= grad * (mass[j] * pi);
@@ -83,6 +99,7 @@ pub fn accelerations<const D: usize>(
                     a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
                 }
             }
+            let mut a = if corrected { a_stress / density[i] } else { a_stress };
             let mut e_contact = 0.0;
             if let Some(pc) = &model.contact {
                 for &j in contact_neighbours.of(i) {
