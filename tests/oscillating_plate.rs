@@ -1,0 +1,57 @@
+//! Issue 2, item 10c: the Gray–Monaghan–Swift (2001) oscillating plate, 2D plane strain
+//! (DESIGN §5): a cantilever L = 0.2 m, H = 0.02 m, clamped beside the free span, started with
+//! the first-mode velocity. Its first period must be within 5 % of thin-plate theory
+//! (T ≈ 0.254 s) at the test's resolution, and closer at half the spacing. Thin-plate theory
+//! ignores shear and rotary inertia (≈ 1–2 % at H/L = 0.1) and the clamp's compliance, so 5 %
+//! leaves room for those and for the SPH error; the FEM modal period of the same plate is the
+//! sharper reference (tests/verification.rs).
+//!
+//! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
+//! shape (a single particle's velocity rings with the short waves the start sends out; the
+//! projection filters them): its zero crossings, down then up, are half a period apart.
+
+mod common;
+use common::*;
+use sphsolid::analytical::cantilever;
+use sphsolid::scene::*;
+use sphsolid::Simulation;
+
+fn period(spacing: f64) -> f64 {
+    let mut scene = box_scene(2, [-0.04, -0.01, 0.0], [0.2, 0.01, 0.0], spacing, elastic(1000.0, 2.0e6, 0.3975));
+    scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 };
+    scene.sph.artificial_stress = Some(ArtificialStress { epsilon: 0.3, exponent: 4.0 });
+    scene.boundaries.push(Boundary {
+        kind: BoundaryKind::Fixed,
+        body: 0,
+        region: Region { min: [-1.0, -1.0, 0.0], max: [0.0, 1.0, 0.0] },
+        ramp: Ramp::None,
+    });
+    let mut sim = Simulation::<2>::new(&scene).unwrap();
+    let shape: Vec<f64> = (0..sim.n_real).map(|i| sim.particles.velocity[i][1] * sim.particles.mass[i]).collect();
+    let modal = |sim: &Simulation<2>| -> f64 { (0..sim.n_real).map(|i| shape[i] * sim.particles.velocity[i][1]).sum() };
+    let mut crossings = Vec::new();
+    let mut last = (sim.time, modal(&sim));
+    while crossings.len() < 2 && sim.time < 0.5 {
+        sim.step(f64::INFINITY).unwrap();
+        let v = modal(&sim);
+        let want_down = crossings.is_empty();
+        if (want_down && last.1 > 0.0 && v <= 0.0) || (!want_down && last.1 < 0.0 && v >= 0.0) {
+            crossings.push(last.0 + last.1 / (last.1 - v) * (sim.time - last.0));
+        }
+        last = (sim.time, v);
+    }
+    assert_eq!(crossings.len(), 2, "the tip did not swing back");
+    2.0 * (crossings[1] - crossings[0])
+}
+
+#[test]
+fn first_period_against_thin_plate_theory_and_converging() {
+    let e = sphsolid::material::Elastic { density: 1000.0, youngs_modulus: 2.0e6, poisson_ratio: 0.3975 };
+    let theory = cantilever::thin_plate_period(0.2, 0.02, &e);
+    let coarse = period(0.004);
+    let fine = period(0.002);
+    let (ec, ef) = (relative_error(coarse, theory), relative_error(fine, theory));
+    eprintln!("oscillating plate: theory {theory:.4} s; dx = 4 mm: {coarse:.4} s ({:.2} %), dx = 2 mm: {fine:.4} s ({:.2} %)", 100.0 * ec, 100.0 * ef);
+    assert!(ec < 0.05);
+    assert!(ef < ec);
+}
