@@ -52,8 +52,15 @@ pub struct Region {
 }
 
 impl Region {
+    /// True if the first `dim` components of `p` lie in [min, max], inclusive with a relative
+    /// tolerance of [`geometry::REGION_TOLERANCE`] (so a face written at a lattice coordinate,
+    /// e.g. the top layer z = 9.5 mm of a 1 mm lattice, selects that layer despite round-off).
     pub fn contains(&self, p: &[f64], dim: usize) -> bool {
-        (0..dim).all(|k| p[k] >= self.min[k] && p[k] <= self.max[k])
+        (0..dim).all(|k| {
+            let (lo, hi) = (self.min[k], self.max[k]);
+            let tol = geometry::REGION_TOLERANCE * lo.abs().max(hi.abs()).max(hi - lo);
+            p[k] >= lo - tol && p[k] <= hi + tol
+        })
     }
 }
 
