@@ -269,8 +269,10 @@ mod tests {
 
     /// The lattice count of a round shape differs from volume/dx^D by the cells cut by the
     /// surface: at most about (surface area)·dx / dx^D, in practice far less because the
-    /// errors of neighbouring cut cells cancel (Gauss circle problem). At R = 20 dx the
-    /// observed errors are below 1 %; the assertions allow 2 %.
+    /// errors of neighbouring cut cells largely cancel (Gauss circle problem). At R = 20 dx the
+    /// errors are: disc +0.6 %, ball +0.1 %, ring of inner radius 0.6 R +1.5 % (two cut
+    /// perimeters); at R = 40 dx all are below 0.1 % (`print_volume_errors`). The lattice is
+    /// deterministic, so these numbers do not fluctuate; the assertions allow 2 %.
     #[test]
     fn round_shapes_volume() {
         let dx: f64 = 1e-3;
@@ -301,6 +303,31 @@ mod tests {
         assert!(rel(ball.len(), 4.0 / 3.0 * PI * r.powi(3), 3) < tol, "sphere {}", ball.len());
         let disc2 = fill(&Shape::Sphere { centre: c, radius: r }, dx, 2);
         assert_eq!(disc2, disc);
+    }
+
+    #[test]
+    #[ignore = "prints the lattice volume errors of round shapes"]
+    fn print_volume_errors() {
+        let dx: f64 = 1e-3;
+        for m in [5.0, 10.0, 20.0, 40.0] {
+            let r = m * dx;
+            let disc = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 2).len() as f64 * dx * dx;
+            let ball = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 3).len() as f64 * dx.powi(3);
+            let ring = fill(
+                &Shape::Tube { centre: [0.0; 3], axis: 2, inner_radius: 0.6 * r, outer_radius: r, length: 0.0 },
+                dx,
+                2,
+            )
+            .len() as f64
+                * dx
+                * dx;
+            println!(
+                "R/dx = {m}: disc {:+.4}, ball {:+.4}, ring {:+.4}",
+                disc / (PI * r * r) - 1.0,
+                ball / (4.0 / 3.0 * PI * r.powi(3)) - 1.0,
+                ring / (PI * 0.64 * r * r) - 1.0
+            );
+        }
     }
 
     #[test]

@@ -102,8 +102,18 @@ fn vec_str(v: &[f64]) -> String {
     format!("[{}]", parts.join(", "))
 }
 
+/// A computed number (a lattice coordinate, a distance) to 7 significant digits, so round-off
+/// does not show (0.006500000000000001 → 0.0065).
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return num(x);
+    }
+    num(format!("{x:.6e}").parse().unwrap_or(x))
+}
+
 fn point_str(p: &[f64; 3], dim: usize) -> String {
-    vec_str(&p[..dim])
+    let parts: Vec<String> = p[..dim].iter().map(|&x| short(x)).collect();
+    format!("[{}]", parts.join(", "))
 }
 
 fn quoted_list(names: &[&str]) -> String {
@@ -438,7 +448,9 @@ impl Checker<'_> {
                 let why = "hardening = \"power\" needs hardening_c and hardening_n";
                 let c = self.positive(&f_c, self.required(&f_c, p.hardening_c, why)?)?;
                 let n = self.required(&f_n, p.hardening_n, why)?;
-                let n = self.interval(&f_n, n, n >= 1.0, "[1, inf) (n >= 1)")?;
+                if !(n >= 1.0 && n.is_finite()) {
+                    return Err(self.err(&f_n, format!("got {}; must be >= 1", num(n))));
+                }
                 self.not_allowed(&f_h, &p.hardening_modulus, "hardening_modulus belongs to hardening = \"linear\"")?;
                 Hardening::Power { c, n }
             }
@@ -660,7 +672,7 @@ impl Checker<'_> {
             return Err(self.err(
                 format!("bodies[{i}].spacing"),
                 format!(
-                    "body \"{}\": {} particles of {} m represent the shape's volume with a {:.0} % error (allowed {:.0} %): the shape is only a spacing or so across; use a smaller spacing",
+                    "body \"{}\": {} particle(s) of {} m represent the shape's volume with a {:.0} % error (allowed {:.0} %): the shape is only a spacing or so across; use a smaller spacing",
                     b.name,
                     p.len(),
                     num(b.spacing),
@@ -745,7 +757,7 @@ impl Checker<'_> {
                                                 bodies[a].name,
                                                 point_str(pb, dim),
                                                 point_str(pa, dim),
-                                                num(d2.sqrt()),
+                                                short(d2.sqrt()),
                                             ),
                                         ));
                                     }
@@ -959,8 +971,8 @@ impl Checker<'_> {
                         "the plane {a} = {} m cuts the model: body \"{}\" has particles at {a} from {} to {} m; a symmetry plane must bound the model, with every body on one side",
                         num(position),
                         b.name,
-                        num(lo[axis]),
-                        num(hi[axis])
+                        short(lo[axis]),
+                        short(hi[axis])
                     ),
                 ));
             }
@@ -978,8 +990,8 @@ impl Checker<'_> {
                 format!(
                     "the plane {a} = {} m is {} m from the nearest particle, beyond the kernel support ({} m): it would have no effect; put it on a face of the model",
                     num(position),
-                    num(nearest),
-                    num(reach)
+                    short(nearest),
+                    short(reach)
                 ),
             ));
         }
