@@ -685,6 +685,29 @@ fn cases() -> Vec<Case> {
             &["\"z\"", "must be one of \"x\", \"y\""],
         ),
         case(
+            "components_unprescribed_value.toml",
+            edit(b3, "velocity = [0.0, 0.0, -1.0]   # bc1.velocity", "velocity = [0.5, 0.0, -1.0]"),
+            "boundaries[1].velocity",
+            &["velocity[0] = 0.5", "not prescribed", "components = [\"z\"]"],
+        ),
+        case(
+            "quoted_material_name.toml",
+            edit(b3, "[materials.steel]\n", "[materials.\"mild steel\"]\n")
+                .replace("[materials.steel.plasticity]", "[materials.\"mild steel\".plasticity]")
+                .replace("poisson_ratio = 0.3   # steel.nu", "poisson_ratio = 0.7")
+                .replace("material = \"steel\"", "material = \"mild steel\""),
+            "materials.\"mild steel\".poisson_ratio",
+            &["got 0.7", "(-1, 0.5)"],
+        ),
+        case(
+            "quoted_material_key.toml",
+            edit(b3, "[materials.steel]\n", "[materials.\"mild steel\"]\n")
+                .replace("[materials.steel.plasticity]", "[materials.\"mild steel\".plasticity]")
+                .replace("poisson_ratio = 0.3   # steel.nu", "poisson = 0.3"),
+            "materials.\"mild steel\".poisson",
+            &["unknown key `poisson`"],
+        ),
+        case(
             "region_empty.toml",
             edit(b3, "max = [1.0, 1.0, 0.0005] }   # bc0.region", "max = [1.0, 1.0, 0.0004] }"),
             "boundaries[0].region",

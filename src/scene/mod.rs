@@ -69,10 +69,11 @@ impl Region {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     Box { min: [f64; 3], max: [f64; 3] },
-    /// 2D: a disc (axis and length ignored). 3D: a solid cylinder along `axis` (0, 1, 2)
-    /// centred at `centre`, of total `length`.
+    /// 2D: a disc (axis and length ignored; the validator stores axis = 2, length = 0).
+    /// 3D: a solid cylinder along `axis` (0, 1, 2) centred at `centre`, of total `length`.
     Cylinder { centre: [f64; 3], axis: usize, radius: f64, length: f64 },
-    /// A pipe: as the cylinder, between `inner_radius` and `outer_radius` (2D: a ring).
+    /// A pipe: as the cylinder, between `inner_radius` and `outer_radius` (2D: a ring, axis = 2,
+    /// length = 0).
     Tube { centre: [f64; 3], axis: usize, inner_radius: f64, outer_radius: f64, length: f64 },
     /// 2D: a disc; 3D: a ball.
     Sphere { centre: [f64; 3], radius: f64 },
@@ -101,6 +102,14 @@ pub struct Body {
     pub initial_velocity: InitialVelocity,
 }
 
+impl Body {
+    /// The body's initial particle positions: [`geometry::fill`] of its shape at its spacing
+    /// (the same lattice the validator checked), x fastest, then y, then z.
+    pub fn particles(&self, dim: usize) -> Vec<[f64; 3]> {
+        geometry::fill(&self.shape, self.spacing, dim)
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum BoundaryKind {
     /// Velocity held at zero.
@@ -119,6 +128,14 @@ pub struct Boundary {
     pub body: usize,
     pub region: Region,
     pub ramp: Ramp,
+}
+
+impl Boundary {
+    /// Indices of the particles of its body (as returned by [`Body::particles`]) that the
+    /// boundary acts on: [`geometry::select`] of its region.
+    pub fn select(&self, body_particles: &[[f64; 3]], dim: usize) -> Vec<usize> {
+        geometry::select(body_particles, &self.region, dim)
+    }
 }
 
 /// Mirror plane x_axis = position; mirror ghost particles enforce symmetry.

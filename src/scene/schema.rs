@@ -434,6 +434,16 @@ pub fn from_str(text: &str) -> Result<SceneFile, SchemaError> {
     }
 }
 
+/// A table key as written in a dotted path: bare if it is a bare TOML key (letters, digits,
+/// `_`, `-`), else quoted (`materials."mild steel".density`).
+pub fn key_segment(name: &str) -> String {
+    if !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        name.to_string()
+    } else {
+        format!("\"{}\"", name.replace('\\', "\\\\").replace('"', "\\\""))
+    }
+}
+
 fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
         key.to_string()
@@ -506,7 +516,7 @@ mod track {
                         if !out.is_empty() {
                             out.push('.');
                         }
-                        out.push_str(k);
+                        out.push_str(&super::key_segment(k));
                     }
                     Segment::Index(i) => out.push_str(&format!("[{i}]")),
                 }

@@ -120,14 +120,7 @@ fn quoted_list(names: &[&str]) -> String {
     names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
 }
 
-/// A table key as it appears in a dotted path (quoted unless it is a bare TOML key).
-fn key(name: &str) -> String {
-    if !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-        name.to_string()
-    } else {
-        format!("\"{}\"", name.replace('\\', "\\\\").replace('"', "\\\""))
-    }
-}
+use schema::key_segment as key;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
@@ -846,6 +839,18 @@ impl Checker<'_> {
                         c
                     }
                 };
+                if let Some(k) = (0..self.dim).find(|&k| !components[k] && velocity[k] != 0.0) {
+                    return Err(self.err(
+                        f("velocity"),
+                        format!(
+                            "velocity[{k}] = {} but the {} component is not prescribed (components = [{}]); set it to 0 or add \"{}\" to `components`",
+                            num(velocity[k]),
+                            AXES[k],
+                            quoted_list(&(0..3).filter(|&j| components[j]).map(|j| AXES[j]).collect::<Vec<_>>()),
+                            AXES[k]
+                        ),
+                    ));
+                }
                 BoundaryKind::Velocity { velocity, components }
             }
             _ => {
