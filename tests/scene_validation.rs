@@ -813,3 +813,15 @@ fn print_messages() {
         }
     }
 }
+
+/// The annotated example at the top of `scenes/README.md` is itself a valid scene.
+#[test]
+fn readme_example_validates() {
+    let readme = std::fs::read_to_string(scenes_dir().join("README.md")).unwrap();
+    let start = readme.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let s = parse(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.name, "punch_offset");
+    assert_eq!(s.contact.model, ContactModel::Penalty);
+    assert_eq!(s.bodies[0].shape, Shape::Box { min: [0.0; 3], max: [0.01, 0.01, 0.005] });
+}
