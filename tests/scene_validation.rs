@@ -8,7 +8,9 @@
 use sphsolid::error::Error;
 use sphsolid::kernel::KernelKind;
 use sphsolid::material::{Hardening, Material, PlasticIntegrator};
-use sphsolid::scene::{self, geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Ramp, Shape};
+use sphsolid::scene::{
+    self, geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Ramp, Shape,
+};
 use std::path::{Path, PathBuf};
 
 /// A valid 3D scene using most of the format. Trailing comments make edit targets unique.
@@ -204,7 +206,11 @@ point = [0.199, 0.01]
 
 /// `base` with the single occurrence of `from` replaced by `to`.
 fn edit(base: &str, from: &str, to: &str) -> String {
-    assert_eq!(base.matches(from).count(), 1, "edit target {from:?} must occur exactly once");
+    assert_eq!(
+        base.matches(from).count(),
+        1,
+        "edit target {from:?} must occur exactly once"
+    );
     base.replacen(from, to, 1)
 }
 
@@ -224,11 +230,18 @@ fn every_shipped_scene_loads() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
-    assert!(files.len() >= 7, "expected the shipped scenes, found {files:?}");
+    assert!(
+        files.len() >= 7,
+        "expected the shipped scenes, found {files:?}"
+    );
     for f in &files {
         let s = scene::load(f).unwrap_or_else(|e| panic!("{} does not validate: {e}", f.display()));
         assert_eq!(s.file, *f);
-        assert_eq!(Some(s.name.as_str()), f.file_stem().and_then(|x| x.to_str()), "name = file stem");
+        assert_eq!(
+            Some(s.name.as_str()),
+            f.file_stem().and_then(|x| x.to_str()),
+            "name = file stem"
+        );
         for b in &s.bodies {
             assert!(!geometry::fill(&b.shape, b.spacing, s.dimension).is_empty());
         }
@@ -255,8 +268,14 @@ fn shipped_scenes_have_the_documented_content() {
     assert_eq!(punch.boundaries.len(), 2);
     assert_eq!(punch.boundaries[0].kind, BoundaryKind::Fixed);
     // Bottom layer fixed; the 4 × 4 mm footprint is 8 × 8 particles of the top layer.
-    assert_eq!(geometry::select(&particles, &punch.boundaries[0].region, 3).len(), 400);
-    assert_eq!(geometry::select(&particles, &punch.boundaries[1].region, 3).len(), 64);
+    assert_eq!(
+        geometry::select(&particles, &punch.boundaries[0].region, 3).len(),
+        400
+    );
+    assert_eq!(
+        geometry::select(&particles, &punch.boundaries[1].region, 3).len(),
+        64
+    );
     assert_eq!(punch.boundaries[1].ramp, Ramp::None);
     assert_eq!(punch.contact.model, ContactModel::None);
     assert_eq!(punch.sph.artificial_viscosity.unwrap().alpha, 0.5);
@@ -270,7 +289,10 @@ fn shipped_scenes_have_the_documented_content() {
     let cube = scene::load(&scenes_dir().join("uniaxial_cube_linear.toml")).unwrap();
     assert_eq!(
         cube.boundaries[0].kind,
-        BoundaryKind::Velocity { velocity: [0.0, 0.0, -1.0], components: [false, false, true] }
+        BoundaryKind::Velocity {
+            velocity: [0.0, 0.0, -1.0],
+            components: [false, false, true]
+        }
     );
     assert_eq!(cube.boundaries[0].ramp, Ramp::Smooth { duration: 5.0e-5 });
     assert_eq!(cube.symmetry.len(), 3);
@@ -280,7 +302,10 @@ fn shipped_scenes_have_the_documented_content() {
         m => panic!("{m:?}"),
     }
     let cube_particles = geometry::fill(&cube.bodies[0].shape, cube.bodies[0].spacing, 3);
-    assert_eq!(geometry::select(&cube_particles, &cube.boundaries[0].region, 3).len(), 100);
+    assert_eq!(
+        geometry::select(&cube_particles, &cube.boundaries[0].region, 3).len(),
+        100
+    );
 
     let plate = scene::load(&scenes_dir().join("oscillating_plate.toml")).unwrap();
     assert_eq!(plate.dimension, 2);
@@ -288,26 +313,44 @@ fn shipped_scenes_have_the_documented_content() {
     assert!(matches!(plate.materials[0], Material::Elastic(_)));
     assert_eq!(
         plate.bodies[0].initial_velocity,
-        InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 }
+        InitialVelocity::CantileverMode {
+            amplitude: 0.001,
+            clamp_x: 0.0,
+            length: 0.2
+        }
     );
     assert_eq!(plate.contact.model, ContactModel::None);
     assert_eq!(plate.sph.kernel, KernelKind::CubicSpline);
     let plate_particles = geometry::fill(&plate.bodies[0].shape, plate.bodies[0].spacing, 2);
     assert_eq!(plate_particles.len(), 120 * 10);
     // The clamp x ∈ [−0.04, 0]: 20 columns of 10.
-    assert_eq!(geometry::select(&plate_particles, &plate.boundaries[0].region, 2).len(), 200);
+    assert_eq!(
+        geometry::select(&plate_particles, &plate.boundaries[0].region, 2).len(),
+        200
+    );
 }
 
 #[test]
 fn the_bases_are_valid() {
     let s = parse(BASE_3D, "base3d.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.bodies.len(), 4);
-    assert_eq!(s.material_names, vec!["aluminium".to_string(), "steel".to_string()]);
+    assert_eq!(
+        s.material_names,
+        vec!["aluminium".to_string(), "steel".to_string()]
+    );
     assert_eq!(s.bodies[1].material, 1);
-    assert_eq!(s.bodies[1].initial_velocity, InitialVelocity::Uniform([0.0, 0.0, -0.1]));
+    assert_eq!(
+        s.bodies[1].initial_velocity,
+        InitialVelocity::Uniform([0.0, 0.0, -0.1])
+    );
     assert!(s.bodies[3].rigid);
     assert!(matches!(s.bodies[2].shape, Shape::Tube { axis: 1, .. }));
-    assert_eq!(s.boundaries[2].kind, BoundaryKind::Traction { traction: [0.0, 0.0, -1.0e6] });
+    assert_eq!(
+        s.boundaries[2].kind,
+        BoundaryKind::Traction {
+            traction: [0.0, 0.0, -1.0e6]
+        }
+    );
     assert_eq!(s.boundaries[2].ramp, Ramp::Linear { duration: 1.0e-5 });
     assert_eq!(s.contact.model, ContactModel::Penalty);
     assert_eq!(s.plane, PlaneMode::Strain);
@@ -319,12 +362,32 @@ fn the_bases_are_valid() {
     let s = parse(BASE_2D, "base2d.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.dimension, 2);
     assert_eq!(s.plane, PlaneMode::Stress);
-    assert_eq!(s.bodies[0].shape, Shape::Box { min: [0.0; 3], max: [0.2, 0.02, 0.0] });
-    assert_eq!(s.bodies[1].shape, Shape::Cylinder { centre: [0.1, 0.05, 0.0], axis: 2, radius: 0.01, length: 0.0 });
-    assert_eq!(s.bodies[1].initial_velocity, InitialVelocity::Uniform([0.0, -1.0, 0.0]));
+    assert_eq!(
+        s.bodies[0].shape,
+        Shape::Box {
+            min: [0.0; 3],
+            max: [0.2, 0.02, 0.0]
+        }
+    );
+    assert_eq!(
+        s.bodies[1].shape,
+        Shape::Cylinder {
+            centre: [0.1, 0.05, 0.0],
+            axis: 2,
+            radius: 0.01,
+            length: 0.0
+        }
+    );
+    assert_eq!(
+        s.bodies[1].initial_velocity,
+        InitialVelocity::Uniform([0.0, -1.0, 0.0])
+    );
     assert_eq!(
         s.boundaries[1].kind,
-        BoundaryKind::Velocity { velocity: [0.0, 0.5, 0.0], components: [false, true, false] }
+        BoundaryKind::Velocity {
+            velocity: [0.0, 0.5, 0.0],
+            components: [false, true, false]
+        }
     );
     // Defaults of the omitted tables.
     assert_eq!(s.sph.kernel, KernelKind::CubicSpline);
@@ -340,16 +403,35 @@ fn the_bases_are_valid() {
 fn defaults_and_lenient_forms() {
     // Integers where numbers are expected; a velocity boundary without `components` prescribes
     // all; an omitted ramp is none; an omitted integrator is radial return; aliases accepted.
-    let text = edit(BASE_3D, "youngs_modulus = 68.6e9", "youngs_modulus = 68600000000");
-    let text = edit(&text, "components = [\"z\"]            # bc1.components", "");
-    let text = edit(&text, "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp", "");
+    let text = edit(
+        BASE_3D,
+        "youngs_modulus = 68.6e9",
+        "youngs_modulus = 68600000000",
+    );
+    let text = edit(
+        &text,
+        "components = [\"z\"]            # bc1.components",
+        "",
+    );
+    let text = edit(
+        &text,
+        "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp",
+        "",
+    );
     let text = edit(&text, "integrator = \"radial-return\"", "");
-    let text = edit(&text, "integrator = \"dp-matrix\"", "integrator = \"dp_matrix\"");
+    let text = edit(
+        &text,
+        "integrator = \"dp-matrix\"",
+        "integrator = \"dp_matrix\"",
+    );
     let s = parse(&text, "lenient.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.materials[0].elastic().youngs_modulus, 68.6e9);
     assert_eq!(
         s.boundaries[1].kind,
-        BoundaryKind::Velocity { velocity: [0.0, 0.0, -1.0], components: [true, true, true] }
+        BoundaryKind::Velocity {
+            velocity: [0.0, 0.0, -1.0],
+            components: [true, true, true]
+        }
     );
     assert_eq!(s.boundaries[1].ramp, Ramp::None);
     match (&s.materials[0], &s.materials[1]) {
@@ -360,7 +442,11 @@ fn defaults_and_lenient_forms() {
         m => panic!("{m:?}"),
     }
     // Rigid bodies may overlap each other.
-    let text = edit(BASE_3D, "rigid = true", "rigid = true\nvelocity = [1.0, 0.0, 0.0]");
+    let text = edit(
+        BASE_3D,
+        "rigid = true",
+        "rigid = true\nvelocity = [1.0, 0.0, 0.0]",
+    );
     let text = edit(&text, "[[boundaries]]\ntype = \"fixed\"", "[[bodies]]\nname = \"ball2\"\nmaterial = \"steel\"\nspacing = 1.0e-3\nrigid = true\nshape = { type = \"sphere\", centre = [0.101, 0.005, 0.005], radius = 0.004 }\n\n[[boundaries]]\ntype = \"fixed\"");
     parse(&text, "rigid_overlap.toml").unwrap_or_else(|e| panic!("{e}"));
 }
@@ -383,8 +469,18 @@ struct Case {
     expect: &'static [&'static str],
 }
 
-fn case(file: &'static str, text: String, field: &'static str, expect: &'static [&'static str]) -> Case {
-    Case { file, text, field, expect }
+fn case(
+    file: &'static str,
+    text: String,
+    field: &'static str,
+    expect: &'static [&'static str],
+) -> Case {
+    Case {
+        file,
+        text,
+        field,
+        expect,
+    }
 }
 
 fn cases() -> Vec<Case> {
@@ -772,9 +868,19 @@ fn bad_inputs_are_refused_with_field_named_messages() {
         let dir = "scenes_bad";
         let path = format!("{dir}/{}", c.file);
         match parse(&c.text, &path) {
-            Ok(_) => failures.push(format!("{}: accepted, expected an error on `{}`", c.file, c.field)),
+            Ok(_) => failures.push(format!(
+                "{}: accepted, expected an error on `{}`",
+                c.file, c.field
+            )),
             Err(e @ Error::Scene { .. }) => {
-                let Error::Scene { file, field, message } = &e else { unreachable!() };
+                let Error::Scene {
+                    file,
+                    field,
+                    message,
+                } = &e
+                else {
+                    unreachable!()
+                };
                 let shown = e.to_string();
                 let mut problems = Vec::new();
                 if file != Path::new(&path) {
@@ -795,13 +901,23 @@ fn bad_inputs_are_refused_with_field_named_messages() {
                     }
                 }
                 if !problems.is_empty() {
-                    failures.push(format!("{}: {}\n    got: {shown}", c.file, problems.join("; ")));
+                    failures.push(format!(
+                        "{}: {}\n    got: {shown}",
+                        c.file,
+                        problems.join("; ")
+                    ));
                 }
             }
             Err(e) => failures.push(format!("{}: not a scene error: {e:?}", c.file)),
         }
     }
-    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }
 
 /// Prints every bad-input message (run with `--nocapture` to review the wording).
@@ -823,5 +939,11 @@ fn readme_example_validates() {
     let s = parse(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.name, "punch_offset");
     assert_eq!(s.contact.model, ContactModel::Penalty);
-    assert_eq!(s.bodies[0].shape, Shape::Box { min: [0.0; 3], max: [0.01, 0.01, 0.005] });
+    assert_eq!(
+        s.bodies[0].shape,
+        Shape::Box {
+            min: [0.0; 3],
+            max: [0.01, 0.01, 0.005]
+        }
+    );
 }
