@@ -495,7 +495,7 @@ fn cases() -> Vec<Case> {
             "(TOML syntax)",
             &["duplicate", "aluminium"],
         ),
-        case("missing_spacing.toml", edit(b3, "spacing = 1.0e-3      # block.spacing", ""), "bodies[0].spacing", &["required key is missing"]),
+        case("missing_spacing.toml", edit(b3, "spacing = 1.0e-3      # block.spacing", ""), "bodies[0].spacing", &["required key is missing", "in the table at line 47"]),
         case(
             "missing_run.toml",
             edit(b3, "[run]\nend_time = 1.0e-4\noutput_interval = 1.0e-5\ncfl = 0.3          # run.cfl\nmax_steps = 1000000\n", ""),

@@ -57,7 +57,13 @@ fn schema_error(file: &Path, e: schema::SchemaError) -> Error {
         e.path
     };
     let message = if flat.starts_with("missing field") {
-        "required key is missing".to_string()
+        // The location is that of the table lacking the key (none for the top level).
+        match e.location {
+            Some((line, _)) if field.contains(['.', '[']) => {
+                format!("required key is missing (in the table at line {line})")
+            }
+            _ => "required key is missing".to_string(),
+        }
     } else if flat.starts_with("unknown field") {
         // serde: "unknown field `x`, expected one of `a`, `b`" / "expected `a` or `b`" /
         // "there are no fields".
