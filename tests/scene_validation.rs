@@ -234,14 +234,14 @@ fn every_shipped_scene_loads() {
         files.len() >= 7,
         "expected the shipped scenes, found {files:?}"
     );
+    let mut names = std::collections::HashMap::new();
     for f in &files {
         let s = scene::load(f).unwrap_or_else(|e| panic!("{} does not validate: {e}", f.display()));
         assert_eq!(s.file, *f);
-        assert_eq!(
-            Some(s.name.as_str()),
-            f.file_stem().and_then(|x| x.to_str()),
-            "name = file stem"
-        );
+        // Output goes to out/<name>/: two shipped scenes must not share a name.
+        if let Some(other) = names.insert(s.name.clone(), f.clone()) {
+            panic!("{} and {} share the name {:?}", other.display(), f.display(), s.name);
+        }
         for b in &s.bodies {
             assert!(!geometry::fill(&b.shape, b.spacing, s.dimension).is_empty());
         }
@@ -946,4 +946,30 @@ fn readme_example_validates() {
             max: [0.01, 0.01, 0.005]
         }
     );
+}
+
+/// Bad fixtures on disk: `load` names the path it was given.
+#[test]
+fn bad_fixture_files_name_their_path() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes_bad");
+    let expect: [(&str, &str, &[&str]); 2] = [
+        ("poisson_half.toml", "materials.steel.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
+        ("unknown_key.toml", "bodies[1].shape.raduis", &["unknown key `raduis`", "`radius`", "line 24"]),
+    ];
+    for (name, field, parts) in expect {
+        let path = dir.join(name);
+        let err = scene::load(&path).expect_err(name);
+        let shown = err.to_string();
+        match &err {
+            Error::Scene { file, field: f, message } => {
+                assert_eq!(file, &path);
+                assert_eq!(f, field, "{shown}");
+                assert!(shown.contains(&path.display().to_string()), "{shown}");
+                for p in parts {
+                    assert!(message.contains(p), "{shown} lacks {p:?}");
+                }
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
 }
