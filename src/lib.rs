@@ -8,6 +8,7 @@
 //! The solver is generic over the dimension `D` (2 or 3); stresses are always full symmetric
 //! 3×3 tensors so plane strain keeps σzz.
 
+pub mod analytical;
 pub mod error;
 pub mod kernel;
 pub mod material;

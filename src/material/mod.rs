@@ -59,59 +59,76 @@ impl Material {
         }
     }
 
-    /// Plane-stress update: finds Δε_zz so that σ_zz stays zero (the in-plane components of
-    /// `strain_increment` are given; its zz, yz and zx entries are ignored). Returns Δε_zz.
+    /// Plane-stress update: finds Δε_zz so that σ_zz after the step is zero (the in-plane
+    /// components xx, yy, xy of `strain_increment` are given; its zz, yz and zx entries are
+    /// ignored, Δε_yz = Δε_zx = 0). Returns Δε_zz.
+    ///
+    /// Elastic materials: the closed form Δε_zz = −(σ_zz + λ(Δε_xx + Δε_yy))/(λ + 2G).
+    /// Plastic materials: secant iteration on σ_zz(Δε_zz) = 0 with the 3D update as a black box
+    /// (either integrator), started from the elastic value and the elastic tangent λ + 2G, to
+    /// |σ_zz| ≤ 1e-13·(|σ|∞ + |De:Δε|∞) (at most 50 iterations; the tangent dσ_zz/dΔε_zz
+    /// lies in (0, λ + 2G], so the iteration converges). σ_zz is left as computed, not forced
+    /// to zero, so the residual stays visible.
+    ///
+    /// # Panics
+    /// If the material is plastic and `point` is `None` (a programming error, as in `update`).
     pub fn update_plane_stress(
         &self,
         stress: &mut SymTensor,
         strain_increment: &SymTensor,
-        mut point: Option<&mut PlasticPoint>,
+        point: Option<&mut PlasticPoint>,
     ) -> f64 {
         let e = self.elastic();
-        let (lambda, g) = (e.lame_lambda(), e.shear_modulus());
+        let (lambda, m) = (e.lame_lambda(), e.p_wave_modulus());
         let mut inc = *strain_increment;
         inc.0[3] = 0.0;
         inc.0[4] = 0.0;
-        // Elastic guess, exact for Hooke's law.
-        inc.0[2] = -(stress.0[2] + lambda * (inc.0[0] + inc.0[1])) / (lambda + 2.0 * g);
-        if !self.is_plastic() {
-            self.update(stress, &inc, None);
-            stress.0[2] = 0.0;
-            return inc.0[2];
-        }
-        // Plastic: secant iteration on σzz(Δε_zz) = 0 with the update as a black box.
+        // Elastic value, exact for Hooke's law.
+        inc.0[2] = -(stress.0[2] + lambda * (inc.0[0] + inc.0[1])) / m;
+        let point = match (self, point) {
+            (Material::Elastic(_), _) => {
+                self.update(stress, &inc, None);
+                return inc.0[2];
+            }
+            (Material::VonMises(_), p) => p.expect("plastic material needs a PlasticPoint"),
+        };
         let start_stress = *stress;
-        let start_point = point.as_deref().copied();
-        let trial = |dezz: f64, point: &mut Option<&mut PlasticPoint>| -> (SymTensor, Option<PlasticPoint>) {
+        let start_point = *point;
+        let trial = |dezz: f64| -> (SymTensor, PlasticPoint) {
             let mut s = start_stress;
             let mut p = start_point;
             let mut i = inc;
             i.0[2] = dezz;
-            self.update(&mut s, &i, p.as_mut());
-            let _ = point;
+            self.update(&mut s, &i, Some(&mut p));
             (s, p)
         };
+        let amax = |t: &SymTensor| t.0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let tol = 1e-13 * (amax(&start_stress) + amax(&e.stress_increment(&inc))) + f64::MIN_POSITIVE;
         let mut x0 = inc.0[2];
-        let (mut s0, mut p0) = trial(x0, &mut point);
-        let mut x1 = x0 - s0.0[2] / (lambda + 2.0 * g);
-        let scale = e.youngs_modulus * 1e-14 + start_stress.norm() * 1e-14;
-        for _ in 0..30 {
-            if s0.0[2].abs() <= scale {
+        let (mut s0, mut p0) = trial(x0);
+        let mut x1 = x0 - s0.0[2] / m;
+        for _ in 0..50 {
+            if s0.0[2].abs() <= tol {
                 break;
             }
-            let (s1, p1) = trial(x1, &mut point);
+            let (s1, p1) = trial(x1);
             let denom = s1.0[2] - s0.0[2];
-            let x2 = if denom.abs() > 0.0 { x1 - s1.0[2] * (x1 - x0) / denom } else { x1 };
-            x0 = x1;
-            s0 = s1;
-            p0 = p1;
-            x1 = x2;
+            let secant = x1 - s1.0[2] * (x1 - x0) / denom;
+            // Fall back to the elastic tangent where the secant is undefined.
+            let x2 = if secant.is_finite() { secant } else { x1 - s1.0[2] / m };
+            if s1.0[2].abs() <= s0.0[2].abs() {
+                (x0, s0, p0) = (x1, s1, p1);
+                x1 = x2;
+            } else {
+                // Keep the best iterate as x0; try from the secant point again.
+                x1 = x2;
+            }
+            if x1 == x0 {
+                break;
+            }
         }
         *stress = s0;
-        stress.0[2] = 0.0;
-        if let (Some(dst), Some(src)) = (point, p0) {
-            *dst = src;
-        }
+        *point = p0;
         x0
     }
 }
