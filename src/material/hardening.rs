@@ -23,6 +23,8 @@ impl Hardening {
     #[inline]
     pub fn flow_stress(&self, yield_stress: f64, plastic_strain_eq: f64) -> f64 {
         match *self {
+            // Virgin points (most of a body) skip the `powf`.
+            Hardening::Power { .. } if plastic_strain_eq == 0.0 => yield_stress,
             Hardening::Power { c, n } => yield_stress * (1.0 + plastic_strain_eq / c).powf(1.0 / n),
             Hardening::Linear { modulus } => yield_stress + modulus * plastic_strain_eq,
             Hardening::Perfect => yield_stress,
