@@ -466,3 +466,40 @@ fn rigid_rotation_keeps_invariants() {
         }
     }
 }
+
+/// Accuracy on the non-proportional tension+shear path (no closed form): both integrators
+/// against radial return at Δε = 1e-4 e_y (its own error there is ~1e-4 of the one at 1 e_y,
+/// first order), final stress and ε̄p, every law.
+///
+/// Expected: off a proportional path both integrators are first order (backward Euler and
+/// forward Euler), so the fitted order over Δε/e_y ∈ {0.3 … 0.01} is ≥ 0.8 for both; the Dp
+/// matrix is also exact no longer for linear and perfect hardening. Printed: the error table.
+#[test]
+fn non_proportional_path_first_order_for_both() {
+    let steps = [1.0, 0.3, 0.1, 0.03, 0.01];
+    for (name, law) in LAWS {
+        let rr = vm(law, PlasticIntegrator::RadialReturn);
+        let ey = uniaxial::uniaxial_strain_yield_strain(&rr);
+        let reference = *drive(&Material::VonMises(rr), &non_proportional_path(&rr), 1e-4 * ey).last().unwrap();
+        eprintln!("tension+shear path, {name}: final-state error |Δσ|∞/σy (|Δε̄p|/e_y)");
+        eprintln!("  Δε/e_y   Dp matrix               radial return");
+        let mut errs = [Vec::new(), Vec::new()];
+        for &step in &steps {
+            let mut line = format!("  {step:5.2}");
+            for (k, integrator) in INTEGRATORS.iter().enumerate() {
+                let m = vm(law, *integrator);
+                let last = *drive(&Material::VonMises(m), &non_proportional_path(&m), step * ey).last().unwrap();
+                let es = amax(&(last.stress - reference.stress)) / SY;
+                let ep = (last.plastic_strain_eq - reference.plastic_strain_eq).abs() / ey;
+                line += &format!("    {es:.3e} ({ep:.3e})");
+                errs[k].push(es);
+            }
+            eprintln!("{line}");
+        }
+        for (k, integrator) in INTEGRATORS.iter().enumerate() {
+            let slope = loglog_slope(&steps[1..], &errs[k][1..]);
+            eprintln!("  fitted order {integrator:?}: {slope:.3}");
+            assert!(slope >= 0.8, "{name} {integrator:?}: order {slope}");
+        }
+    }
+}
