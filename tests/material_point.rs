@@ -503,3 +503,26 @@ fn non_proportional_path_first_order_for_both() {
         }
     }
 }
+
+/// The driver with an elastic material (no plastic state): uniaxial stress gives σ = Eε with
+/// lateral strains −νε (3D and plane stress), uniaxial strain σ_xx = (λ+2G)ε, σ_lat = λε —
+/// Hooke's law, so to the mixed-control tolerance (asserted 1e-10 relative).
+#[test]
+fn driver_with_elastic_material_is_hooke() {
+    let el = Elastic { density: 2700.0, youngs_modulus: E, poisson_ratio: 0.3 };
+    let mat = Material::Elastic(el);
+    let e = 3e-3;
+    for path in [StrainPath::UniaxialStress(vec![e, -e]), StrainPath::PlaneStressUniaxial(vec![e, -e])] {
+        for p in drive(&mat, &path, 1e-4).iter().skip(1) {
+            let x = p.strain.0[0];
+            assert!((p.stress.0[0] - E * x).abs() < 1e-10 * E * e, "{path:?}");
+            assert!(amax(&SymTensor::new(0.0, p.stress.0[1], p.stress.0[2], p.stress.0[3], p.stress.0[4], p.stress.0[5])) < 1e-10 * E * e);
+            assert!((p.strain.0[1] + 0.3 * x).abs() < 1e-10 * e && (p.strain.0[2] + 0.3 * x).abs() < 1e-10 * e);
+        }
+    }
+    for p in drive(&mat, &StrainPath::UniaxialStrain(vec![e]), 1e-4).iter().skip(1) {
+        let x = p.strain.0[0];
+        assert!((p.stress.0[0] - el.p_wave_modulus() * x).abs() < 1e-10 * E * e);
+        assert!((p.stress.0[1] - el.lame_lambda() * x).abs() < 1e-10 * E * e);
+    }
+}

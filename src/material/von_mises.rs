@@ -148,7 +148,7 @@ impl VonMises {
         let s_tr = trial.deviator();
         let q_tr = (1.5 * s_tr.ddot(&s_tr)).sqrt();
         let p = point.plastic_strain_eq;
-        let sy = self.flow_stress(p);
+        let (sy, h) = self.hardening.flow_stress_and_modulus(self.yield_stress, p);
         let f_tr = q_tr - sy;
         if f_tr <= 0.0 {
             *stress = trial;
@@ -158,7 +158,7 @@ impl VonMises {
         let dgamma = match self.hardening {
             Hardening::Linear { modulus } => f_tr / (3.0 * g + modulus),
             Hardening::Perfect => f_tr / (3.0 * g),
-            Hardening::Power { .. } => self.power_law_return(q_tr, p, f_tr, g),
+            Hardening::Power { .. } => self.power_law_return(q_tr, p, f_tr, h, g),
         };
         *stress = trial - s_tr * (3.0 * g * dgamma / q_tr);
         point.plastic_strain_eq = p + dgamma;
@@ -169,10 +169,11 @@ impl VonMises {
     /// r(Δγ) = q_tr − 3GΔγ − σ_Y(ε̄p + Δγ) is decreasing and convex with r(0) = f_tr > 0 and
     /// r(f_tr/3G) ≤ 0, so Newton from 0 increases monotonically onto the root without
     /// overshoot; the bracket [0, f_tr/3G] with bisection guards against round-off anyway.
-    fn power_law_return(&self, q_tr: f64, p: f64, f_tr: f64, g: f64) -> f64 {
+    /// The first Newton step, f_tr/(3G + H'(ε̄p)), uses the H' the caller already has.
+    fn power_law_return(&self, q_tr: f64, p: f64, f_tr: f64, h0: f64, g: f64) -> f64 {
         let g3 = 3.0 * g;
         let (mut lo, mut hi) = (0.0, f_tr / g3);
-        let mut x = 0.0;
+        let mut x = f_tr / (g3 + h0);
         for _ in 0..60 {
             let (sy, h) = self.hardening.flow_stress_and_modulus(self.yield_stress, p + x);
             let r = q_tr - g3 * x - sy;
