@@ -1,3 +1,4 @@
 //! Closed-form solutions shared by the tests and the reports.
 
 pub mod cantilever;
+pub mod uniaxial;
