@@ -13,5 +13,6 @@ pub mod kernel;
 pub mod material;
 pub mod math;
 pub mod neighbours;
+pub mod output;
 
 pub use error::{Error, Result};

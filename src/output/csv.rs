@@ -1,0 +1,182 @@
+//! Spreadsheet output: the energy history (`energy.csv`) and probe histories (`probes.csv`).
+//!
+//! Both are plain comma-separated files with one header line, SI units in the column names, and
+//! are flushed after every row (energy) or every output time (probes), so they can be plotted
+//! while the run goes on and survive an interrupted run. Numbers are printed with the shortest
+//! digits that read back to the same f64: plain decimals for 1e-4 ≤ |v| < 1e15 and zero,
+//! scientific notation (`1.5e-7`) otherwise; non-finite values as `NaN`, `inf`, `-inf`.
+//!
+//! **2D runs:** energies and work are per metre of thickness (J/m), although the columns say `J`;
+//! stresses and strains are the full 3D components (plane strain keeps σzz).
+
+use crate::error::{Error, Result};
+use crate::math::SymTensor;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// Header of `energy.csv`.
+pub const ENERGY_COLUMNS: [&str; 8] = [
+    "time_s",
+    "kinetic_J",
+    "strain_energy_J",
+    "plastic_dissipation_J",
+    "viscous_dissipation_J",
+    "contact_energy_J",
+    "external_work_J",
+    "balance_error",
+];
+
+/// Header of `probes.csv`.
+pub const PROBE_COLUMNS: [&str; 26] = [
+    "time_s", "probe", "particle", "x_m", "y_m", "z_m", "ux_m", "uy_m", "uz_m", "vx", "vy", "vz", "sxx_Pa", "syy_Pa",
+    "szz_Pa", "syz_Pa", "szx_Pa", "sxy_Pa", "exx", "eyy", "ezz", "eyz", "ezx", "exy", "eqps", "von_mises_Pa",
+];
+
+/// One row of the energy history (J, or J/m in 2D).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyRecord {
+    /// Simulated time (s).
+    pub time: f64,
+    pub kinetic: f64,
+    /// Recoverable (elastic) strain energy.
+    pub strain_energy: f64,
+    /// Energy dissipated by plastic flow, ∫ σ : ε̇ᵖ.
+    pub plastic_dissipation: f64,
+    /// Energy dissipated by artificial viscosity and damping.
+    pub viscous_dissipation: f64,
+    /// Energy stored in contact penalty springs.
+    pub contact_energy: f64,
+    /// Work done on the system by loads and prescribed motions.
+    pub external_work: f64,
+    /// Energy balance error as computed by the solver (dimensionless, relative).
+    pub balance_error: f64,
+}
+
+/// Writes `energy.csv`, one flushed row per call.
+pub struct EnergyWriter {
+    path: PathBuf,
+    w: csv::Writer<File>,
+}
+
+impl EnergyWriter {
+    /// Creates (truncates) the file and writes the header.
+    pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
+        let path = path.into();
+        let mut w = csv::Writer::from_path(&path).map_err(|e| csv_error(&path, e))?;
+        w.write_record(ENERGY_COLUMNS).map_err(|e| csv_error(&path, e))?;
+        w.flush().map_err(|e| Error::io(&path, e))?;
+        Ok(EnergyWriter { path, w })
+    }
+
+    pub fn write(&mut self, r: &EnergyRecord) -> Result<()> {
+        let row = [
+            r.time,
+            r.kinetic,
+            r.strain_energy,
+            r.plastic_dissipation,
+            r.viscous_dissipation,
+            r.contact_energy,
+            r.external_work,
+            r.balance_error,
+        ];
+        self.w.write_record(row.iter().map(|&v| number(v))).map_err(|e| csv_error(&self.path, e))?;
+        self.w.flush().map_err(|e| Error::io(&self.path, e))
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// The state of one probed particle at one output time.
+#[derive(Clone, Copy, Debug)]
+pub struct ProbeSample<'a> {
+    /// Probe name from the scene.
+    pub probe: &'a str,
+    /// Index of the particle nearest the probe point.
+    pub particle: usize,
+    /// Current position (m), z = 0 in 2D.
+    pub position: [f64; 3],
+    /// Displacement from the initial position (m).
+    pub displacement: [f64; 3],
+    /// Velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Cauchy stress (Pa).
+    pub stress: SymTensor,
+    /// Strain, tensor components (shears are ε_ij, not engineering γ_ij = 2ε_ij).
+    pub strain: SymTensor,
+    /// Equivalent plastic strain ε̄ᵖ.
+    pub eqps: f64,
+}
+
+/// Writes `probes.csv`: one row per probe per output time, flushed after each output time.
+/// The von Mises column is computed here from the stress.
+pub struct ProbeWriter {
+    path: PathBuf,
+    w: csv::Writer<File>,
+}
+
+impl ProbeWriter {
+    /// Creates (truncates) the file and writes the header.
+    pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
+        let path = path.into();
+        let mut w = csv::Writer::from_path(&path).map_err(|e| csv_error(&path, e))?;
+        w.write_record(PROBE_COLUMNS).map_err(|e| csv_error(&path, e))?;
+        w.flush().map_err(|e| Error::io(&path, e))?;
+        Ok(ProbeWriter { path, w })
+    }
+
+    /// Writes one row per sample at `time` (s), then flushes.
+    pub fn write(&mut self, time: f64, samples: &[ProbeSample<'_>]) -> Result<()> {
+        for s in samples {
+            let mut row: Vec<String> = Vec::with_capacity(PROBE_COLUMNS.len());
+            row.push(number(time));
+            row.push(s.probe.to_owned());
+            row.push(s.particle.to_string());
+            for v in s.position.iter().chain(&s.displacement).chain(&s.velocity).chain(&s.stress.0).chain(&s.strain.0) {
+                row.push(number(*v));
+            }
+            row.push(number(s.eqps));
+            row.push(number(s.stress.von_mises()));
+            self.w.write_record(&row).map_err(|e| csv_error(&self.path, e))?;
+        }
+        self.w.flush().map_err(|e| Error::io(&self.path, e))
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Shortest round-trip text of `v`: plain decimal in a readable range, scientific outside it.
+fn number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(path, io),
+        other => Error::Output(format!("{}: {:?}", path.display(), other)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip() {
+        for v in [0.0, -0.0, 1.0, 0.1, 1.0 / 3.0, 2.5e-7, -7.1e20, 1e-4, 123456.789, f64::MIN_POSITIVE] {
+            let s = number(v);
+            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+        }
+        assert_eq!(number(2.5e-7), "2.5e-7");
+        assert_eq!(number(0.5), "0.5");
+        assert_eq!(number(f64::NAN), "NaN");
+    }
+}

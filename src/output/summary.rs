@@ -1,0 +1,170 @@
+//! Run summary (`summary.json`): what ran, how long it took, where the time went and how it
+//! ended — the record to compare runs, machines and thread counts by.
+//!
+//! Example (abridged):
+//!
+//! ```json
+//! {
+//!   "scene": "uniaxial_cube_linear",
+//!   "dimension": 3,
+//!   "particles": 8000,
+//!   "steps": 12000,
+//!   "simulated_time_s": 0.001,
+//!   "wall_time_s": 41.2,
+//!   "particle_steps_per_second": 2330097.08,
+//!   "final_energy_balance_error": 0.0012,
+//!   "threads": 2,
+//!   "version": "0.1.0",
+//!   "neighbour_mean_count": 56.3,
+//!   "stage_time_s": { "neighbour_search": 3.1, "velocity_gradient": 9.0, "constitutive_update": 6.2,
+//!                     "forces": 17.5, "integration": 2.0, "output": 3.4 },
+//!   "status": "completed"
+//! }
+//! ```
+//!
+//! `status` is `"completed"` or `"unstable: <diagnosis>"`. Non-finite numbers (e.g. the balance
+//! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
+//! thickness.
+
+use crate::error::{Error, Result};
+use serde::{Serialize, Serializer};
+use std::path::Path;
+use std::time::Duration;
+
+/// The stages of one time step, as timed by the solver.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    NeighbourSearch,
+    VelocityGradient,
+    ConstitutiveUpdate,
+    Forces,
+    Integration,
+    Output,
+}
+
+/// Accumulated wall time per stage (s). Serialised as a map keyed by the snake_case stage name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StageTimes {
+    pub neighbour_search: f64,
+    pub velocity_gradient: f64,
+    pub constitutive_update: f64,
+    pub forces: f64,
+    pub integration: f64,
+    pub output: f64,
+}
+
+impl StageTimes {
+    /// Adds `d` to `stage`.
+    #[inline]
+    pub fn add(&mut self, stage: Stage, d: Duration) {
+        *self.get_mut(stage) += d.as_secs_f64();
+    }
+
+    pub fn get_mut(&mut self, stage: Stage) -> &mut f64 {
+        match stage {
+            Stage::NeighbourSearch => &mut self.neighbour_search,
+            Stage::VelocityGradient => &mut self.velocity_gradient,
+            Stage::ConstitutiveUpdate => &mut self.constitutive_update,
+            Stage::Forces => &mut self.forces,
+            Stage::Integration => &mut self.integration,
+            Stage::Output => &mut self.output,
+        }
+    }
+
+    /// Sum over all stages (s).
+    pub fn total(&self) -> f64 {
+        self.neighbour_search + self.velocity_gradient + self.constitutive_update + self.forces + self.integration + self.output
+    }
+}
+
+/// How the run ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    Completed,
+    /// Stopped because the state went unstable; the diagnosis says what and where.
+    Unstable(String),
+}
+
+impl Serialize for RunStatus {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            RunStatus::Completed => s.serialize_str("completed"),
+            RunStatus::Unstable(d) => s.serialize_str(&format!("unstable: {d}")),
+        }
+    }
+}
+
+/// The contents of `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub scene: String,
+    pub dimension: usize,
+    pub particles: usize,
+    pub steps: u64,
+    pub simulated_time_s: f64,
+    pub wall_time_s: f64,
+    /// particles × steps / wall time.
+    pub particle_steps_per_second: f64,
+    pub final_energy_balance_error: f64,
+    pub threads: usize,
+    /// sphsolid version (`CARGO_PKG_VERSION`).
+    pub version: String,
+    pub neighbour_mean_count: f64,
+    pub stage_time_s: StageTimes,
+    pub status: RunStatus,
+}
+
+impl Summary {
+    /// A summary with the rate derived from `particles`, `steps` and `wall_time_s`, the crate
+    /// version and the current rayon thread count filled in; the remaining fields are set by the
+    /// caller (they start at zero / `Completed`).
+    pub fn new(scene: impl Into<String>, dimension: usize, particles: usize, steps: u64, wall_time_s: f64) -> Self {
+        let rate = if wall_time_s > 0.0 { particles as f64 * steps as f64 / wall_time_s } else { 0.0 };
+        Summary {
+            scene: scene.into(),
+            dimension,
+            particles,
+            steps,
+            simulated_time_s: 0.0,
+            wall_time_s,
+            particle_steps_per_second: rate,
+            final_energy_balance_error: 0.0,
+            threads: rayon::current_num_threads(),
+            version: env!("CARGO_PKG_VERSION").to_owned(),
+            neighbour_mean_count: 0.0,
+            stage_time_s: StageTimes::default(),
+            status: RunStatus::Completed,
+        }
+    }
+
+    /// Writes the summary as pretty-printed JSON at `path` (temporary file + rename).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let mut text = serde_json::to_string_pretty(self).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
+        text.push('\n');
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_json_has_every_key_and_status_text() {
+        let mut s = Summary::new("cube", 3, 1000, 50, 2.0);
+        s.stage_time_s.add(Stage::Forces, Duration::from_millis(1500));
+        s.status = RunStatus::Unstable("particle 7 velocity NaN".into());
+        s.final_energy_balance_error = f64::NAN;
+        let v: serde_json::Value = serde_json::from_str(&serde_json::to_string_pretty(&s).unwrap()).unwrap();
+        assert_eq!(v["particle_steps_per_second"], 25000.0);
+        assert_eq!(v["stage_time_s"]["forces"], 1.5);
+        assert_eq!(v["status"], "unstable: particle 7 velocity NaN");
+        assert!(v["final_energy_balance_error"].is_null());
+        assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+        for key in ["neighbour_search", "velocity_gradient", "constitutive_update", "forces", "integration", "output"] {
+            assert!(v["stage_time_s"][key].is_number(), "{key}");
+        }
+    }
+}
