@@ -31,20 +31,28 @@ impl<const D: usize> CellGrid<D> {
         let n = positions.len();
         let mut lo = Vector::<D>::repeat(f64::INFINITY);
         let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
+        // Bounding box of the finite positions only: a particle at ±inf or NaN (a run gone
+        // unstable) would otherwise make the box infinite and the cell-size loop below endless.
+        // Such a particle is clamped into a border cell and, its distances being inf or NaN,
+        // has no neighbours.
         for p in positions {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
+            if p.iter().all(|v| v.is_finite()) {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
         }
-        if n == 0 {
+        if !(0..D).all(|k| lo[k] <= hi[k]) {
             lo = Vector::<D>::zeros();
             hi = lo;
         }
+        // hi − lo can still overflow to inf for finite coordinates of opposite sign near f64::MAX.
+        let extent: [f64; D] = std::array::from_fn(|k| (hi[k] - lo[k]).min(f64::MAX));
         // Slightly larger than the radius: floor() of the cell coordinate can then never put two
         // particles closer than `radius` two cells apart through round-off.
         let mut cell_size = radius * (1.0 + 1e-9);
         let max_cells = 4.0 * n as f64 + 64.0;
         loop {
-            let cells: f64 = (0..D).map(|k| ((hi[k] - lo[k]) / cell_size).floor() + 1.0).product();
+            let cells: f64 = (0..D).map(|k| (extent[k] / cell_size).floor() + 1.0).product();
             if cells <= max_cells {
                 break;
             }
@@ -53,7 +61,7 @@ impl<const D: usize> CellGrid<D> {
         let inv_cell_size = 1.0 / cell_size;
         let mut dims = [1usize; D];
         for k in 0..D {
-            dims[k] = ((hi[k] - lo[k]) * inv_cell_size).floor() as usize + 1;
+            dims[k] = (extent[k] * inv_cell_size).floor() as usize + 1;
         }
         let mut strides = [1usize; D];
         for k in 1..D {
