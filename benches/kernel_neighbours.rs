@@ -1,1 +1,81 @@
-fn main() {}
+//! Throughput of the two innermost pieces of every time step:
+//!
+//! * kernel evaluation: W(r) and ∇W for 100 k pair distances spread over the support, 3D, both
+//!   kernels (elements/s = pair evaluations per second);
+//! * neighbour search on 100 k particles (a 47³ cubic lattice, spacing dx) with radius 2.4·dx,
+//!   the scenes' h/dx: the cell grid build alone, the neighbour-list gather alone, and both.
+//!   The mean neighbour count is printed to stderr (56 in the interior of such a lattice, 53.1 over all of it).
+//!
+//! Run with `cargo bench --bench kernel_neighbours`; the thread count is rayon's default
+//! (set `RAYON_NUM_THREADS` to compare).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use sphsolid::kernel::{Kernel, KernelKind};
+use sphsolid::math::Vector;
+use sphsolid::neighbours::CellGrid;
+
+fn kernel_evaluation(c: &mut Criterion) {
+    let h = 2.4e-3;
+    let n = 100_000;
+    // Pair separations with r spread over [0, 1.05h] along varying directions.
+    let pairs: Vec<(Vector<3>, f64)> = (0..n)
+        .map(|i| {
+            let t = i as f64 / n as f64;
+            let r = 1.05 * h * t;
+            let (a, b) = (7.0 * t, 13.0 * t);
+            let x = Vector::<3>::new(a.sin() * b.cos(), a.sin() * b.sin(), a.cos()) * r;
+            (x, r)
+        })
+        .collect();
+    let mut group = c.benchmark_group("kernel");
+    group.throughput(Throughput::Elements(n as u64));
+    for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+        let k = Kernel::<3>::new(kind, h);
+        group.bench_function(format!("{kind:?}/w"), |b| {
+            b.iter(|| pairs.iter().map(|(_, r)| k.w(*r)).sum::<f64>())
+        });
+        group.bench_function(format!("{kind:?}/gradient"), |b| {
+            b.iter(|| pairs.iter().fold(Vector::<3>::zeros(), |acc, (x, r)| acc + k.gradient(x, *r)))
+        });
+    }
+    group.finish();
+}
+
+fn lattice(side: usize, dx: f64) -> Vec<Vector<3>> {
+    let mut p = Vec::with_capacity(side * side * side);
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                p.push(Vector::<3>::new(i as f64 * dx, j as f64 * dx, k as f64 * dx));
+            }
+        }
+    }
+    p
+}
+
+fn neighbour_search(c: &mut Criterion) {
+    let dx = 1e-3;
+    let radius = 2.4 * dx;
+    let pts = lattice(47, dx);
+    let n = pts.len();
+    let list = CellGrid::build(&pts, radius).neighbour_list(&pts, radius);
+    eprintln!(
+        "neighbour search: {n} particles (47³ lattice), radius 2.4·dx, mean neighbour count {:.2}, {} threads",
+        list.mean_count(),
+        rayon::current_num_threads()
+    );
+
+    let mut group = c.benchmark_group("neighbours_3d_100k");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function("grid_build", |b| b.iter(|| CellGrid::build(black_box(&pts), radius)));
+    let grid = CellGrid::build(&pts, radius);
+    group.bench_function("neighbour_list", |b| b.iter(|| grid.neighbour_list(black_box(&pts), radius)));
+    group.bench_function("build_and_list", |b| {
+        b.iter(|| CellGrid::build(black_box(&pts), radius).neighbour_list(&pts, radius))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kernel_evaluation, neighbour_search);
+criterion_main!(benches);
