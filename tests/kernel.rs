@@ -299,7 +299,8 @@ fn cubic_spline_is_c1_at_one_half() {
     }
 }
 
-/// The constants C of DESIGN §2, literally.
+/// The constants C of DESIGN §2, literally, and W(0) = C·2/3: 1D exactly, 2D/3D to 1e-12
+/// relative (the code may group the π and h factors differently, costing a few ulps).
 #[test]
 fn cubic_spline_constants_are_the_papers() {
     use std::f64::consts::PI;

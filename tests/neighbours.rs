@@ -157,13 +157,14 @@ fn grid_matches_brute_force<const D: usize>(seed: u64) {
     assert_same_sets(&grid, &reference, &format!("{D}D"));
 }
 
-/// Grid and brute force give the same neighbour sets for ≈ 7600 particles in 2D.
+/// Grid and brute force give exactly the same neighbour sets for ≈ 7600 particles in 2D (no
+/// tolerance: both searches use the same distance function, see the file's doc).
 #[test]
 fn cell_grid_matches_brute_force_2d() {
     grid_matches_brute_force::<2>(1);
 }
 
-/// Grid and brute force give the same neighbour sets for ≈ 7200 particles in 3D.
+/// Grid and brute force give exactly the same neighbour sets for ≈ 7200 particles in 3D.
 #[test]
 fn cell_grid_matches_brute_force_3d() {
     grid_matches_brute_force::<3>(2);
@@ -216,7 +217,7 @@ fn result_is_identical_with_one_and_two_threads() {
 }
 
 /// A particle far outside the cloud (as after an escape) makes the grid enlarge its cells to
-/// bound their number; the neighbour sets must still be exact.
+/// bound their number; the neighbour sets must still equal brute force exactly.
 #[test]
 fn far_outlier_enlarges_cells_without_losing_neighbours() {
     fn check<const D: usize>(seed: u64) {
@@ -252,15 +253,16 @@ fn non_finite_positions_do_not_hang_the_grid() {
         pts.push(bad);
         let grid = CellGrid::build(&pts, R).neighbour_list(&pts, R);
         assert_same_sets(&grid, &brute_force::neighbour_list(&pts, R), &format!("{D}D non-finite"));
-        for i in pts.len() - 5..pts.len() {
-            assert!(grid.of(i).is_empty(), "{D}D: particle {i} at {:?}", pts[i]);
+        let first_bad = pts.len() - 5;
+        for (i, p) in pts.iter().enumerate().skip(first_bad) {
+            assert!(grid.of(i).is_empty(), "{D}D: particle {i} at {p:?}");
         }
     }
     check::<2>(7);
     check::<3>(8);
 }
 
-/// An empty set of particles and a single particle are valid inputs with no neighbours.
+/// An empty set of particles and a single particle are valid inputs with no neighbours (exact).
 #[test]
 fn empty_and_single_particle() {
     let none: Vec<Vector<3>> = Vec::new();
