@@ -19,6 +19,7 @@ pub mod material;
 pub mod math;
 pub mod monitor;
 pub mod neighbours;
+pub mod output;
 pub mod particles;
 pub mod scene;
 pub mod simulation;
