@@ -8,10 +8,11 @@ fn main() {
     let dx: f64 = a[1].parse().unwrap();
     let art = a[2] == "1";
     let corr = a[3] == "1";
+    let alpha: f64 = a[4].parse().unwrap();
     let scene = Scene {
         file: PathBuf::from("x"), name: "x".into(), dimension: 2, plane: PlaneMode::Strain,
         run: RunControl { end_time: 1.0, output_interval: 1.0, cfl: 0.3, dt: None, allow_unstable_dt: false, damping: 0.0, max_steps: u64::MAX },
-        sph: SphSettings { kernel: KernelKind::CubicSpline, support_ratio: 2.4, gradient_correction: corr, skin: 0.1, artificial_viscosity: None,
+        sph: SphSettings { kernel: KernelKind::CubicSpline, support_ratio: 2.4, gradient_correction: corr, skin: 0.1, artificial_viscosity: if alpha > 0.0 { Some(ArtificialViscosity { alpha, beta: 0.0 }) } else { None },
             artificial_stress: if art { Some(ArtificialStress { epsilon: 0.3, exponent: 4.0 }) } else { None } },
         contact: Contact { model: ContactModel::None, stiffness: 1.0 },
         material_names: vec!["m".into()],

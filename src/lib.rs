@@ -22,6 +22,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod scene;
+pub mod run;
 pub mod simulation;
 
 pub use error::{Error, Result};

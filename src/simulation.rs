@@ -12,6 +12,7 @@ use crate::material::{Material, PlasticPoint};
 use crate::math::{embed_matrix, in_plane, Matrix, SymTensor, Vector};
 use crate::monitor::{EnergyAccount, EnergyReport};
 use crate::neighbours::{CellGrid, NeighbourList};
+use crate::output::StageTimes;
 use crate::particles::Particles;
 use crate::scene::{geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Scene};
 use crate::{Error, Result};
@@ -28,17 +29,6 @@ pub struct BodyState {
     pub rigid: bool,
     /// Plastic state per particle (indexed from `range.start`); empty for elastic and rigid bodies.
     pub plastic: Vec<PlasticPoint>,
-}
-
-/// Seconds spent in each stage, summed over the run.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct StageTimes {
-    pub neighbour_search: f64,
-    pub velocity_gradient: f64,
-    pub constitutive_update: f64,
-    pub forces: f64,
-    pub integration: f64,
-    pub output: f64,
 }
 
 /// A boundary condition's particles and its latest reaction.

@@ -42,7 +42,7 @@ pub struct EnergyRecord {
     pub strain_energy: f64,
     /// Energy dissipated by plastic flow, ∫ σ : ε̇ᵖ.
     pub plastic_dissipation: f64,
-    /// Energy dissipated by artificial viscosity and damping.
+    /// Energy taken by the numerical terms (artificial viscosity, artificial stress) and damping.
     pub viscous_dissipation: f64,
     /// Energy stored in contact penalty springs.
     pub contact_energy: f64,

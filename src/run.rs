@@ -1,0 +1,246 @@
+//! A whole run: the time loop around [`Simulation::step`], snapshots, energy and probe
+//! histories, boundary reactions, the progress bar and `summary.json`. A run that goes unstable
+//! stops with a diagnosis; everything written before stays (the last good snapshot).
+
+use crate::math::Vector;
+use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, Summary};
+use crate::scene::Scene;
+use crate::simulation::Simulation;
+use crate::{Error, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// How to run a scene.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output folder (created; files in it are overwritten).
+    pub out_dir: PathBuf,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// What a finished (or stopped) run reports.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub summary: Summary,
+    pub out_dir: PathBuf,
+}
+
+/// Runs a validated scene to its end time, writing results to `options.out_dir`.
+/// Nothing is written if the scene is refused at set-up. Returns `Error::Unstable` (after
+/// writing the summary) if the run goes unstable.
+pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
+    match scene.dimension {
+        2 => run_in::<2>(scene, options),
+        3 => run_in::<3>(scene, options),
+        d => Err(Error::scene(&scene.file, "dimension", format!("{d}: must be 2 or 3"))),
+    }
+}
+
+fn pad<const D: usize>(v: &Vector<D>) -> [f64; 3] {
+    let mut a = [0.0; 3];
+    for k in 0..D {
+        a[k] = v[k];
+    }
+    a
+}
+
+struct Histories {
+    energy: crate::output::EnergyWriter,
+    probes: crate::output::ProbeWriter,
+    probe_particles: Vec<(String, usize)>,
+    reactions: csv::Writer<std::fs::File>,
+}
+
+fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
+    let wall = Instant::now();
+    let mut sim = Simulation::<D>::new(scene)?;
+    let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
+    let reactions_path = out.path().join("reactions.csv");
+    let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;
+    reactions
+        .write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"])
+        .map_err(|e| Error::Output(e.to_string()))?;
+    let mut hist = Histories {
+        energy: out.energy_writer()?,
+        probes: out.probe_writer()?,
+        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.nearest_particle(&p.point))).collect(),
+        reactions,
+    };
+    let mut out = out;
+
+    let end = scene.run.end_time;
+    let interval = scene.run.output_interval;
+    let progress = if options.quiet {
+        ProgressBar::hidden()
+    } else {
+        let pb = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4));
+        pb.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% t = {msg} ETA {eta}")
+                .unwrap()
+                .progress_chars("=> "),
+        );
+        pb.set_prefix(scene.name.clone());
+        pb
+    };
+    if !options.quiet {
+        eprintln!(
+            "{}: {}D, {} particles ({} with ghosts), h = {:.3e} m, {} neighbours on average, stable Δt = {:.3e} s",
+            scene.name,
+            D,
+            sim.n_real,
+            sim.particles.len(),
+            sim.kernel.support_radius,
+            sim.mean_neighbours().round(),
+            sim.stable_time_step()
+        );
+    }
+
+    write_output(&mut sim, &mut out, &mut hist)?;
+    let mut next_output = interval;
+    let mut status = RunStatus::Completed;
+    let mut failure = None;
+    let step_start = Instant::now();
+    let eps = 1e-12 * end;
+    while sim.time < end - eps {
+        if sim.steps >= scene.run.max_steps {
+            let d = format!("reached run.max_steps = {} before the end time", scene.run.max_steps);
+            status = RunStatus::Unstable(d.clone());
+            failure = Some(Error::Unstable { step: sim.steps, time: sim.time, diagnosis: d });
+            break;
+        }
+        let target = next_output.min(end);
+        if let Err(e) = sim.step(target - sim.time) {
+            status = RunStatus::Unstable(e.to_string());
+            failure = Some(e);
+            break;
+        }
+        if sim.time >= target - eps {
+            if let Err(e) = sim.check_health() {
+                status = RunStatus::Unstable(e.to_string());
+                failure = Some(e);
+                break;
+            }
+            let t0 = Instant::now();
+            write_output(&mut sim, &mut out, &mut hist)?;
+            sim.stage_times.output += t0.elapsed().as_secs_f64();
+            next_output += interval;
+        }
+        if sim.steps % 16 == 0 {
+            let rate = sim.n_real as f64 * sim.steps as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            progress.set_position(((sim.time / end) * 1000.0) as u64);
+            progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time, sim.steps, rate));
+        }
+    }
+    progress.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    let step_s = step_start.elapsed().as_secs_f64();
+    let report = sim.energy_report();
+    let mut summary = Summary::new(scene.name.clone(), D, sim.n_real, sim.steps, wall_s);
+    summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real as f64 * sim.steps as f64 / step_s } else { 0.0 };
+    summary.simulated_time_s = sim.time;
+    summary.final_energy_balance_error = report.balance_error;
+    summary.neighbour_mean_count = sim.mean_neighbours();
+    summary.stage_time_s = sim.stage_times;
+    summary.status = status;
+    out.write_summary(&summary)?;
+    if !options.quiet {
+        eprintln!(
+            "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
+            scene.name,
+            sim.steps,
+            sim.time,
+            wall_s,
+            summary.particle_steps_per_second,
+            report.balance_error,
+            out.path().display()
+        );
+    }
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(RunResult { summary, out_dir: out.path().to_path_buf() }),
+    }
+}
+
+/// A snapshot, an energy row, the probes and the boundary reactions at the current time.
+fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
+    let n = sim.n_real;
+    let r = sim.energy_report();
+    let p = &sim.particles;
+    let points: Vec<[f64; 3]> = p.position[..n].iter().map(pad).collect();
+    let velocity: Vec<[f64; 3]> = p.velocity[..n].iter().map(pad).collect();
+    let displacement: Vec<[f64; 3]> = (0..n).map(|i| pad(&(p.position[i] - p.initial_position[i]))).collect();
+    let von_mises: Vec<f64> = p.stress[..n].iter().map(|s| s.von_mises()).collect();
+    let pressure: Vec<f64> = p.stress[..n].iter().map(|s| -s.mean()).collect();
+    let points_plastic: Vec<_> = (0..n).map(|i| sim.plastic_point(i)).collect();
+    let eqps: Vec<f64> = points_plastic.iter().map(|q| q.plastic_strain_eq).collect();
+    let plastic: Vec<f64> = points_plastic.iter().map(|q| if q.plastic_strain_eq > 0.0 { 1.0 } else { 0.0 }).collect();
+    let yielding: Vec<f64> = points_plastic.iter().map(|q| if q.yielding { 1.0 } else { 0.0 }).collect();
+    let body: Vec<f64> = p.body[..n].iter().map(|&b| b as f64).collect();
+    out.write_snapshot(
+        sim.time,
+        &points,
+        &[
+            Field::vector("velocity", &velocity),
+            Field::vector("displacement", &displacement),
+            Field::sym_tensor("stress", &p.stress[..n]),
+            Field::sym_tensor("strain", &p.strain[..n]),
+            Field::scalar("von_mises", &von_mises),
+            Field::scalar("pressure", &pressure),
+            Field::scalar("eqps", &eqps),
+            Field::scalar("plastic", &plastic),
+            Field::scalar("yielding", &yielding),
+            Field::scalar("density", &p.density[..n]),
+            Field::scalar("body", &body),
+        ],
+    )?;
+    hist.energy.write(&EnergyRecord {
+        time: r.time,
+        kinetic: r.kinetic,
+        strain_energy: r.strain_energy,
+        plastic_dissipation: r.plastic_dissipation,
+        viscous_dissipation: r.numerical_dissipation + r.damping_dissipation,
+        contact_energy: r.contact_energy,
+        external_work: r.external_work,
+        balance_error: r.balance_error,
+    })?;
+    let samples: Vec<ProbeSample> = hist
+        .probe_particles
+        .iter()
+        .map(|(name, i)| {
+            let i = *i;
+            ProbeSample {
+                probe: name,
+                particle: i,
+                position: pad(&p.position[i]),
+                displacement: pad(&(p.position[i] - p.initial_position[i])),
+                velocity: pad(&p.velocity[i]),
+                stress: p.stress[i],
+                strain: p.strain[i],
+                eqps: eqps[i],
+            }
+        })
+        .collect();
+    hist.probes.write(sim.time, &samples)?;
+    for g in &sim.boundary_groups {
+        let kind = match sim.scene.boundaries[g.boundary].kind {
+            crate::scene::BoundaryKind::Fixed => "fixed",
+            crate::scene::BoundaryKind::Velocity { .. } => "velocity",
+            crate::scene::BoundaryKind::Traction { .. } => "traction",
+        };
+        let f = pad(&g.reaction);
+        hist.reactions
+            .write_record([
+                format!("{:.9e}", sim.time),
+                g.boundary.to_string(),
+                kind.to_string(),
+                format!("{:.9e}", f[0]),
+                format!("{:.9e}", f[1]),
+                format!("{:.9e}", f[2]),
+            ])
+            .map_err(|e| Error::Output(e.to_string()))?;
+    }
+    hist.reactions.flush().map_err(|e| Error::Output(e.to_string()))?;
+    Ok(())
+}

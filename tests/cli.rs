@@ -1,0 +1,111 @@
+//! The command-line program as a user meets it: results independent of the thread count
+//! (issue 2, item 10e), bad scenes refused before anything is written, and an unstable run
+//! stopped with a diagnosis while its earlier output is kept.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sphsolid"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sphsolid-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+/// Every output file but summary.json (which holds wall times) must be byte-identical.
+#[test]
+fn one_and_two_threads_give_bit_identical_outputs() {
+    let mut dirs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = temp_dir(&format!("threads{threads}"));
+        let st = bin()
+            .args(["run", scene_path("two_blocks_2d.toml").to_str().unwrap(), "--quiet", "--threads", threads, "--out"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        dirs.push(out);
+    }
+    let mut names: Vec<_> = std::fs::read_dir(&dirs[0]).unwrap().map(|e| e.unwrap().file_name()).collect();
+    names.sort();
+    assert!(names.len() > 8, "expected snapshots and histories, got {names:?}");
+    for name in names {
+        if name == "summary.json" {
+            continue;
+        }
+        let a = std::fs::read(dirs[0].join(&name)).unwrap();
+        let b = std::fs::read(dirs[1].join(&name)).unwrap();
+        assert!(a == b, "{name:?} differs between 1 and 2 threads");
+    }
+    let summary = std::fs::read_to_string(dirs[1].join("summary.json")).unwrap();
+    assert!(summary.contains("\"threads\": 2") && summary.contains("\"status\": \"completed\""), "{summary}");
+}
+
+fn write_scene(name: &str, text: &str) -> PathBuf {
+    let d = temp_dir("scenes");
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn two_blocks_with(from: &str, to: &str) -> String {
+    let base = std::fs::read_to_string(scene_path("two_blocks_2d.toml")).unwrap();
+    assert!(base.contains(from), "fixture text `{from}` not in the scene");
+    base.replacen(from, to, 1)
+}
+
+/// A refused scene: exit code 2, the message names the file and the field, and no output folder.
+#[test]
+fn bad_scenes_are_refused_before_anything_is_written() {
+    let cases = [
+        ("poisson_ratio = 0.3", "poisson_ratio = 0.5", "materials.aluminium.poisson_ratio"),
+        ("youngs_modulus = 68.6e9", "youngs_modulus = -1.0", "materials.aluminium.youngs_modulus"),
+        ("spacing = 1.0e-3", "spacing = 0.0", "spacing"),
+        ("cfl = 0.3", "cfl = 0.3\ncfll = 0.2", "cfll"),
+        ("material = \"aluminium\"", "material = \"alu\"", "material"),
+        ("min = [0.012, 0.002]", "min = [0.005, 0.002]", "overlap"),
+    ];
+    for (k, (from, to, field)) in cases.iter().enumerate() {
+        let path = write_scene(&format!("bad{k}.toml"), &two_blocks_with(from, to));
+        let out = temp_dir(&format!("bad{k}"));
+        let o = bin().args(["run", path.to_str().unwrap(), "--quiet", "--out"]).arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        assert!(err.contains(&format!("bad{k}.toml")), "case {k} does not name the file: {err}");
+        assert!(err.contains(field), "case {k} does not name `{field}`: {err}");
+        assert!(!out.exists(), "case {k} wrote output");
+    }
+}
+
+/// A fixed Δt above the stable limit is refused with both numbers; allowed, the run blows up,
+/// stops with a diagnosis (exit code 3), and keeps what it wrote before.
+#[test]
+fn unstable_time_step_is_refused_then_diagnosed() {
+    let text = two_blocks_with("cfl = 0.3", "cfl = 0.3\ndt = 2.0e-6");
+    let path = write_scene("dt.toml", &text);
+    let out = temp_dir("dt");
+    let o = bin().args(["run", path.to_str().unwrap(), "--quiet", "--out"]).arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("run.dt") && err.contains("2.0000e-6") && err.contains("stable limit"), "{err}");
+    assert!(!out.exists());
+
+    let text = two_blocks_with("cfl = 0.3", "cfl = 0.3\ndt = 2.0e-6\nallow_unstable_dt = true\noutput_interval = 2.0e-6");
+    let text = text.replacen("output_interval = 1.0e-5\n", "", 1);
+    let path = write_scene("dt_allowed.toml", &text);
+    let o = bin().args(["run", path.to_str().unwrap(), "--quiet", "--out"]).arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("unstable") || err.contains("non-finite") || err.contains("escaping"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"status\": \"unstable"), "{summary}");
+    assert!(out.join("snapshot_00000.vtu").exists(), "the first snapshot was not kept");
+}
