@@ -165,6 +165,18 @@ impl Neg for SymTensor {
     }
 }
 
+/// The rotation of one step of spin ω (skew, 1/s) over Δt by the Cayley transform
+/// Q = (I − ½ωΔt)⁻¹ (I + ½ωΔt) (Hughes & Winget 1980): exactly orthogonal, so the Jaumann
+/// update σ ← Q σ Qᵀ keeps the stress invariants to round-off at any step, and it agrees with
+/// σ̇ = ωσ − σω to second order in ωΔt.
+#[inline]
+pub fn cayley_rotation(spin: &Matrix3<f64>, dt: f64) -> Matrix3<f64> {
+    let half = spin * (0.5 * dt);
+    let i = Matrix3::identity();
+    // I − ½ωΔt is invertible for every real skew ω (its eigenvalues are 1 ± i·θ/2).
+    (i - half).try_inverse().expect("I − ½ωΔt is invertible for skew ω") * (i + half)
+}
+
 /// Embed a D×D matrix in the top-left block of a 3×3 matrix (zeros elsewhere).
 #[inline]
 pub fn embed_matrix<const D: usize>(m: &Matrix<D>) -> Matrix3<f64> {

@@ -9,7 +9,7 @@ use crate::integrator;
 use crate::kernel::Kernel;
 use crate::kinematics;
 use crate::material::{Material, PlasticPoint};
-use crate::math::{embed_matrix, in_plane, Matrix, SymTensor, Vector};
+use crate::math::{cayley_rotation, embed_matrix, in_plane, Matrix, SymTensor, Vector};
 use crate::monitor::{EnergyAccount, EnergyReport};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::output::StageTimes;
@@ -415,7 +415,8 @@ impl<const D: usize> Simulation<D> {
                 let rate = SymTensor::sym_part(&l3);
                 let spin = 0.5 * (l3 - l3.transpose());
                 let before = *sigma;
-                *sigma += sigma.jaumann_spin_term(&spin) * dt;
+                // Jaumann rate, integrated as an exact rotation (objective at any ωΔt).
+                *sigma = sigma.rotated(&cayley_rotation(&spin, dt));
                 let mut de = rate * dt;
                 if plane_stress {
                     de.0[2] = material.update_plane_stress(sigma, &de, point);
