@@ -72,6 +72,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
 
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
+    // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
+    let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let mut next_tenth = 1;
     let progress = if options.quiet {
         ProgressBar::hidden()
     } else {
@@ -126,6 +129,21 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             write_output(&mut sim, &mut out, &mut hist)?;
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
+        }
+        if plain_progress && sim.time >= 0.1 * next_tenth as f64 * end - eps {
+            let rate = sim.n_real as f64 * sim.steps as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let elapsed = step_start.elapsed().as_secs_f64();
+            let eta = elapsed * (end - sim.time) / sim.time.max(1e-300);
+            eprintln!(
+                "{}: {:>3}% t = {:.3e} s, step {}, {:.2e} particle-steps/s, ETA {:.1} s",
+                scene.name,
+                10 * next_tenth,
+                sim.time,
+                sim.steps,
+                rate,
+                eta
+            );
+            next_tenth += 1;
         }
         if sim.steps % 16 == 0 {
             let rate = sim.n_real as f64 * sim.steps as f64 / step_start.elapsed().as_secs_f64().max(1e-9);

@@ -66,6 +66,8 @@ pub struct Simulation<const D: usize> {
     /// Positions at the last neighbour rebuild (real particles).
     rebuild_position: Vec<Vector<D>>,
     pub rebuilds: u64,
+    /// The stable step of the first step (s): a collapse below 1/1000 of it is an instability.
+    initial_stable_dt: f64,
     /// Search radius h·(1 + skin) (m).
     search_radius: f64,
     sound_speed: Vec<f64>,
@@ -218,6 +220,7 @@ impl<const D: usize> Simulation<D> {
             contact_neighbours: NeighbourList::default(),
             rebuild_position: Vec::new(),
             rebuilds: 0,
+            initial_stable_dt: 0.0,
             search_radius,
             sound_speed: Vec::new(),
             contact_modulus: Vec::new(),
@@ -309,6 +312,20 @@ impl<const D: usize> Simulation<D> {
         let stable = self.stable_time_step();
         if !stable.is_finite() || stable <= 0.0 {
             return Err(self.unstable("non-finite velocity (the time step limit is not finite)"));
+        }
+        if self.initial_stable_dt == 0.0 {
+            self.initial_stable_dt = stable;
+        }
+        if stable < 1e-3 * self.initial_stable_dt {
+            let n = self.n_real;
+            let (i, v) = (0..n)
+                .map(|i| (i, self.particles.velocity[i].norm()))
+                .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            return Err(self.unstable(&format!(
+                "the stable time step collapsed to {stable:.3e} s (from {:.3e} s at the start): particle {i} of body `{}` moves at {v:.3e} m/s — the motion is unstable for these settings (more artificial viscosity, a smaller cfl, or a finer spacing may help)",
+                self.initial_stable_dt,
+                self.bodies[self.particles.body[i] as usize].name
+            )));
         }
         let dt = self.scene.run.dt.unwrap_or(stable).min(max_dt);
         let n = self.n_real;
