@@ -10,6 +10,11 @@ positive, Pa). Usage: python verification/uniaxial_cube.py [power linear perfect
 """
 from __future__ import annotations
 
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")  # before numpy: one core (the other builds Rust)
+
 import argparse
 import sys
 

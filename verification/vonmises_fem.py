@@ -488,7 +488,7 @@ class Projector:
 
 
 # ----------------------------------------------------------------------------- CSV output
-def write_csv(path, meta: dict, parameters: dict, columns, rows, extra_comments=()):
+def write_csv(path, meta: dict, parameters: dict, columns, rows, extra_comments=(), digits=None):
     """CSV with '#' provenance lines, then a header row and data rows."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -503,15 +503,18 @@ def write_csv(path, meta: dict, parameters: dict, columns, rows, extra_comments=
         f.write(f"# parameters: {json.dumps(parameters)}\n")
         f.write(",".join(columns) + "\n")
         for r in rows:
-            f.write(",".join(_fmt(v) for v in r) + "\n")
+            f.write(",".join(_fmt(v, digits) for v in r) + "\n")
 
 
-def _fmt(v):
+def _fmt(v, digits=None):
+    """Integers as such, floats round-trip exact (repr) unless digits (significant) is given."""
     if isinstance(v, (int, np.integer)):
         return str(int(v))
     if isinstance(v, str):
         return v
-    return repr(float(v)) if np.isfinite(v) else "nan"
+    if not np.isfinite(v):
+        return "nan"
+    return repr(float(v)) if digits is None else f"{float(v):.{digits}g}"
 
 
 def read_csv(path):
