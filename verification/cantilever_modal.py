@@ -4,7 +4,7 @@
 (from the scene's initial_velocity table), thickness = body box height. The clamp is modelled as
 u = 0 (both components) on the edge x = clamp_x; the clamp block x < clamp_x of the SPH scene is
 not meshed (it is rigidly held there). Generalised eigenproblem K phi = omega^2 M phi on
-biquadratic quadrilaterals, solved by scipy eigsh with shift-invert (sigma = 0), on 4 uniform
+biquadratic quadrilaterals, solved by scipy eigsh with shift-invert (sigma = 0), on 5 uniform
 meshes with h halving; generalised Richardson extrapolation from the three finest.
 
 Writes reference/cantilever_modal.csv: mesh_h,dofs,period_s,wall_s.
@@ -30,7 +30,7 @@ from skfem.models.elasticity import linear_elasticity
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import vonmises_fem as vf  # noqa: E402
 
-ELEMENTS_THROUGH_THICKNESS = [2, 4, 8, 16]
+ELEMENTS_THROUGH_THICKNESS = [2, 4, 8, 16, 32]
 INTORDER_2D = 4
 KL = 1.875  # DESIGN §5 (first root of cos kL cosh kL = -1 is 1.8751041)
 

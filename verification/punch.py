@@ -228,7 +228,7 @@ def solve(geo: Geometry, m: int, zone_points=None, probe_pts=None, verbose=True,
 
 def nearest_qp(solid, pts):
     """(element, quadrature point) index of the quadrature point nearest to each point."""
-    el = solid.mesh.element_finder()(*np.asarray(pts, float).T)
+    el = vf.tensor_element_finder(solid.mesh)(*np.asarray(pts, float).T)
     xq = solid.sb.global_coordinates().value                       # (3, ne, nq)
     d2 = ((xq[:, el, :] - np.asarray(pts, float).T[:, :, None]) ** 2).sum(0)
     return el, np.argmin(d2, axis=1)

@@ -481,10 +481,46 @@ class Projector:
         return self._M2lu.solve(rhs)
 
     def probes_q1(self, pts):
-        return self.b1.probes(np.asarray(pts, float).T)
+        return probes(self.b1, pts)
 
     def probes_q2(self, pts):
-        return self.b2.probes(np.asarray(pts, float).T)
+        return probes(self.b2, pts)
+
+
+def tensor_element_finder(mesh: MeshHex):
+    """Element index of points in a tensor-product hex mesh (MeshHex.init_tensor).
+
+    Replaces MeshHex.element_finder, which goes through a tetrahedral mesh and inverts the
+    mapping of every point on the union of all candidate elements (tens of GB for 3e4 points
+    on 3e3 hexahedra)."""
+    axes = [np.unique(mesh.p[d]) for d in range(3)]
+    lo = mesh.p[:, mesh.t].min(axis=1)                                     # (3, ne)
+    idx = [np.searchsorted(axes[d], lo[d]) for d in range(3)]
+    table = -np.ones([len(a) - 1 for a in axes], dtype=np.int64)
+    table[idx[0], idx[1], idx[2]] = np.arange(mesh.t.shape[1])
+    assert (table >= 0).all(), "not a tensor-product mesh"
+
+    def finder(x, y, z):
+        ii = [np.clip(np.searchsorted(axes[d], c, side="right") - 1, 0, len(axes[d]) - 2)
+              for d, c in enumerate((x, y, z))]
+        for d, c in enumerate((x, y, z)):
+            if np.any((c < axes[d][0] - 1e-12) | (c > axes[d][-1] + 1e-12)):
+                raise ValueError("point outside the mesh")
+        return table[ii[0], ii[1], ii[2]]
+    return finder
+
+
+def probes(basis, pts):
+    """basis.probes(x) with the tensor-product element finder (same construction as
+    skfem's CellBasis.probes): sparse matrix mapping dofs to values at pts (n, 3)."""
+    x = np.asarray(pts, float).T
+    cells = tensor_element_finder(basis.mesh)(*x)
+    ref = basis.mapping.invF(x[:, :, np.newaxis], tind=cells)
+    phis = np.array([basis.elem.gbasis(basis.mapping, ref, k, tind=cells)[0]
+                     for k in range(basis.Nbfun)]).flatten()
+    rows = np.tile(np.arange(x.shape[1], dtype=np.int64), basis.Nbfun)
+    cols = basis.element_dofs[:, cells].flatten()
+    return sp.coo_matrix((phis, (rows, cols)), shape=(x.shape[1], basis.N)).tocsr()
 
 
 # ----------------------------------------------------------------------------- CSV output
