@@ -123,10 +123,11 @@ class Geometry:
         top = self.hi[2]
         xe = self.fp_full_hi[0]
         ym = 0.5 * (self.fp_full_lo[1] + self.fp_full_hi[1])
+        r = lambda v: np.round(np.array(v), 12)  # noqa: E731  (0.005 - 0.0005 -> 0.0045)
         return {
-            "P1": np.array([xe, ym, top - 0.5e-3]),          # 0.5 mm below the edge midpoint
-            "P2": np.array([xe, ym, top - 1.0e-3]),          # 1.0 mm below the edge midpoint
-            "P3": np.array([xe - 0.5e-3, ym, top - 0.5e-3]),  # 0.5 mm inside, 0.5 mm deep
+            "P1": r([xe, ym, top - 0.5e-3]),          # 0.5 mm below the edge midpoint
+            "P2": r([xe, ym, top - 1.0e-3]),          # 1.0 mm below the edge midpoint
+            "P3": r([xe - 0.5e-3, ym, top - 0.5e-3]),  # 0.5 mm inside, 0.5 mm deep
         }
 
     def params(self, mat):
