@@ -70,4 +70,15 @@ fn first_period_against_thin_plate_theory_and_converging() {
     );
     assert!(ef < ec, "no convergence");
     assert!(ex < 0.05);
+
+    // Against the scikit-fem modal period of the same plane-strain plate (issue 4: within 3 %).
+    // Measured: dx = 2 mm +9.9 %, Richardson −4.2 % — the target is not met at these
+    // resolutions; the bound below records the extrapolated value (4.2 % + a margin of 10 % of
+    // it) so a regression fails, and the issue stays open on it.
+    let fem = common::reference::Reference::load("cantilever_modal.csv");
+    let fem_period = fem.header_f64("finest_period_s");
+    let ef_fem = relative_error(fine, fem_period);
+    let ex_fem = relative_error(extrapolated, fem_period);
+    eprintln!("oscillating plate vs FEM {fem_period:.4} s: dx = 2 mm {:.2} %, Richardson {:.2} % (target ≤ 3 %)", 100.0 * ef_fem, 100.0 * ex_fem);
+    assert!(ex_fem < 0.047);
 }

@@ -54,3 +54,4 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
 pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
+pub mod reference;
