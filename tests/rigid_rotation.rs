@@ -28,7 +28,8 @@
 //! orthogonal, so σ̄ grows by a factor (1 + O(Δθ²)) per step, ≈ 1.9·θ·Δθ relative over the turn
 //! (measured by the material helper and again here). Meeting 1e-6 at θ = π/2 then needs
 //! Δθ ≲ 3e-7, i.e. ≳ 5·10⁶ steps — not a test. The 1e-6 assertion is kept as the requirement
-//! (it holds to round-off with an orthogonal update such as Hughes–Winget,
+//! (it holds — invariants to 2e-13, tensor to 1.1e-7 at 2 000 steps — with an orthogonal update
+//! such as Hughes–Winget,
 //! Q_step = (I − ½WΔt)⁻¹(I + ½WΔt), σ ← Q_step σ Q_stepᵀ); `jaumann_error_is_first_order_in_the_step`
 //! records what the current code does: the error is below 2·θ·Δθ (true for both updates)
 //! and, for forward Euler, first order in Δθ.
@@ -36,13 +37,12 @@
 use nalgebra::{Matrix3, Vector3};
 use sphsolid::material::Material;
 use sphsolid::math::SymTensor;
-use sphsolid::scene::Shape;
 use sphsolid::Simulation;
 
 mod common;
 
-/// The pre-stress σ₀ (Pa): a full tensor, σ̄ ≈ 105 MPa... below the yield of the plastic
-/// variant (σy = 200 MPa there).
+/// The pre-stress σ₀ (Pa): a full tensor with σ̄ ≈ 105 MPa, below the yield of the plastic
+/// variant (σy raised to 200 MPa there).
 fn prestress() -> SymTensor {
     SymTensor::new(60e6, -20e6, 30e6, 15e6, -25e6, 35e6)
 }
@@ -96,7 +96,6 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
         }
         scene.materials[0] = m;
     }
-    if let Shape::Box { .. } = scene.bodies[0].shape {}
     let mut sim = Simulation::<3>::new(&scene).unwrap();
     let n = sim.n_real;
     let s0 = prestress();
@@ -144,12 +143,13 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
 }
 
 /// The requirement of issue 3, 5e: invariants to 1e-6 relative and the rotated tensor to 1e-6
-/// of |σ₀|∞ after 90°, at 20 000 steps (Δθ = 7.9e-5). The forward-Euler Jaumann update of the
-/// current solver misses this by ~2.4e-4 (1.9·θ·Δθ); see the module doc for the Hughes–Winget
-/// update that meets it.
+/// of |σ₀|∞ after 90°, at 2 000 steps (Δθ = 7.9e-4, 0.4 s). The forward-Euler Jaumann update of
+/// the current solver misses this by three orders (σ̄ off by 2.4e-3 = 1.95·θ·Δθ); the
+/// Hughes–Winget update of the module doc meets it (measured: invariants 2e-13, tensor 1.1e-7
+/// — its angle error is second order, θΔθ²/12 ≈ 8e-8).
 #[test]
 fn rigid_rotation_keeps_invariants_and_rotates_the_stress() {
-    let steps = 20_000;
+    let steps = 2_000;
     let o = rotate(steps, false);
     eprintln!(
         "90° in {steps} steps (Δθ = {:.2e}): |Δtr|/|σ₀| = {:.2e}, |Δσ̄|/σ̄₀ = {:.2e}, |σ − Qσ₀Qᵀ|/|σ₀| = {:.2e}, max |ε| = {:.1e}, body angle {:.6}° ({:.2} s)",
@@ -171,8 +171,9 @@ fn rigid_rotation_keeps_invariants_and_rotates_the_stress() {
 
 /// What the solver's rotation does now, step-size study: at Δθ = π/2 / N for N = 500, 2 000,
 /// 8 000 the von Mises error must stay below 2·θ·Δθ (an upper bound met by forward Euler,
-/// ≈ 1.9·θ·Δθ, and trivially by an orthogonal update), the trace is kept to round-off
-/// (tr(Wσ − σW) = 0 exactly), no strain appears, and the plastic body (σ₀ below its yield) gives
+/// ≈ 1.95·θ·Δθ, and by an orthogonal update), the trace is kept to round-off (≤ 1e-10 of
+/// |σ₀|∞ over 8 000 steps: tr(Wσ − σW) = 0 exactly for forward Euler, ≈ 3e-12 accumulated for
+/// Hughes–Winget), no strain appears, and the plastic body (σ₀ below its yield) gives
 /// the same answer as the elastic one (the rotation happens before the material update and a
 /// zero strain increment leaves it elastic).
 #[test]
@@ -192,7 +193,7 @@ fn jaumann_error_is_first_order_in_the_step() {
             o.wall
         );
         assert!(o.von_mises < 2.0 * theta * dtheta, "σ̄ error {:e} above 2θΔθ", o.von_mises);
-        assert!(o.trace < 1e-12, "trace drift {:e}", o.trace);
+        assert!(o.trace < 1e-10, "trace drift {:e}", o.trace);
         assert!(o.strain < 1e-9, "spurious strain {:e}", o.strain);
         rows.push((dtheta, o.von_mises));
     }

@@ -32,14 +32,16 @@
 //! is 0.3 % of the flow stress.
 //!
 //! Tolerances (issue 3): the stress–strain curve within 2 % relative L2 over the loading curve
-//! (samples uniform in time from t = 0 to 5 %); first yield within 2 % of σy/E, first yield
-//! defined as the strain at which σ first falls 0.2 % below the SPH's own initial elastic
-//! line S_el·ε (S_el fitted through the origin on 0.2–0.7 σy/E; S_el/E is printed: the
-//! criterion is relative to the line the curve starts on, so an elastic-slope error is not
-//! counted twice); quasi-static: kinetic energy < 1 % of the elastic strain energy at every
-//! sample after the ramp. Unloading (5d): slope within 2 % of E (least squares over the part
-//! of the unloading between 80 % and 20 % of the peak stress) and residual strain at zero
-//! stress within 2 % of ε̄p_max = ε_max − σ(ε_max)/E.
+//! (samples every 10 steps from t = 0 to 5 %), for the reaction stress and for the mean σ_zz;
+//! first yield within 2 % of σy/E, first yield defined as the strain at which the mean particle
+//! σ_zz first falls 0.2 % below E·ε (interpolated zero of σ − 0.998 E ε, searched from 0.2 σy/E).
+//! The mean stress is used there because first yield (t ≈ 40 µs) falls inside the 50 µs
+//! loading ramp, where the reaction also carries the inertia of the accelerating cube (a
+//! ±1.5 % ripple, more than the 0.2 % criterion resolves); the same criterion on the reaction,
+//! against its own fitted elastic line, is printed. Quasi-static: kinetic energy < 1 % of the
+//! elastic strain energy at every sample after the ramp. Unloading (5d): slope within 2 % of E
+//! (least squares over the part of the unloading between 80 % and 20 % of the peak stress) and
+//! residual strain at zero stress within 2 % of ε̄p_max = ε_max − σ(ε_max)/E.
 //!
 //! Unloading is done without a new API: the loading run is decelerated smoothly to rest by
 //! walking the ramp clock (`sim.time`, which only the velocity ramps read) back through the
@@ -224,23 +226,35 @@ fn check_loading(label: &str, scene: &Scene, run: &Loading) -> Checked {
     let s = &run.samples;
     let l2_reaction = relative_l2(s, &m, |x| x.stress);
     let l2_mean = relative_l2(s, &m, |x| x.mean_stress);
-    // Initial elastic slope, least squares through the origin on 0.2–0.7 ε_y.
+    // Initial elastic slope of the reaction curve, least squares through the origin on 0.2–0.7 ε_y.
     let (mut sxy, mut sxx) = (0.0, 0.0);
     for x in s.iter().filter(|x| x.strain >= 0.2 * ey && x.strain <= 0.7 * ey) {
         sxy += x.strain * x.stress;
         sxx += x.strain * x.strain;
     }
     let slope = sxy / sxx;
-    // First yield: σ falls 0.2 % below the elastic line; interpolate the deviation's zero.
-    let dev = |x: &Sample| x.stress - 0.998 * slope * x.strain;
-    let mut yield_strain = f64::NAN;
-    for w in s.windows(2) {
-        if w[0].strain >= 0.2 * ey && dev(&w[0]) >= 0.0 && dev(&w[1]) < 0.0 {
-            let f = dev(&w[0]) / (dev(&w[0]) - dev(&w[1]));
-            yield_strain = w[0].strain + f * (w[1].strain - w[0].strain);
-            break;
+    // First yield: where a curve first falls 0.2 % below its elastic line (interpolated zero of
+    // σ − 0.998·slope·ε, searched from 0.2 ε_y on).
+    let first_yield = |f: &dyn Fn(&Sample) -> f64, slope: f64| {
+        let dev = |x: &Sample| f(x) - 0.998 * slope * x.strain;
+        for w in s.windows(2) {
+            if w[0].strain >= 0.2 * ey && dev(&w[0]) >= 0.0 && dev(&w[1]) < 0.0 {
+                let t = dev(&w[0]) / (dev(&w[0]) - dev(&w[1]));
+                return w[0].strain + t * (w[1].strain - w[0].strain);
+            }
         }
-    }
+        f64::NAN
+    };
+    let yield_strain = first_yield(&|x| x.mean_stress, e);
+    let yield_reaction = first_yield(&|x| x.stress, slope);
+    eprintln!(
+        "{label}: first yield (mean σzz leaves E·ε by 0.2 %) at {:.4e} = {:+.2} % from σy/E = {:.4e}; (reaction leaves its own line S_el·ε by 0.2 %: {:.4e}, {:+.2} %)",
+        yield_strain,
+        100.0 * (yield_strain / ey - 1.0),
+        ey,
+        yield_reaction,
+        100.0 * (yield_reaction / ey - 1.0)
+    );
     let ramp = ramp_duration(scene);
     let after: Vec<&Sample> = s.iter().filter(|x| x.time >= ramp).collect();
     let worst = after.iter().max_by(|a, b| (a.kinetic / a.strain_energy).partial_cmp(&(b.kinetic / b.strain_energy)).unwrap()).unwrap();
@@ -262,13 +276,10 @@ fn check_loading(label: &str, scene: &Scene, run: &Loading) -> Checked {
         exact_last / 1e6
     );
     eprintln!(
-        "{label}: relative L2 over the curve: reaction {:.3} %, mean σzz {:.3} %; elastic slope S_el/E = {:.4}; first yield {:.4e} vs σy/E = {:.4e} ({:+.2} %); max K/U_strain after the ramp {:.3} %",
+        "{label}: relative L2 over the curve: reaction {:.3} %, mean σzz {:.3} %; reaction elastic slope S_el/E = {:.4}; max K/U_strain after the ramp {:.3} %",
         100.0 * l2_reaction,
         100.0 * l2_mean,
         slope / e,
-        yield_strain,
-        ey,
-        100.0 * (yield_strain / ey - 1.0),
         100.0 * max_kinetic_ratio
     );
     // A few points of the curve, for the record.
