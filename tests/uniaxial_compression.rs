@@ -3,7 +3,7 @@
 //! `sphsolid::analytical::uniaxial`, and elastic unloading from 5 % strain.
 //!
 //! Physics. The 10 mm cube (1 mm spacing, 1000 particles) has symmetry planes on x = 0, y = 0,
-//! z = 0; the top layer's z velocity is prescribed (smooth ramp, then 1 m/s), its x, y are free,
+//! z = 0; the top layer's z velocity is prescribed (smooth 50 µs ramp, then constant), its x, y are free,
 //! the side faces are free: a homogeneous uniaxial-stress state, σ_zz = σ(ε) of the hardening
 //! law, every other component zero. SPH is an updated-Lagrangian, finite-strain method
 //! (hypoelastic rate form, Jaumann, strain increments ε̇Δt with ε̇ = sym ∇v): in this
@@ -19,7 +19,7 @@
 //! boundary treatment, not only the material update. The volume-mean particle σ_zz is
 //! reported beside it and must meet the same tolerance.
 //!
-//! Two changes to the shipped scene, both measured (see the report): (1) the z velocity of the
+//! Three changes to the shipped scene, all measured: (1) the z velocity of the
 //! second layer (z = 8.5 mm) is prescribed too, to the homogeneous value −v·8.5/9.5 ("grip").
 //! With only the top layer prescribed, the two layers within one kernel support of the loaded
 //! face carry about half the stress (the symmetric SPH momentum form is not zeroth-order
@@ -29,7 +29,16 @@
 //! so the continuum problem is unchanged. (2) Artificial viscosity α = 0.2, β = 0 (now in the
 //! scene files): without it near-zero-energy particle modes grow once the cube is plastic
 //! (from ~2 % strain, kinetic energy ×10 within 50 µs); its stress ≈ α ρ c (h/2) ε̇ ≈ 0.4 MPa
-//! is 0.3 % of the flow stress.
+//! is 0.3 % of the flow stress. (3) 0.8 m/s instead of 1 m/s (end time moved to keep 5 %):
+//! the kinetic energy of the homogeneous motion itself is 1.06 % of the elastic strain energy
+//! at 1 m/s (perfect plasticity), 0.68–0.80 % at 0.8 m/s. (2) is in the scene files; (1) and
+//! (3) are made here because the FEM scripts and `tests/scene_validation.rs` read the files.
+//!
+//! Measured (2 cores, shared; ≈ 27 s CPU and 12 065 steps per loading run): relative L2 of the
+//! reaction curve 0.58 % (power, radial return), 0.59 % (power, Dp matrix), 0.76 % (linear),
+//! 0.59 % (perfect); of the mean σ_zz 0.14 / 0.15 / 0.12 / 0.19 %; first yield −0.28 / −0.28 /
+//! −0.28 / −0.30 %; max K/U after the ramp 0.72 / 0.72 / 0.68 / 0.80 %; unloading slope
+//! (reaction) 1.0129 E, (mean σ_zz) 0.9986 E; residual strain +0.04 % from ε̄p_max.
 //!
 //! Tolerances (issue 3): the stress–strain curve within 2 % relative L2 over the loading curve
 //! (samples every 10 steps from t = 0 to 5 %), for the reaction stress and for the mean σ_zz;
