@@ -165,19 +165,19 @@ fn rigid_rotation_keeps_invariants_and_rotates_the_stress() {
     assert!(o.strain < 1e-9, "spurious strain {:e}", o.strain);
     assert!((o.body_angle.to_degrees() - 90.0).abs() < 1e-3, "the body turned {}°", o.body_angle.to_degrees());
     assert!(o.trace < 1e-6, "trace changed by {:e} relative", o.trace);
-    assert!(o.von_mises < 1e-6, "von Mises stress changed by {:e} relative (forward-Euler Jaumann)", o.von_mises);
+    assert!(o.von_mises < 1e-6, "von Mises stress changed by {:e} relative", o.von_mises);
     assert!(o.tensor < 1e-6, "stress differs from Qσ₀Qᵀ by {:e} of |σ₀|", o.tensor);
 }
 
-/// What the solver's rotation does now, step-size study: at Δθ = π/2 / N for N = 500, 2 000,
-/// 8 000 the von Mises error must stay below 2·θ·Δθ (an upper bound met by forward Euler,
-/// ≈ 1.95·θ·Δθ, and by an orthogonal update), the trace is kept to round-off (≤ 1e-10 of
-/// |σ₀|∞ over 8 000 steps: tr(Wσ − σW) = 0 exactly for forward Euler, ≈ 3e-12 accumulated for
-/// Hughes–Winget), no strain appears, and the plastic body (σ₀ below its yield) gives
-/// the same answer as the elastic one (the rotation happens before the material update and a
-/// zero strain increment leaves it elastic).
+/// Step-size study of the solver's Jaumann update, which is the exact Cayley (Hughes–Winget)
+/// rotation σ ← QσQᵀ: at Δθ = π/2 / N for N = 500, 2 000, 8 000 the invariants stay at
+/// round-off (von Mises ≤ 1e-10, trace ≤ 1e-10 of |σ₀|∞ — forward Euler σ += Δt(Wσ − σW) had
+/// ≈ 1.95·θ·Δθ in von Mises, first order), the tensor error against Qσ₀Qᵀ is second order in
+/// Δθ (observed order ≥ 1.8), no strain appears, and the plastic body (σ₀ below its yield)
+/// gives the same answer as the elastic one (the rotation happens before the material update
+/// and a zero strain increment leaves it elastic).
 #[test]
-fn jaumann_error_is_first_order_in_the_step() {
+fn jaumann_rotation_step_study() {
     let theta = std::f64::consts::FRAC_PI_2;
     let mut rows = Vec::new();
     for steps in [500usize, 2_000, 8_000] {
@@ -192,14 +192,15 @@ fn jaumann_error_is_first_order_in_the_step() {
             o.strain,
             o.wall
         );
-        assert!(o.von_mises < 2.0 * theta * dtheta, "σ̄ error {:e} above 2θΔθ", o.von_mises);
+        assert!(o.von_mises < 1e-10, "σ̄ error {:e} above round-off", o.von_mises);
         assert!(o.trace < 1e-10, "trace drift {:e}", o.trace);
         assert!(o.strain < 1e-9, "spurious strain {:e}", o.strain);
-        rows.push((dtheta, o.von_mises));
+        rows.push((dtheta, o.tensor));
     }
     let (a, b) = (rows[0], rows[2]);
     let order = (a.1 / b.1).ln() / (a.0 / b.0).ln();
-    eprintln!("observed order of the von Mises error in Δθ: {order:.3}");
+    eprintln!("observed order of the tensor error in Δθ: {order:.3}");
+    assert!(order >= 1.8, "tensor error order {order:.3}");
     let p = rotate(2_000, true);
     let e = rotate(2_000, false);
     eprintln!("plastic body (σ₀ below yield): |Δσ̄|/σ̄₀ = {:.3e}, elastic {:.3e}", p.von_mises, e.von_mises);
