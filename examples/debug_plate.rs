@@ -12,7 +12,7 @@ fn main() {
     let scene = Scene {
         file: PathBuf::from("x"), name: "x".into(), dimension: 2, plane: PlaneMode::Strain,
         run: RunControl { end_time: 1.0, output_interval: 1.0, cfl: 0.3, dt: None, allow_unstable_dt: false, damping: 0.0, max_steps: u64::MAX },
-        sph: SphSettings { kernel: KernelKind::CubicSpline, support_ratio: 2.4, gradient_correction: corr, skin: 0.1, artificial_viscosity: if alpha > 0.0 { Some(ArtificialViscosity { alpha, beta: 0.0 }) } else { None },
+        sph: SphSettings { kernel: KernelKind::CubicSpline, support_ratio: a[5].parse().unwrap(), gradient_correction: corr, skin: 0.1, artificial_viscosity: if alpha > 0.0 { Some(ArtificialViscosity { alpha, beta: 0.0 }) } else { None },
             artificial_stress: if art { Some(ArtificialStress { epsilon: 0.3, exponent: 4.0 }) } else { None } },
         contact: Contact { model: ContactModel::None, stiffness: 1.0 },
         material_names: vec!["m".into()],
@@ -25,7 +25,7 @@ fn main() {
     let mut sim = Simulation::<2>::new(&scene).unwrap();
     let tip = sim.nearest_particle(&[0.2, 0.0, 0.0]);
     let mut next = 0.0;
-    while sim.time < 0.3 {
+    while sim.time < 0.3 && sim.particles.position[tip][1] - sim.particles.initial_position[tip][1] > -1e9 {
         sim.step(f64::INFINITY).unwrap();
         if sim.time >= next { next += 0.01;
             let vmax = (0..sim.n_real).map(|i| sim.particles.velocity[i].norm()).fold(0.0, f64::max);
