@@ -13,6 +13,9 @@
 //! particles, minutes per run at today's speed). What the test asserts: the error shrinks at half
 //! the spacing, and the first-order Richardson extrapolation of the two runs lies within 5 % of
 //! thin-plate theory — the method converges to the right period; its cost is charted elsewhere.
+//! Without the artificial stress the plate is stiffer at dx = 2 mm (+5.7 %) but at
+//! dx = 1.25 mm the tensile instability grows within the first period (the period then reads
+//! ≈ +14 %), so the artificial stress stays on.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
 //! shape (a single particle's velocity rings with the short waves the start sends out; the
