@@ -237,6 +237,7 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
                 stress: p.stress[i],
                 strain: p.strain[i],
                 eqps: eqps[i],
+                yielding: points_plastic[i].yielding,
             }
         })
         .collect();

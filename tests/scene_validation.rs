@@ -290,7 +290,7 @@ fn shipped_scenes_have_the_documented_content() {
     assert_eq!(
         cube.boundaries[0].kind,
         BoundaryKind::Velocity {
-            velocity: [0.0, 0.0, -1.0],
+            velocity: [0.0, 0.0, -0.8],
             components: [false, false, true]
         }
     );

@@ -31,8 +31,8 @@
 //! (from ~2 % strain, kinetic energy ×10 within 50 µs); its stress ≈ α ρ c (h/2) ε̇ ≈ 0.4 MPa
 //! is 0.3 % of the flow stress. (3) 0.8 m/s instead of 1 m/s (end time moved to keep 5 %):
 //! the kinetic energy of the homogeneous motion itself is 1.06 % of the elastic strain energy
-//! at 1 m/s (perfect plasticity), 0.68–0.80 % at 0.8 m/s. (2) is in the scene files; (1) and
-//! (3) are made here because the FEM scripts and `tests/scene_validation.rs` read the files.
+//! at 1 m/s (perfect plasticity), 0.68–0.80 % at 0.8 m/s. All three are in the scene files
+//! (the FEM scripts read only their materials and geometry), and the test checks them.
 //!
 //! Measured (2 cores, shared; ≈ 27 s CPU and 12 065 steps per loading run): relative L2 of the
 //! reaction curve 0.58 % (power, radial return), 0.59 % (power, Dp matrix), 0.76 % (linear),
@@ -99,26 +99,19 @@ fn load_scene(law: &str, integrator: PlasticIntegrator) -> Scene {
     // 0.8 m/s instead of the scene's 1 m/s, the end time moved so the top still travels 5 % of
     // H: the kinetic energy of the homogeneous motion itself (½ m v²/3 axially plus the lateral
     // flow) is ≈ 1.06 % of the elastic strain energy at 1 m/s, 0.68 % at 0.8 m/s.
+    // The scenes carry the three set-up choices (grip, 0.8 m/s, weak viscosity); check the
+    // ones the numbers below depend on, so an edit of the scene cannot pass silently.
     let ramp = ramp_duration(&scene);
-    let v = 0.8;
-    if let BoundaryKind::Velocity { velocity, .. } = &mut scene.boundaries[0].kind {
-        velocity[2] = -v;
+    let BoundaryKind::Velocity { velocity, .. } = scene.boundaries[0].kind else { panic!("{file}: boundaries[0] must be the top velocity") };
+    assert_eq!(velocity[2], -0.8, "{file}: top velocity");
+    assert!((scene.run.end_time - (0.05 * H / 0.8 + 0.5 * ramp)).abs() < 1e-12, "{file}: end time for 5 % strain");
+    let grip = &scene.boundaries[1];
+    let (lo, hi) = (grip.region.min[2], grip.region.max[2]);
+    assert!(lo > GRIP_Z - 0.001 && lo <= GRIP_Z && hi >= GRIP_Z && hi < GRIP_Z + 0.001, "{file}: boundaries[1] must select the grip layer only");
+    if let BoundaryKind::Velocity { velocity, .. } = grip.kind {
+        assert!((velocity[2] - (-0.8 * GRIP_Z / H)).abs() < 1e-12, "{file}: grip velocity");
     }
-    scene.run.end_time = 0.05 * H / v + 0.5 * ramp;
-    add_grip(&mut scene);
     scene
-}
-
-/// Adds the grip layer at z = 8.5 mm moving with the homogeneous field: the top layer's
-/// (boundaries[0]) velocity times 8.5/9.5, same ramp.
-fn add_grip(scene: &mut Scene) {
-    let mut grip = scene.boundaries[0].clone();
-    grip.region.min[2] = GRIP_Z;
-    grip.region.max[2] = GRIP_Z;
-    if let BoundaryKind::Velocity { velocity, .. } = &mut grip.kind {
-        velocity[2] *= GRIP_Z / H;
-    }
-    scene.boundaries.push(grip);
 }
 
 fn material(scene: &Scene) -> VonMises {
@@ -376,12 +369,12 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
     let mut up = scene.clone();
     let v_load = top_velocity(&scene);
     let v_up = -0.5 * v_load.signum();
-    up.boundaries.truncate(1);
-    if let BoundaryKind::Velocity { velocity, .. } = &mut up.boundaries[0].kind {
-        velocity[2] = v_up;
+    for (k, scale) in [(0, 1.0), (1, GRIP_Z / H)] {
+        if let BoundaryKind::Velocity { velocity, .. } = &mut up.boundaries[k].kind {
+            velocity[2] = v_up * scale;
+        }
+        up.boundaries[k].ramp = Ramp::Smooth { duration: 1e-5 };
     }
-    up.boundaries[0].ramp = Ramp::Smooth { duration: 1e-5 };
-    add_grip(&mut up);
     let mut sim = Simulation::<3>::new(&up).unwrap();
     sim.particles = run.sim.particles.clone();
     sim.bodies = run.sim.bodies.clone();

@@ -27,9 +27,9 @@ pub const ENERGY_COLUMNS: [&str; 8] = [
 ];
 
 /// Header of `probes.csv`.
-pub const PROBE_COLUMNS: [&str; 26] = [
+pub const PROBE_COLUMNS: [&str; 28] = [
     "time_s", "probe", "particle", "x_m", "y_m", "z_m", "ux_m", "uy_m", "uz_m", "vx", "vy", "vz", "sxx_Pa", "syy_Pa",
-    "szz_Pa", "syz_Pa", "szx_Pa", "sxy_Pa", "exx", "eyy", "ezz", "eyz", "ezx", "exy", "eqps", "von_mises_Pa",
+    "szz_Pa", "syz_Pa", "szx_Pa", "sxy_Pa", "exx", "eyy", "ezz", "eyz", "ezx", "exy", "eqps", "von_mises_Pa", "plastic", "yielding",
 ];
 
 /// One row of the energy history (J, or J/m in 2D).
@@ -107,6 +107,8 @@ pub struct ProbeSample<'a> {
     pub strain: SymTensor,
     /// Equivalent plastic strain ε̄ᵖ.
     pub eqps: f64,
+    /// Plastic flow in the last step (plastic loading now); `plastic` (ε̄ᵖ > 0) is derived.
+    pub yielding: bool,
 }
 
 /// Writes `probes.csv`: one row per probe per output time, flushed after each output time.
@@ -138,6 +140,8 @@ impl ProbeWriter {
             }
             row.push(number(s.eqps));
             row.push(number(s.stress.von_mises()));
+            row.push(u8::from(s.eqps > 0.0).to_string());
+            row.push(u8::from(s.yielding).to_string());
             self.w.write_record(&row).map_err(|e| csv_error(&self.path, e))?;
         }
         self.w.flush().map_err(|e| Error::io(&self.path, e))

@@ -364,11 +364,12 @@ mod tests {
             stress: SymTensor::new(-3.0e6, 0.0, 0.0, 0.0, 0.0, 0.0),
             strain: SymTensor::new(1e-3, -3e-4, -3e-4, 0.0, 0.0, 0.0),
             eqps: 0.0,
+            yielding: false,
         };
         w.write(0.0, &[sample("top", 3), sample("centre, mid", 9)]).unwrap();
         w.write(1e-5, &[sample("top", 3), sample("centre, mid", 9)]).unwrap();
         let mut rd = ::csv::Reader::from_path(dir.join(PROBES_FILE)).unwrap();
-        assert_eq!(rd.headers().unwrap().len(), 26);
+        assert_eq!(rd.headers().unwrap().len(), 28);
         let recs: Vec<_> = rd.records().map(|r| r.unwrap()).collect();
         assert_eq!(recs.len(), 4);
         assert_eq!(&recs[1][1], "centre, mid");
