@@ -22,28 +22,19 @@ pub fn velocity_gradient<const D: usize>(
 ) {
     let Particles { position, velocity, mass, density, velocity_gradient, density_rate, correction, .. } = particles;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
+    let fast = crate::simd::enabled();
+    let consts = crate::simd::KernelConsts::new(kernel);
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
         .zip(correction[..n_real].par_iter_mut())
         .enumerate()
         .for_each(|(i, ((l_out, rho_rate), b_out))| {
-            let xi = position[i];
-            let vi = velocity[i];
-            let mut l = Matrix::<D>::zeros();
-            let mut m = Matrix::<D>::zeros();
-            let mut drho = 0.0;
-            for &j in neighbours.of(i) {
-                let j = j as usize;
-                let x_ij: Vector<D> = xi - position[j];
-                let r = x_ij.norm();
-                let grad = kernel.gradient(&x_ij, r);
-                let v_ji = velocity[j] - vi;
-                let vol = mass[j] / density[j];
-                l += (v_ji * vol) * grad.transpose();
-                m -= (x_ij * vol) * grad.transpose();
-                drho -= mass[j] * v_ji.dot(&grad);
-            }
+            let (mut l, m, drho) = if fast {
+                fast_sums(i, neighbours.of(i), position, velocity, mass, density, kernel, &consts)
+            } else {
+                plain_sums(i, neighbours.of(i), position, velocity, mass, density, kernel)
+            };
             if gradient_correction {
                 *b_out = invert_well_conditioned(&m).unwrap_or_else(Matrix::<D>::identity);
                 l *= *b_out;
@@ -51,6 +42,72 @@ pub fn velocity_gradient<const D: usize>(
             *l_out = l;
             *rho_rate = drho;
         });
+}
+
+/// The neighbour sums of particle i, one pair at a time: the reference implementation
+/// (and the path on CPUs without AVX-512).
+#[inline]
+fn plain_sums<const D: usize>(
+    i: usize,
+    list: &[u32],
+    position: &[Vector<D>],
+    velocity: &[Vector<D>],
+    mass: &[f64],
+    density: &[f64],
+    kernel: &Kernel<D>,
+) -> (Matrix<D>, Matrix<D>, f64) {
+    let xi = position[i];
+    let vi = velocity[i];
+    let mut l = Matrix::<D>::zeros();
+    let mut m = Matrix::<D>::zeros();
+    let mut drho = 0.0;
+    for &j in list {
+        let j = j as usize;
+        let x_ij: Vector<D> = xi - position[j];
+        let r = x_ij.norm();
+        let grad = kernel.gradient(&x_ij, r);
+        let v_ji = velocity[j] - vi;
+        let vol = mass[j] / density[j];
+        l += (v_ji * vol) * grad.transpose();
+        m -= (x_ij * vol) * grad.transpose();
+        drho -= mass[j] * v_ji.dot(&grad);
+    }
+    (l, m, drho)
+}
+
+/// The same sums in blocks of 8 neighbours (`crate::simd`).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn fast_sums<const D: usize>(
+    i: usize,
+    list: &[u32],
+    position: &[Vector<D>],
+    velocity: &[Vector<D>],
+    mass: &[f64],
+    density: &[f64],
+    kernel: &Kernel<D>,
+    consts: &crate::simd::KernelConsts,
+) -> (Matrix<D>, Matrix<D>, f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use crate::kernel::KernelKind;
+        use crate::simd::avx512::{self, Cubic, Wendland};
+        let (pos, vel) = (position.as_ptr() as *const f64, velocity.as_ptr() as *const f64);
+        // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`);
+        // nalgebra vectors are D contiguous f64; every index in `list` is a particle.
+        let (l, m, drho) = unsafe {
+            match kernel.kind {
+                KernelKind::CubicSpline => avx512::velocity_gradient_sums::<D, Cubic>(i, list, pos, vel, mass.as_ptr(), density.as_ptr(), consts),
+                KernelKind::WendlandC2 => avx512::velocity_gradient_sums::<D, Wendland>(i, list, pos, vel, mass.as_ptr(), density.as_ptr(), consts),
+            }
+        };
+        (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = consts;
+        plain_sums(i, list, position, velocity, mass, density, kernel)
+    }
 }
 
 /// Inverse of the correction matrix, or `None` when it is (nearly) singular — a particle with

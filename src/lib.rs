@@ -24,6 +24,7 @@ pub mod particles;
 pub mod scene;
 pub mod run;
 pub mod simulation;
+pub mod simd;
 
 pub use error::{Error, Result};
 pub use simulation::Simulation;

@@ -74,6 +74,9 @@ pub fn accelerations<const D: usize>(
     let kernel = model.kernel;
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
+    // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
+    let fast = crate::simd::enabled() && model.artificial_stress.is_none();
+    let consts = crate::simd::KernelConsts::new(kernel);
     acceleration[..n_real]
         .par_iter_mut()
         .zip(work.numerical_power.par_iter_mut())
@@ -82,23 +85,28 @@ pub fn accelerations<const D: usize>(
         .for_each(|(i, ((acc, num_power), contact_energy))| {
             let xi = position[i];
             let vi = velocity[i];
-            let mut a_stress = Vector::<D>::zeros();
-            let mut a_num = Vector::<D>::zeros();
-            for &j in sph_neighbours.of(i) {
-                let j = j as usize;
-                let x_ij = xi - position[j];
-                let r = x_ij.norm();
-                let grad = kernel.gradient(&x_ij, r);
-                a_stress += ((factor[i] + factor[j]) * grad) * weight[j];
-                if let Some(av) = &model.viscosity {
-                    let pi = av.pi(&x_ij, r, &(vi - velocity[j]), density[i], density[j], sound_speed[i], sound_speed[j]);
-                    a_num -= grad * (mass[j] * pi);
+            let (a_stress, a_num) = if fast {
+                fast_sums(i, sph_neighbours.of(i), position, velocity, mass, density, sound_speed, factor, weight, model, &consts)
+            } else {
+                let mut a_stress = Vector::<D>::zeros();
+                let mut a_num = Vector::<D>::zeros();
+                for &j in sph_neighbours.of(i) {
+                    let j = j as usize;
+                    let x_ij = xi - position[j];
+                    let r = x_ij.norm();
+                    let grad = kernel.gradient(&x_ij, r);
+                    a_stress += ((factor[i] + factor[j]) * grad) * weight[j];
+                    if let Some(av) = &model.viscosity {
+                        let pi = av.pi(&x_ij, r, &(vi - velocity[j]), density[i], density[j], sound_speed[i], sound_speed[j]);
+                        a_num -= grad * (mass[j] * pi);
+                    }
+                    if let Some(ast) = &model.artificial_stress {
+                        let f = ast.weight(kernel, r);
+                        a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
+                    }
                 }
-                if let Some(ast) = &model.artificial_stress {
-                    let f = ast.weight(kernel, r);
-                    a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
-                }
-            }
+                (a_stress, a_num)
+            };
             let mut a = if corrected { a_stress / density[i] } else { a_stress };
             let mut e_contact = 0.0;
             if let Some(pc) = &model.contact {
@@ -113,4 +121,60 @@ pub fn accelerations<const D: usize>(
             *num_power = mass[i] * vi.dot(&a_num);
             *contact_energy = e_contact;
         });
+}
+
+/// Σ w_J (X_I + X_J)·∇W and the viscous sum of particle i in blocks of 8 neighbours
+/// (`crate::simd`); the same as the plain loop above to round-off.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn fast_sums<const D: usize>(
+    i: usize,
+    list: &[u32],
+    position: &[Vector<D>],
+    velocity: &[Vector<D>],
+    mass: &[f64],
+    density: &[f64],
+    sound_speed: &[f64],
+    factor: &[crate::math::Matrix<D>],
+    weight: &[f64],
+    model: &ForceModel<'_, D>,
+    consts: &crate::simd::KernelConsts,
+) -> (Vector<D>, Vector<D>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use crate::kernel::KernelKind;
+        use crate::simd::avx512::{momentum_sums, Cubic, Wendland};
+        use crate::simd::ViscConsts;
+        let v = match model.viscosity {
+            Some(av) => ViscConsts {
+                alpha: av.alpha,
+                beta: av.beta,
+                l: av.smoothing_length,
+                eps_l2: 0.01 * av.smoothing_length * av.smoothing_length,
+            },
+            None => ViscConsts { alpha: 0.0, beta: 0.0, l: 0.0, eps_l2: 0.0 },
+        };
+        let (pos, vel, f) = (position.as_ptr() as *const f64, velocity.as_ptr() as *const f64, factor.as_ptr() as *const f64);
+        let (m, rho, c, w) = (mass.as_ptr(), density.as_ptr(), sound_speed.as_ptr(), weight.as_ptr());
+        // SAFETY: only called when `simd::enabled()` (AVX-512F/AVX2/FMA present); nalgebra
+        // vectors and matrices are contiguous f64 (column-major); every index is a particle.
+        let (a, n) = unsafe {
+            match (kernel_kind(model), model.viscosity.is_some()) {
+                (KernelKind::CubicSpline, true) => momentum_sums::<D, Cubic, true>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
+                (KernelKind::CubicSpline, false) => momentum_sums::<D, Cubic, false>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
+                (KernelKind::WendlandC2, true) => momentum_sums::<D, Wendland, true>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
+                (KernelKind::WendlandC2, false) => momentum_sums::<D, Wendland, false>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
+            }
+        };
+        (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        unreachable!("the vectorised loops are x86-64 only")
+    }
+}
+
+#[inline]
+fn kernel_kind<const D: usize>(model: &ForceModel<'_, D>) -> crate::kernel::KernelKind {
+    model.kernel.kind
 }

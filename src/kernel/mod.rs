@@ -37,6 +37,12 @@ impl<const D: usize> Kernel<D> {
         Kernel { kind, support_radius: h, inv_h: 1.0 / h, norm }
     }
 
+    /// The normalisation constant C (including 1/h^D): W = C·shape(r/h).
+    #[inline]
+    pub fn normalisation(&self) -> f64 {
+        self.norm
+    }
+
     /// W(r) (1/m^D).
     #[inline]
     pub fn w(&self, r: f64) -> f64 {

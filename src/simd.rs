@@ -1,0 +1,326 @@
+//! Vectorised neighbour sums of the two gather passes (velocity gradient and momentum), for
+//! x86-64 CPUs with AVX-512F. Each particle's neighbour list is processed in blocks of 8 (one
+//! 512-bit register of f64 per quantity): neighbour data are gathered by index, the kernel is
+//! evaluated branch-free (both cubic-spline pieces computed, one selected), the skin pairs
+//! (r ≥ h) and the padding of the last block are masked out, and one division per pair serves
+//! every reciprocal the pair needs. The lane sums are reduced in a fixed order, so the result
+//! does not depend on the number of threads; it equals the plain loops in `kinematics` and
+//! `forces` to round-off (tested in `tests/optimised_step.rs`).
+//!
+//! [`enabled`] tells whether the passes use these loops: on a CPU with AVX-512F unless switched
+//! off by [`set_enabled`] (the plain loops then run: the reference implementation) or by the
+//! environment variable `SPHSOLID_PLAIN_LOOPS=1`.
+
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// 0: not decided yet, 1: on, 2: off.
+static STATE: AtomicU8 = AtomicU8::new(0);
+
+/// Whether the vectorised loops are used (AVX-512F present and not switched off).
+#[inline]
+pub fn enabled() -> bool {
+    match STATE.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let on = available() && std::env::var("SPHSOLID_PLAIN_LOOPS").map_or(true, |v| v.is_empty() || v == "0");
+            STATE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
+/// Switches the vectorised loops on (where the CPU has them) or off (plain reference loops),
+/// for the whole process.
+pub fn set_enabled(on: bool) {
+    STATE.store(if on && available() { 1 } else { 2 }, Ordering::Relaxed);
+}
+
+/// Whether this CPU can run the vectorised loops.
+pub fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Kernel constants for the vectorised loops: ∂W/∂r / r = `inner`·(12 S − 8) for S ≤ ½ and
+/// `outer`·(1 − S)²/r beyond (cubic spline), or `inner`·(1 − S)³ (Wendland C2), S = r/h.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelConsts {
+    pub inv_h: f64,
+    pub h2: f64,
+    pub inner: f64,
+    pub outer: f64,
+}
+
+impl KernelConsts {
+    pub fn new<const D: usize>(k: &crate::kernel::Kernel<D>) -> Self {
+        let h = k.support_radius;
+        let inv_h = 1.0 / h;
+        // dW/dr = C/h · d(shape)/dS.
+        let nh = k.normalisation() * inv_h;
+        match k.kind {
+            crate::kernel::KernelKind::CubicSpline => KernelConsts { inv_h, h2: h * h, inner: nh * inv_h, outer: -4.0 * nh },
+            crate::kernel::KernelKind::WendlandC2 => KernelConsts { inv_h, h2: h * h, inner: -20.0 * nh * inv_h, outer: 0.0 },
+        }
+    }
+}
+
+/// Viscosity constants (Monaghan): α, β, ℓ, 0.01 ℓ².
+#[derive(Clone, Copy, Debug)]
+pub struct ViscConsts {
+    pub alpha: f64,
+    pub beta: f64,
+    pub l: f64,
+    pub eps_l2: f64,
+}
+
+#[cfg(target_arch = "x86_64")]
+pub mod avx512 {
+    use super::{KernelConsts, ViscConsts};
+    use std::arch::x86_64::*;
+
+    /// A kernel shape evaluated on 8 lanes: ∂W/∂r / r from S = r/h and 1/r.
+    pub trait Shape {
+        unsafe fn factor(s: __m512d, inv_r: __m512d, k: &KernelConsts) -> __m512d;
+    }
+    pub struct Cubic;
+    pub struct Wendland;
+
+    impl Shape for Cubic {
+        #[inline(always)]
+        unsafe fn factor(s: __m512d, inv_r: __m512d, k: &KernelConsts) -> __m512d {
+            let one = _mm512_set1_pd(1.0);
+            let inner = _mm512_mul_pd(_mm512_set1_pd(k.inner), _mm512_fmsub_pd(_mm512_set1_pd(12.0), s, _mm512_set1_pd(8.0)));
+            let t = _mm512_max_pd(_mm512_sub_pd(one, s), _mm512_setzero_pd());
+            let outer = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(k.outer), _mm512_mul_pd(t, t)), inv_r);
+            let is_inner = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(s, _mm512_set1_pd(0.5));
+            _mm512_mask_blend_pd(is_inner, outer, inner)
+        }
+    }
+
+    impl Shape for Wendland {
+        #[inline(always)]
+        unsafe fn factor(s: __m512d, _inv_r: __m512d, k: &KernelConsts) -> __m512d {
+            let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
+            _mm512_mul_pd(_mm512_set1_pd(k.inner), _mm512_mul_pd(_mm512_mul_pd(t, t), t))
+        }
+    }
+
+    /// The 8 neighbour indices of block `c` (padded with `i` itself, whose r = 0 is masked out).
+    #[inline(always)]
+    unsafe fn block(list: &[u32], c: usize, i: usize) -> __m256i {
+        let n = list.len();
+        if c + 8 <= n {
+            _mm256_loadu_si256(list.as_ptr().add(c) as *const __m256i)
+        } else {
+            let mut t = [i as u32; 8];
+            t[..n - c].copy_from_slice(&list[c..]);
+            _mm256_loadu_si256(t.as_ptr() as *const __m256i)
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn gather(idx: __m256i, base: *const f64) -> __m512d {
+        _mm512_i32gather_pd::<8>(idx, base)
+    }
+
+    /// Lanes with 0 < r² < h²: real pairs inside the support.
+    #[inline(always)]
+    unsafe fn active(r2: __m512d, k: &KernelConsts) -> __mmask8 {
+        _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, _mm512_set1_pd(k.h2)) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd())
+    }
+
+    /// Pass 1 sums of particle i: (Σ V_J (v_J − v_I) ⊗ ∇W, −Σ V_J x_IJ ⊗ ∇W, −Σ m_J (v_J − v_I)·∇W),
+    /// matrices as [row][column].
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F, AVX2 and FMA; `pos`, `vel` hold D values and `mass`, `rho`
+    /// one value per particle for every index in `list` and for `i`; indices·D² < 2³¹.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn velocity_gradient_sums<const D: usize, K: Shape>(
+        i: usize,
+        list: &[u32],
+        pos: *const f64,
+        vel: *const f64,
+        mass: *const f64,
+        rho: *const f64,
+        k: &KernelConsts,
+    ) -> ([[f64; D]; D], [[f64; D]; D], f64) {
+        let zero = _mm512_setzero_pd();
+        let mut xi = [zero; D];
+        let mut vi = [zero; D];
+        for a in 0..D {
+            xi[a] = _mm512_set1_pd(*pos.add(i * D + a));
+            vi[a] = _mm512_set1_pd(*vel.add(i * D + a));
+        }
+        let mut l = [[zero; D]; D];
+        let mut m = [[zero; D]; D];
+        let mut drho = zero;
+        let dvec = _mm256_set1_epi32(D as i32);
+        let inv_h = _mm512_set1_pd(k.inv_h);
+        let one = _mm512_set1_pd(1.0);
+        let mut c = 0;
+        while c < list.len() {
+            let idx = block(list, c, i);
+            c += 8;
+            let idd = _mm256_mullo_epi32(idx, dvec);
+            let mut dx = [zero; D];
+            let mut r2 = zero;
+            for a in 0..D {
+                dx[a] = _mm512_sub_pd(xi[a], gather(idd, pos.add(a)));
+                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
+            }
+            let mask = active(r2, k);
+            let mj = gather(idx, mass);
+            let rj = gather(idx, rho);
+            let r = _mm512_sqrt_pd(r2);
+            // One division: 1/(r ρ_J) gives 1/r and V_J = m_J/ρ_J.
+            let inv = _mm512_div_pd(one, _mm512_mul_pd(r, rj));
+            let inv_r = _mm512_mul_pd(rj, inv);
+            let vol = _mm512_mul_pd(mj, _mm512_mul_pd(r, inv));
+            let f = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
+            let gfac = _mm512_maskz_mov_pd(mask, f);
+            let gvfac = _mm512_maskz_mov_pd(mask, _mm512_mul_pd(f, vol));
+            let mut gv = [zero; D];
+            let mut vji = [zero; D];
+            let mut vdx = zero;
+            for a in 0..D {
+                gv[a] = _mm512_mul_pd(dx[a], gvfac);
+                vji[a] = _mm512_sub_pd(gather(idd, vel.add(a)), vi[a]);
+                vdx = _mm512_fmadd_pd(vji[a], dx[a], vdx);
+            }
+            for a in 0..D {
+                for b in 0..D {
+                    l[a][b] = _mm512_fmadd_pd(vji[a], gv[b], l[a][b]);
+                    m[a][b] = _mm512_fnmadd_pd(dx[a], gv[b], m[a][b]);
+                }
+            }
+            drho = _mm512_fnmadd_pd(vdx, _mm512_mul_pd(mj, gfac), drho);
+        }
+        let mut lo = [[0.0; D]; D];
+        let mut mo = [[0.0; D]; D];
+        for a in 0..D {
+            for b in 0..D {
+                lo[a][b] = _mm512_reduce_add_pd(l[a][b]);
+                mo[a][b] = _mm512_reduce_add_pd(m[a][b]);
+            }
+        }
+        (lo, mo, _mm512_reduce_add_pd(drho))
+    }
+
+    /// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W); X is column-major
+    /// D×D per particle (nalgebra's layout). Without `VISC` the second sum is zero.
+    ///
+    /// # Safety
+    /// As [`velocity_gradient_sums`]; `factor` holds D² values per particle.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn momentum_sums<const D: usize, K: Shape, const VISC: bool>(
+        i: usize,
+        list: &[u32],
+        pos: *const f64,
+        vel: *const f64,
+        mass: *const f64,
+        rho: *const f64,
+        sound: *const f64,
+        factor: *const f64,
+        weight: *const f64,
+        k: &KernelConsts,
+        v: &ViscConsts,
+    ) -> ([f64; D], [f64; D]) {
+        let zero = _mm512_setzero_pd();
+        let mut xi = [zero; D];
+        let mut vi = [zero; D];
+        for a in 0..D {
+            xi[a] = _mm512_set1_pd(*pos.add(i * D + a));
+            vi[a] = _mm512_set1_pd(*vel.add(i * D + a));
+        }
+        let mut fi = [[zero; D]; D];
+        for a in 0..D {
+            for b in 0..D {
+                fi[a][b] = _mm512_set1_pd(*factor.add(i * D * D + b * D + a));
+            }
+        }
+        let rho_i = _mm512_set1_pd(*rho.add(i));
+        let c_i = _mm512_set1_pd(*sound.add(i));
+        let mut acc = [zero; D];
+        let mut num = [zero; D];
+        let dvec = _mm256_set1_epi32(D as i32);
+        let d2vec = _mm256_set1_epi32((D * D) as i32);
+        let inv_h = _mm512_set1_pd(k.inv_h);
+        let one = _mm512_set1_pd(1.0);
+        let half = _mm512_set1_pd(0.5);
+        let mut c = 0;
+        while c < list.len() {
+            let idx = block(list, c, i);
+            c += 8;
+            let idd = _mm256_mullo_epi32(idx, dvec);
+            let mut dx = [zero; D];
+            let mut r2 = zero;
+            for a in 0..D {
+                dx[a] = _mm512_sub_pd(xi[a], gather(idd, pos.add(a)));
+                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
+            }
+            let mask = active(r2, k);
+            let r = _mm512_sqrt_pd(r2);
+            let (inv_r, pi) = if VISC {
+                let mut vx = zero;
+                for a in 0..D {
+                    let vij = _mm512_sub_pd(vi[a], gather(idd, vel.add(a)));
+                    vx = _mm512_fmadd_pd(vij, dx[a], vx);
+                }
+                let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
+                let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, gather(idx, rho)));
+                let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, gather(idx, sound)));
+                // One division for 1/r, 1/q and 1/ρ̄.
+                let rq = _mm512_mul_pd(r, q);
+                let inv = _mm512_div_pd(one, _mm512_mul_pd(rq, rb));
+                let inv_rb = _mm512_mul_pd(rq, inv);
+                let inv_r = _mm512_mul_pd(_mm512_mul_pd(q, rb), inv);
+                let inv_q = _mm512_mul_pd(_mm512_mul_pd(r, rb), inv);
+                let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
+                // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
+                let p = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
+                let approaching = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, zero);
+                (inv_r, _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, gather(idx, mass))))
+            } else {
+                (_mm512_div_pd(one, r), zero)
+            };
+            let f = _mm512_maskz_mov_pd(mask, K::factor(_mm512_mul_pd(r, inv_h), inv_r, k));
+            let gw = _mm512_mul_pd(f, gather(idx, weight));
+            let idf = _mm256_mullo_epi32(idx, d2vec);
+            let mut g = [zero; D];
+            for b in 0..D {
+                g[b] = _mm512_mul_pd(dx[b], gw);
+            }
+            for a in 0..D {
+                for b in 0..D {
+                    let x = _mm512_add_pd(fi[a][b], gather(idf, factor.add(b * D + a)));
+                    acc[a] = _mm512_fmadd_pd(x, g[b], acc[a]);
+                }
+            }
+            if VISC {
+                let fp = _mm512_mul_pd(f, pi);
+                for a in 0..D {
+                    num[a] = _mm512_fnmadd_pd(dx[a], fp, num[a]);
+                }
+            }
+        }
+        let mut ao = [0.0; D];
+        let mut no = [0.0; D];
+        for a in 0..D {
+            ao[a] = _mm512_reduce_add_pd(acc[a]);
+            no[a] = _mm512_reduce_add_pd(num[a]);
+        }
+        (ao, no)
+    }
+}

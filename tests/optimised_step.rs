@@ -1,0 +1,81 @@
+//! The vectorised neighbour loops (`sphsolid::simd`) give the same step as the plain
+//! pair-by-pair loops (the reference implementation) to round-off: the same scenes are run for
+//! a number of steps both ways and positions, velocities, stresses and densities compared.
+//! On a CPU without AVX-512 both runs take the plain loops and the test is trivially true.
+//!
+//! One test function only: the switch is process-wide.
+
+use sphsolid::kernel::KernelKind;
+use sphsolid::scene::{self, Scene};
+use sphsolid::Simulation;
+use std::path::Path;
+
+fn load(name: &str) -> Scene {
+    scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap()
+}
+
+struct State {
+    x: Vec<f64>,
+    v: Vec<f64>,
+    s: Vec<f64>,
+    rho: Vec<f64>,
+}
+
+fn run<const D: usize>(scene: &Scene, steps: usize, fast: bool) -> State {
+    sphsolid::simd::set_enabled(fast);
+    let mut sim = Simulation::<D>::new(scene).unwrap();
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    let n = sim.n_real;
+    let p = &sim.particles;
+    State {
+        x: p.position[..n].iter().flat_map(|x| x.iter().copied().collect::<Vec<_>>()).collect(),
+        v: p.velocity[..n].iter().flat_map(|x| x.iter().copied().collect::<Vec<_>>()).collect(),
+        s: p.stress[..n].iter().flat_map(|s| s.0).collect(),
+        rho: p.density[..n].to_vec(),
+    }
+}
+
+/// max |a − b| / max |b| (with the reference's scale; 0 if both are zero).
+fn rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    if scale == 0.0 { diff } else { diff / scale }
+}
+
+fn compare<const D: usize>(label: &str, scene: &Scene, steps: usize) {
+    let plain = run::<D>(scene, steps, false);
+    let fast = run::<D>(scene, steps, true);
+    let errors = [
+        ("position", rel(&fast.x, &plain.x)),
+        ("velocity", rel(&fast.v, &plain.v)),
+        ("stress", rel(&fast.s, &plain.s)),
+        ("density", rel(&fast.rho, &plain.rho)),
+    ];
+    eprintln!("{label} ({} steps, vectorised loops available: {}): {errors:?}", steps, sphsolid::simd::available());
+    for (what, e) in errors {
+        assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between the vectorised and the plain step");
+    }
+}
+
+#[test]
+fn vectorised_step_equals_plain_step_to_round_off() {
+    // 3D, symmetry ghosts, plasticity, damping, Bonet–Lok correction.
+    let cube = load("uniaxial_cube_perfect.toml");
+    compare::<3>("uniaxial cube", &cube, 60);
+    // 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch).
+    let mut punch = load("punch_centred.toml");
+    compare::<3>("punch", &punch, 30);
+    // The same without the gradient correction (eq. 10 as in the paper), and with Wendland C2.
+    punch.sph.gradient_correction = false;
+    compare::<3>("punch, uncorrected", &punch, 30);
+    punch.sph.kernel = KernelKind::WendlandC2;
+    compare::<3>("punch, uncorrected, Wendland C2", &punch, 30);
+    // 2D, two bodies with penalty contact (the contact loop itself is plain in both).
+    let blocks = load("two_blocks_2d.toml");
+    compare::<2>("two blocks 2D", &blocks, 60);
+    // 2D with artificial stress (the momentum pass is then plain; the gradient pass vectorised).
+    let plate = load("oscillating_plate.toml");
+    compare::<2>("oscillating plate", &plate, 40);
+}
