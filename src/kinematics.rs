@@ -20,10 +20,22 @@ pub fn velocity_gradient<const D: usize>(
     kernel: &Kernel<D>,
     gradient_correction: bool,
 ) {
-    let Particles { position, velocity, mass, density, velocity_gradient, density_rate, correction, .. } = particles;
+    let Particles { position, velocity, mass, density, velocity_gradient, density_rate, correction, pass_records, .. } = particles;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
-    let fast = crate::simd::enabled();
+    let fast = crate::simd::enabled() && D <= 3;
     let consts = crate::simd::KernelConsts::new(kernel);
+    if fast {
+        pass_records.resize(position.len(), crate::simd::Record::default());
+        pass_records.par_iter_mut().enumerate().for_each(|(j, r)| {
+            for a in 0..D {
+                r.0[a] = position[j][a];
+                r.0[D + a] = velocity[j][a];
+            }
+            r.0[2 * D] = mass[j];
+            r.0[2 * D + 1] = density[j];
+        });
+    }
+    let records = &pass_records[..];
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
@@ -31,7 +43,7 @@ pub fn velocity_gradient<const D: usize>(
         .enumerate()
         .for_each(|(i, ((l_out, rho_rate), b_out))| {
             let (mut l, m, drho) = if fast {
-                fast_sums(i, neighbours.of(i), position, velocity, mass, density, kernel, &consts)
+                fast_sums(i, neighbours.of(i), position, velocity, mass, density, records, kernel, &consts)
             } else {
                 plain_sums(i, neighbours.of(i), position, velocity, mass, density, kernel)
             };
@@ -85,6 +97,7 @@ fn fast_sums<const D: usize>(
     velocity: &[Vector<D>],
     mass: &[f64],
     density: &[f64],
+    records: &[crate::simd::Record],
     kernel: &Kernel<D>,
     consts: &crate::simd::KernelConsts,
 ) -> (Matrix<D>, Matrix<D>, f64) {
@@ -92,20 +105,21 @@ fn fast_sums<const D: usize>(
     {
         use crate::kernel::KernelKind;
         use crate::simd::avx512::{self, Cubic, Wendland};
-        let (pos, vel) = (position.as_ptr() as *const f64, velocity.as_ptr() as *const f64);
-        // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`);
-        // nalgebra vectors are D contiguous f64; every index in `list` is a particle.
+        let _ = (position, velocity, mass, density);
+        let rec = records.as_ptr();
+        // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`) and
+        // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
         let (l, m, drho) = unsafe {
             match kernel.kind {
-                KernelKind::CubicSpline => avx512::velocity_gradient_sums::<D, Cubic>(i, list, pos, vel, mass.as_ptr(), density.as_ptr(), consts),
-                KernelKind::WendlandC2 => avx512::velocity_gradient_sums::<D, Wendland>(i, list, pos, vel, mass.as_ptr(), density.as_ptr(), consts),
+                KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, consts),
+                KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, consts),
             }
         };
         (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = consts;
+        let _ = (consts, records);
         plain_sums(i, list, position, velocity, mass, density, kernel)
     }
 }

@@ -43,6 +43,9 @@ pub struct Particles<const D: usize> {
     pub correction: Vec<Matrix<D>>,
     /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
     pub artificial_stress: Vec<Matrix<D>>,
+    /// Scratch of the vectorised velocity-gradient pass: x, v, m, ρ of every particle (ghosts
+    /// included) packed per particle, rewritten by the pass (`crate::simd::Record`).
+    pub pass_records: Vec<crate::simd::Record>,
 }
 
 impl<const D: usize> Particles<D> {

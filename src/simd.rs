@@ -3,7 +3,8 @@
 //! 512-bit register of f64 per quantity): neighbour data are gathered by index, the kernel is
 //! evaluated branch-free (both cubic-spline pieces computed, one selected), the skin pairs
 //! (r ≥ h) and the padding of the last block are masked out, and one division per pair serves
-//! every reciprocal the pair needs. The lane sums are reduced in a fixed order, so the result
+//! 1/r and the other reciprocals come from the 14-bit hardware estimates refined by two
+//! Newton steps (no division or square root per pair). The lane sums are reduced in a fixed order, so the result
 //! does not depend on the number of threads; it equals the plain loops in `kinematics` and
 //! `forces` to round-off (tested in `tests/optimised_step.rs`).
 //!
@@ -82,6 +83,13 @@ pub struct ViscConsts {
     pub eps_l2: f64,
 }
 
+/// One particle's data for a pass, packed in a 64-byte cache line so that a block of 8
+/// neighbours is 8 aligned loads and an 8×8 transpose instead of one gather per quantity.
+/// Pass 1: x (D), v (D), m, ρ.
+#[repr(C, align(64))]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Record(pub [f64; 8]);
+
 #[cfg(target_arch = "x86_64")]
 pub mod avx512 {
     use super::{KernelConsts, ViscConsts};
@@ -132,6 +140,156 @@ pub mod avx512 {
         _mm512_i32gather_pd::<8>(idx, base)
     }
 
+    /// 1/√x to about 1 ulp: the 14-bit estimate and two Newton steps (inf/NaN at x = 0,
+    /// lanes the callers mask out).
+    #[inline(always)]
+    unsafe fn rsqrt(x: __m512d) -> __m512d {
+        let half_x = _mm512_mul_pd(_mm512_set1_pd(0.5), x);
+        let c = _mm512_set1_pd(1.5);
+        let mut y = _mm512_rsqrt14_pd(x);
+        for _ in 0..2 {
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_x, _mm512_mul_pd(y, y), c));
+        }
+        y
+    }
+
+    /// 1/x to about 1 ulp: the 14-bit estimate and two Newton steps.
+    #[inline(always)]
+    unsafe fn recip(x: __m512d) -> __m512d {
+        let two = _mm512_set1_pd(2.0);
+        let mut y = _mm512_rcp14_pd(x);
+        for _ in 0..2 {
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(x, y, two));
+        }
+        y
+    }
+
+    /// Transposes 8 rows of 8 f64 (row l = lane l's record) into 8 columns (column q = field q
+    /// of the 8 lanes).
+    #[inline(always)]
+    unsafe fn transpose8(r: [__m512d; 8]) -> [__m512d; 8] {
+        let t0 = _mm512_unpacklo_pd(r[0], r[1]);
+        let t1 = _mm512_unpackhi_pd(r[0], r[1]);
+        let t2 = _mm512_unpacklo_pd(r[2], r[3]);
+        let t3 = _mm512_unpackhi_pd(r[2], r[3]);
+        let t4 = _mm512_unpacklo_pd(r[4], r[5]);
+        let t5 = _mm512_unpackhi_pd(r[4], r[5]);
+        let t6 = _mm512_unpacklo_pd(r[6], r[7]);
+        let t7 = _mm512_unpackhi_pd(r[6], r[7]);
+        let lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+        let hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+        // u0 = [r0_0 r1_0 r2_0 r3_0 | r0_4 r1_4 r2_4 r3_4], u1 the same for fields 2 and 6, …
+        let u0 = _mm512_permutex2var_pd(t0, lo, t2);
+        let u1 = _mm512_permutex2var_pd(t0, hi, t2);
+        let u2 = _mm512_permutex2var_pd(t1, lo, t3);
+        let u3 = _mm512_permutex2var_pd(t1, hi, t3);
+        let u4 = _mm512_permutex2var_pd(t4, lo, t6);
+        let u5 = _mm512_permutex2var_pd(t4, hi, t6);
+        let u6 = _mm512_permutex2var_pd(t5, lo, t7);
+        let u7 = _mm512_permutex2var_pd(t5, hi, t7);
+        [
+            _mm512_shuffle_f64x2::<0x44>(u0, u4),
+            _mm512_shuffle_f64x2::<0x44>(u2, u6),
+            _mm512_shuffle_f64x2::<0x44>(u1, u5),
+            _mm512_shuffle_f64x2::<0x44>(u3, u7),
+            _mm512_shuffle_f64x2::<0xEE>(u0, u4),
+            _mm512_shuffle_f64x2::<0xEE>(u2, u6),
+            _mm512_shuffle_f64x2::<0xEE>(u1, u5),
+            _mm512_shuffle_f64x2::<0xEE>(u3, u7),
+        ]
+    }
+
+    /// The records of block `c` of `list` (padded with i's own), transposed to fields.
+    #[inline(always)]
+    unsafe fn load_block(rec: *const super::Record, list: &[u32], c: usize, i: usize) -> ([__m512d; 8], __m256i) {
+        let n = list.len();
+        let mut j = [i as u32; 8];
+        if c + 8 <= n {
+            j.copy_from_slice(&list[c..c + 8]);
+        } else {
+            j[..n - c].copy_from_slice(&list[c..]);
+        }
+        let mut rows = [_mm512_setzero_pd(); 8];
+        for l in 0..8 {
+            rows[l] = _mm512_load_pd(rec.add(j[l] as usize) as *const f64);
+        }
+        (transpose8(rows), _mm256_loadu_si256(j.as_ptr() as *const __m256i))
+    }
+
+    /// Pass 1 from packed records (see [`velocity_gradient_sums`]); the correction sum is
+    /// symmetric, so only its upper triangle is accumulated.
+    ///
+    /// # Safety
+    /// As [`velocity_gradient_sums`]; `rec` holds a record per particle, D ≤ 3.
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
+        i: usize,
+        list: &[u32],
+        rec: *const super::Record,
+        k: &KernelConsts,
+    ) -> ([[f64; D]; D], [[f64; D]; D], f64) {
+        let zero = _mm512_setzero_pd();
+        let own = &(*rec.add(i)).0;
+        let mut xi = [zero; D];
+        let mut vi = [zero; D];
+        for a in 0..D {
+            xi[a] = _mm512_set1_pd(own[a]);
+            vi[a] = _mm512_set1_pd(own[D + a]);
+        }
+        let mut l = [[zero; D]; D];
+        let mut m = [[zero; D]; D];
+        let mut drho = zero;
+        let inv_h = _mm512_set1_pd(k.inv_h);
+        let mut c = 0;
+        while c < list.len() {
+            let (f, _) = load_block(rec, list, c, i);
+            c += 8;
+            let mut dx = [zero; D];
+            let mut r2 = zero;
+            for a in 0..D {
+                dx[a] = _mm512_sub_pd(xi[a], f[a]);
+                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
+            }
+            let mask = active(r2, k);
+            let mj = f[2 * D];
+            let inv_r = rsqrt(r2);
+            let r = _mm512_mul_pd(r2, inv_r);
+            let vol = _mm512_mul_pd(mj, recip(f[2 * D + 1]));
+            let w = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
+            let gfac = _mm512_maskz_mov_pd(mask, w);
+            let gvfac = _mm512_maskz_mov_pd(mask, _mm512_mul_pd(w, vol));
+            let mut gv = [zero; D];
+            let mut vji = [zero; D];
+            let mut vdx = zero;
+            for a in 0..D {
+                gv[a] = _mm512_mul_pd(dx[a], gvfac);
+                vji[a] = _mm512_sub_pd(f[D + a], vi[a]);
+                vdx = _mm512_fmadd_pd(vji[a], dx[a], vdx);
+            }
+            for a in 0..D {
+                for b in 0..D {
+                    l[a][b] = _mm512_fmadd_pd(vji[a], gv[b], l[a][b]);
+                    if b >= a {
+                        m[a][b] = _mm512_fnmadd_pd(dx[a], gv[b], m[a][b]);
+                    }
+                }
+            }
+            drho = _mm512_fnmadd_pd(vdx, _mm512_mul_pd(mj, gfac), drho);
+        }
+        let mut lo = [[0.0; D]; D];
+        let mut mo = [[0.0; D]; D];
+        for a in 0..D {
+            for b in 0..D {
+                lo[a][b] = _mm512_reduce_add_pd(l[a][b]);
+                if b >= a {
+                    mo[a][b] = _mm512_reduce_add_pd(m[a][b]);
+                    mo[b][a] = mo[a][b];
+                }
+            }
+        }
+        (lo, mo, _mm512_reduce_add_pd(drho))
+    }
+
     /// Lanes with 0 < r² < h²: real pairs inside the support.
     #[inline(always)]
     unsafe fn active(r2: __m512d, k: &KernelConsts) -> __mmask8 {
@@ -167,7 +325,6 @@ pub mod avx512 {
         let mut drho = zero;
         let dvec = _mm256_set1_epi32(D as i32);
         let inv_h = _mm512_set1_pd(k.inv_h);
-        let one = _mm512_set1_pd(1.0);
         let mut c = 0;
         while c < list.len() {
             let idx = block(list, c, i);
@@ -182,11 +339,10 @@ pub mod avx512 {
             let mask = active(r2, k);
             let mj = gather(idx, mass);
             let rj = gather(idx, rho);
-            let r = _mm512_sqrt_pd(r2);
-            // One division: 1/(r ρ_J) gives 1/r and V_J = m_J/ρ_J.
-            let inv = _mm512_div_pd(one, _mm512_mul_pd(r, rj));
-            let inv_r = _mm512_mul_pd(rj, inv);
-            let vol = _mm512_mul_pd(mj, _mm512_mul_pd(r, inv));
+            // No division or square root: 1/r and 1/ρ_J by estimate and Newton steps.
+            let inv_r = rsqrt(r2);
+            let r = _mm512_mul_pd(r2, inv_r);
+            let vol = _mm512_mul_pd(mj, recip(rj));
             let f = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
             let gfac = _mm512_maskz_mov_pd(mask, f);
             let gvfac = _mm512_maskz_mov_pd(mask, _mm512_mul_pd(f, vol));
@@ -244,20 +400,14 @@ pub mod avx512 {
             xi[a] = _mm512_set1_pd(*pos.add(i * D + a));
             vi[a] = _mm512_set1_pd(*vel.add(i * D + a));
         }
-        let mut fi = [[zero; D]; D];
-        for a in 0..D {
-            for b in 0..D {
-                fi[a][b] = _mm512_set1_pd(*factor.add(i * D * D + b * D + a));
-            }
-        }
         let rho_i = _mm512_set1_pd(*rho.add(i));
         let c_i = _mm512_set1_pd(*sound.add(i));
         let mut acc = [zero; D];
+        let mut gsum = [zero; D];
         let mut num = [zero; D];
         let dvec = _mm256_set1_epi32(D as i32);
         let d2vec = _mm256_set1_epi32((D * D) as i32);
         let inv_h = _mm512_set1_pd(k.inv_h);
-        let one = _mm512_set1_pd(1.0);
         let half = _mm512_set1_pd(0.5);
         let mut c = 0;
         while c < list.len() {
@@ -271,8 +421,9 @@ pub mod avx512 {
                 r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
             }
             let mask = active(r2, k);
-            let r = _mm512_sqrt_pd(r2);
-            let (inv_r, pi) = if VISC {
+            let inv_r = rsqrt(r2);
+            let r = _mm512_mul_pd(r2, inv_r);
+            let pi = if VISC {
                 let mut vx = zero;
                 for a in 0..D {
                     let vij = _mm512_sub_pd(vi[a], gather(idd, vel.add(a)));
@@ -281,31 +432,27 @@ pub mod avx512 {
                 let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
                 let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, gather(idx, rho)));
                 let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, gather(idx, sound)));
-                // One division for 1/r, 1/q and 1/ρ̄.
-                let rq = _mm512_mul_pd(r, q);
-                let inv = _mm512_div_pd(one, _mm512_mul_pd(rq, rb));
-                let inv_rb = _mm512_mul_pd(rq, inv);
-                let inv_r = _mm512_mul_pd(_mm512_mul_pd(q, rb), inv);
-                let inv_q = _mm512_mul_pd(_mm512_mul_pd(r, rb), inv);
+                // One reciprocal for 1/q and 1/ρ̄.
+                let inv = recip(_mm512_mul_pd(q, rb));
+                let inv_rb = _mm512_mul_pd(q, inv);
+                let inv_q = _mm512_mul_pd(rb, inv);
                 let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
                 // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
                 let p = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
                 let approaching = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, zero);
-                (inv_r, _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, gather(idx, mass))))
+                _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, gather(idx, mass)))
             } else {
-                (_mm512_div_pd(one, r), zero)
+                zero
             };
             let f = _mm512_maskz_mov_pd(mask, K::factor(_mm512_mul_pd(r, inv_h), inv_r, k));
             let gw = _mm512_mul_pd(f, gather(idx, weight));
             let idf = _mm256_mullo_epi32(idx, d2vec);
-            let mut g = [zero; D];
+            // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
             for b in 0..D {
-                g[b] = _mm512_mul_pd(dx[b], gw);
-            }
-            for a in 0..D {
-                for b in 0..D {
-                    let x = _mm512_add_pd(fi[a][b], gather(idf, factor.add(b * D + a)));
-                    acc[a] = _mm512_fmadd_pd(x, g[b], acc[a]);
+                let g = _mm512_mul_pd(dx[b], gw);
+                gsum[b] = _mm512_add_pd(gsum[b], g);
+                for a in 0..D {
+                    acc[a] = _mm512_fmadd_pd(gather(idf, factor.add(b * D + a)), g, acc[a]);
                 }
             }
             if VISC {
@@ -317,8 +464,16 @@ pub mod avx512 {
         }
         let mut ao = [0.0; D];
         let mut no = [0.0; D];
+        let mut g = [0.0; D];
+        for b in 0..D {
+            g[b] = _mm512_reduce_add_pd(gsum[b]);
+        }
         for a in 0..D {
-            ao[a] = _mm512_reduce_add_pd(acc[a]);
+            let mut xi_g = 0.0;
+            for b in 0..D {
+                xi_g += *factor.add(i * D * D + b * D + a) * g[b];
+            }
+            ao[a] = xi_g + _mm512_reduce_add_pd(acc[a]);
             no[a] = _mm512_reduce_add_pd(num[a]);
         }
         (ao, no)

@@ -261,6 +261,9 @@ impl<const D: usize> Simulation<D> {
             self.sound_speed.push(m.sound_speed());
             self.contact_modulus.push(self.scene.contact.stiffness * m.p_wave_modulus());
         }
+        // Free the old lists first: the rebuild's peak is then one set of lists.
+        self.sph_neighbours = NeighbourList::default();
+        self.contact_neighbours = NeighbourList::default();
         let grid = CellGrid::build(&self.particles.position, self.search_radius);
         let all = grid.neighbour_list_of_first(&self.particles.position, n_real, self.search_radius);
         let body = &self.particles.body;
@@ -277,6 +280,12 @@ impl<const D: usize> Simulation<D> {
         self.rebuild_position = self.particles.position[..n_real].to_vec();
         self.rebuilds += 1;
         self.stage_times.neighbour_search += t0.elapsed().as_secs_f64();
+    }
+
+    /// Rebuilds ghosts and neighbour lists now (benchmarks; the step rebuilds by itself when
+    /// a particle has moved more than half the skin).
+    pub fn force_neighbour_rebuild(&mut self) {
+        self.rebuild_neighbours();
     }
 
     /// Mean number of SPH neighbours of a real particle.

@@ -35,7 +35,14 @@ impl NeighbourList {
 
 impl NeighbourList {
     /// Splits each list by a predicate on (i, j), keeping order: (pairs where it holds, the rest).
-    pub fn split(&self, keep: impl Fn(usize, usize) -> bool) -> (NeighbourList, NeighbourList) {
+    /// When every pair holds (one body) the list itself is returned without a copy, so the
+    /// rebuild's peak memory stays at one list.
+    pub fn split(self, keep: impl Fn(usize, usize) -> bool) -> (NeighbourList, NeighbourList) {
+        let all_kept = (0..self.len()).all(|i| self.of(i).iter().all(|&j| keep(i, j as usize)));
+        if all_kept {
+            let n = self.len();
+            return (self, NeighbourList { offsets: vec![0; n + 1], indices: Vec::new() });
+        }
         let mut a = NeighbourList { offsets: vec![0], indices: Vec::with_capacity(self.indices.len()) };
         let mut b = NeighbourList { offsets: vec![0], indices: Vec::new() };
         for i in 0..self.len() {

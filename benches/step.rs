@@ -1,0 +1,84 @@
+//! The full time step, 3D elastic-plastic (the `scenes/bench_3d.toml` block: power-law
+//! aluminium, radial return, artificial viscosity, Bonet–Lok correction, bottom fixed, top
+//! driven), at h = 2.4·dx on cubic blocks of 22³ ≈ 10 k, 47³ ≈ 100 k and 100³ = 1 M particles,
+//! on 1 and 2 threads (explicit rayon pools). Throughput is in particle-steps (criterion's
+//! elements/s). Also the neighbour-list rebuild alone (ghosts, grid, lists), in particles/s.
+//!
+//! Printed to stderr per size: the mean neighbour count within h and within the search radius
+//! h·(1 + skin), and the peak resident memory (VmHWM) per particle after set-up and the
+//! measured steps (the sizes run in increasing order, so each peak is that size's).
+//!
+//! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
+//! up). `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput};
+use sphsolid::neighbours::CellGrid;
+use sphsolid::scene::{self, Region, Scene, Shape};
+use sphsolid::Simulation;
+use std::path::Path;
+use std::time::Duration;
+
+/// The bench_3d scene resized to a cube of `side` particles.
+fn scene(side: usize) -> Scene {
+    let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bench_3d.toml")).unwrap();
+    let dx = s.bodies[0].spacing;
+    let l = side as f64 * dx;
+    s.bodies[0].shape = Shape::Box { min: [0.0; 3], max: [l; 3] };
+    s.boundaries[0].region = Region { min: [-1.0; 3], max: [1.0, 1.0, dx] };
+    s.boundaries[1].region = Region { min: [-1.0, -1.0, l - dx], max: [1.0; 3] };
+    s.run.end_time = 1.0;
+    s.run.output_interval = 1.0;
+    s
+}
+
+/// Peak resident set size of this process (bytes), from /proc/self/status.
+fn peak_rss() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+}
+
+fn step(c: &mut Criterion) {
+    let pools: Vec<(usize, rayon::ThreadPool)> =
+        [1, 2].iter().map(|&t| (t, rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap())).collect();
+    let mut group = c.benchmark_group("step_3d_elastic_plastic");
+    group.sampling_mode(SamplingMode::Flat);
+    for (side, label) in [(22usize, "10k"), (47, "100k"), (100, "1M")] {
+        let sc = scene(side);
+        let mut sim = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
+        let n = sim.n_real;
+        let h = sim.kernel.support_radius;
+        let inside = CellGrid::build(&sim.particles.position, h).neighbour_list(&sim.particles.position, h).mean_count();
+        eprintln!(
+            "step {label}: {n} particles, mean neighbours {inside:.1} within h, {:.1} within h·(1 + skin); vectorised loops: {}",
+            sim.mean_neighbours(),
+            sphsolid::simd::enabled()
+        );
+        let (samples, time) = if side >= 100 { (10, 8) } else { (10, 4) };
+        group.sample_size(samples).measurement_time(Duration::from_secs(time)).warm_up_time(Duration::from_secs(1));
+        group.throughput(Throughput::Elements(n as u64));
+        for (threads, pool) in &pools {
+            group.bench_function(BenchmarkId::new(format!("{threads}thread"), label), |b| {
+                b.iter(|| pool.install(|| sim.step(f64::INFINITY).unwrap()))
+            });
+        }
+        for (threads, pool) in &pools {
+            group.bench_function(BenchmarkId::new(format!("rebuild_{threads}thread"), label), |b| {
+                b.iter(|| pool.install(|| sim.force_neighbour_rebuild()))
+            });
+        }
+        if let Some(peak) = peak_rss() {
+            eprintln!(
+                "step {label}: peak resident memory {:.0} MB = {:.0} bytes per particle ({} steps, {} rebuilds so far)",
+                peak as f64 / 1e6,
+                peak as f64 / n as f64,
+                sim.steps,
+                sim.rebuilds
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);
