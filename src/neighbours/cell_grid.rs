@@ -15,6 +15,9 @@ pub struct CellGrid<const D: usize> {
     /// Particles of cell c are `sorted[cell_start[c]..cell_start[c + 1]]`, in index order.
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    /// Coordinates in cell order, one array per axis (`sorted_coord[a][k]` = x_a of particle
+    /// `sorted[k]`): the candidate scan reads them contiguously, 8 at a time where it can.
+    sorted_coord: [Vec<f64>; D],
 }
 
 /// Squared distance, the one expression every search uses (so brute force and grid agree bit for bit).
@@ -69,7 +72,15 @@ impl<const D: usize> CellGrid<D> {
         }
         let ncells: usize = dims.iter().product();
 
-        let mut grid = CellGrid { origin: lo, inv_cell_size, dims, strides, cell_start: Vec::new(), sorted: Vec::new() };
+        let mut grid = CellGrid {
+            origin: lo,
+            inv_cell_size,
+            dims,
+            strides,
+            cell_start: Vec::new(),
+            sorted: Vec::new(),
+            sorted_coord: std::array::from_fn(|_| Vec::new()),
+        };
         let cell_of: Vec<u32> = positions.par_iter().map(|p| grid.cell_index(p) as u32).collect();
         let mut count = vec![0u32; ncells + 1];
         for &c in &cell_of {
@@ -84,6 +95,9 @@ impl<const D: usize> CellGrid<D> {
             let slot = &mut fill[c as usize];
             sorted[*slot as usize] = i as u32;
             *slot += 1;
+        }
+        for a in 0..D {
+            grid.sorted_coord[a] = sorted.par_iter().map(|&j| positions[j as usize][a]).collect();
         }
         grid.cell_start = count;
         grid.sorted = sorted;
@@ -126,13 +140,61 @@ impl<const D: usize> CellGrid<D> {
                 lin += ck as usize * self.strides[k];
             }
             let (a, b) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
-            for &j in &self.sorted[a..b] {
+            for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
                 let j = j as usize;
-                if j != i && distance_squared(xi, &positions[j]) < r2 {
+                let xj = Vector::<D>::from_fn(|k, _| self.sorted_coord[k][t]);
+                if j != i && distance_squared(xi, &xj) < r2 {
                     f(j);
                 }
             }
         }
+    }
+
+    /// Writes into `buf[..k]` the neighbours j ≠ i with |x_i − x_j| < radius (in the order of
+    /// [`Self::for_each_neighbour`]) and returns k; branch-free in the candidate test (every
+    /// candidate is written, the count advances only for a neighbour), since about 85 % of
+    /// the candidates in the 3^D cells are rejected and a branch on them mispredicts.
+    #[inline]
+    fn neighbours_into(&self, positions: &[Vector<D>], i: usize, radius: f64, buf: &mut Vec<u32>) -> usize {
+        let xi = &positions[i];
+        let r2 = radius * radius;
+        let c = self.cell_coords(xi);
+        let combos = 3usize.pow(D as u32);
+        let fast = crate::simd::enabled();
+        let mut k = 0usize;
+        'cells: for m in 0..combos {
+            let mut rest = m;
+            let mut lin = 0usize;
+            for a in 0..D {
+                let off = (rest % 3) as isize - 1;
+                rest /= 3;
+                let ca = c[a] as isize + off;
+                if ca < 0 || ca >= self.dims[a] as isize {
+                    continue 'cells;
+                }
+                lin += ca as usize * self.strides[a];
+            }
+            let (a, b) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
+            if buf.len() < k + (b - a) {
+                buf.resize(k + (b - a) + 256, 0);
+            }
+            let out = &mut buf[k..k + (b - a)];
+            if fast {
+                let coords: [&[f64]; D] = std::array::from_fn(|d| &self.sorted_coord[d][a..b]);
+                // SAFETY: `fast` only where the CPU has AVX-512F/VL (`simd::enabled`); all
+                // slices have b − a entries.
+                k += unsafe { crate::simd::avx512::select_within::<D>(xi, &coords, &self.sorted[a..b], i as u32, r2, out) };
+                continue;
+            }
+            let mut q = 0usize;
+            for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
+                let xj = Vector::<D>::from_fn(|d, _| self.sorted_coord[d][t]);
+                out[q] = j;
+                q += ((j as usize != i) & (distance_squared(xi, &xj) < r2)) as usize;
+            }
+            k += q;
+        }
+        k
     }
 
     /// Neighbour lists of all particles within `radius`, gathered in parallel; the result is
@@ -144,33 +206,42 @@ impl<const D: usize> CellGrid<D> {
     /// Neighbour lists (among all binned particles) of the first `n` particles only — the real
     /// particles, when mirror ghosts follow them.
     pub fn neighbour_list_of_first(&self, positions: &[Vector<D>], n: usize, radius: f64) -> NeighbourList {
-        const CHUNK: usize = 2048;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|chunk| {
-                let start = chunk * CHUNK;
-                let end = (start + CHUNK).min(n);
-                let mut counts = Vec::with_capacity(end - start);
-                let mut idx = Vec::with_capacity((end - start) * 64);
-                for i in start..end {
-                    let before = idx.len();
-                    self.for_each_neighbour(positions, i, radius, |j| idx.push(j as u32));
-                    counts.push((idx.len() - before) as u32);
-                }
-                (counts, idx)
-            })
-            .collect();
-        let total: usize = parts.iter().map(|p| p.1.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut indices = Vec::with_capacity(total);
-        offsets.push(0);
-        for (counts, idx) in parts {
-            for c in counts {
-                let last = *offsets.last().unwrap();
-                offsets.push(last + c as usize);
+        // Two passes (count, then fill each particle's slot in place): the lists are built
+        // straight into their final, exactly sized array, so a rebuild never holds a second
+        // copy of them (peak memory), at the price of searching twice.
+        const CHUNK: usize = 1024;
+        let mut offsets = vec![0usize; n + 1];
+        offsets[1..].par_chunks_mut(CHUNK).enumerate().for_each(|(chunk, counts)| {
+            let start = chunk * CHUNK;
+            let mut buf = Vec::new();
+            for (k, c) in counts.iter_mut().enumerate() {
+                *c = self.neighbours_into(positions, start + k, radius, &mut buf);
             }
-            indices.extend_from_slice(&idx);
+        });
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
         }
+        let mut indices = vec![0u32; offsets[n]];
+        // Split the array at the chunk boundaries and fill the chunks in parallel.
+        let mut slices = Vec::with_capacity(n.div_ceil(CHUNK));
+        let mut rest = &mut indices[..];
+        for chunk in 0..n.div_ceil(CHUNK) {
+            let (a, b) = (offsets[chunk * CHUNK], offsets[((chunk + 1) * CHUNK).min(n)]);
+            let (head, tail) = rest.split_at_mut(b - a);
+            slices.push((chunk, head));
+            rest = tail;
+        }
+        slices.into_par_iter().for_each(|(chunk, out)| {
+            let start = chunk * CHUNK;
+            let end = (start + CHUNK).min(n);
+            let mut buf = Vec::new();
+            let mut k = 0;
+            for i in start..end {
+                let m = self.neighbours_into(positions, i, radius, &mut buf);
+                out[k..k + m].copy_from_slice(&buf[..m]);
+                k += m;
+            }
+        });
         NeighbourList { offsets, indices }
     }
 }

@@ -6,6 +6,7 @@ pub mod brute_force;
 pub mod cell_grid;
 
 pub use cell_grid::CellGrid;
+use rayon::prelude::*;
 
 /// Compressed neighbour lists: the neighbours of particle i are
 /// `indices[offsets[i]..offsets[i + 1]]`, in a deterministic order (independent of threads).
@@ -37,8 +38,8 @@ impl NeighbourList {
     /// Splits each list by a predicate on (i, j), keeping order: (pairs where it holds, the rest).
     /// When every pair holds (one body) the list itself is returned without a copy, so the
     /// rebuild's peak memory stays at one list.
-    pub fn split(self, keep: impl Fn(usize, usize) -> bool) -> (NeighbourList, NeighbourList) {
-        let all_kept = (0..self.len()).all(|i| self.of(i).iter().all(|&j| keep(i, j as usize)));
+    pub fn split(self, keep: impl Fn(usize, usize) -> bool + Sync) -> (NeighbourList, NeighbourList) {
+        let all_kept = (0..self.len()).into_par_iter().all(|i| self.of(i).iter().all(|&j| keep(i, j as usize)));
         if all_kept {
             let n = self.len();
             return (self, NeighbourList { offsets: vec![0; n + 1], indices: Vec::new() });

@@ -1,0 +1,77 @@
+//! Peak memory per particle of the 3D elastic-plastic step (issue 5), in a fresh process:
+//! builds the `scenes/bench_3d.toml` block resized to side³ particles, runs a few steps and
+//! one forced neighbour rebuild, and prints the peak resident set (VmHWM) per particle, with
+//! the time of the steps and of the rebuild.
+//!
+//! `cargo run --release --example step_memory -- 100` (side 100: 1 M particles).
+
+use sphsolid::scene::{self, Region, Shape};
+use sphsolid::Simulation;
+use std::path::Path;
+use std::time::Instant;
+
+fn peak_rss() -> u64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        .unwrap_or(0)
+        * 1024
+}
+
+/// CPU time of this process so far (s, user + system, 10 ms resolution), from /proc/self/stat.
+fn cpu_time() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = s.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    // Fields 14 and 15 of the file (utime, stime) are 12 and 13 after the name.
+    let ticks = |k: usize| f.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn main() {
+    let side: usize = std::env::args().nth(1).map_or(100, |a| a.parse().expect("side: a whole number"));
+    let steps: usize = std::env::args().nth(2).map_or(5, |a| a.parse().expect("steps: a whole number"));
+    let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bench_3d.toml")).unwrap();
+    let dx = s.bodies[0].spacing;
+    let l = side as f64 * dx;
+    s.bodies[0].shape = Shape::Box { min: [0.0; 3], max: [l; 3] };
+    s.boundaries[0].region = Region { min: [-1.0; 3], max: [1.0, 1.0, dx] };
+    s.boundaries[1].region = Region { min: [-1.0, -1.0, l - dx], max: [1.0; 3] };
+    let t0 = Instant::now();
+    let mut sim = Simulation::<3>::new(&s).unwrap();
+    let setup = t0.elapsed().as_secs_f64();
+    let n = sim.n_real as f64;
+    let after_setup = peak_rss();
+    sim.step(f64::INFINITY).unwrap();
+    let (t0, c0) = (Instant::now(), cpu_time());
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    let per_step = t0.elapsed().as_secs_f64() / steps as f64;
+    let cpu_step = (cpu_time() - c0) / steps as f64;
+    let rebuilds = 3;
+    let (t0, c0) = (Instant::now(), cpu_time());
+    for _ in 0..rebuilds {
+        sim.force_neighbour_rebuild();
+    }
+    let rebuild = t0.elapsed().as_secs_f64() / rebuilds as f64;
+    let cpu_rebuild = (cpu_time() - c0) / rebuilds as f64;
+    let peak = peak_rss();
+    println!(
+        "{} particles, {} threads: set-up {setup:.2} s (peak {:.0} B/particle); step {:.3} s = {:.3e} particle-steps/s; \
+         rebuild {:.3} s = {:.2} µs/particle; peak resident {:.0} MB = {:.0} bytes/particle; \
+         CPU time (all threads) per particle: step {:.3} µs, rebuild {:.2} µs",
+        sim.n_real,
+        rayon::current_num_threads(),
+        after_setup as f64 / n,
+        per_step,
+        n / per_step,
+        rebuild,
+        rebuild / n * 1e6,
+        peak as f64 / 1e6,
+        peak as f64 / n,
+        cpu_step / n * 1e6,
+        cpu_rebuild / n * 1e6
+    );
+}
