@@ -394,13 +394,54 @@ def zone_points_for(geo, tag="self"):
 
 
 def run_levels(geo, levels, zone_points, vtu_name=None, verbose=True):
+    """Solve every level; the finest also evaluates the zone lattices and the probes.
+
+    If the environment variable PUNCH_CACHE names a folder, each level's result is pickled
+    there and reused when the same scene, reduction, level, schedule and outputs are asked
+    for again (to add a finer level without recomputing the coarser ones)."""
+    import hashlib
+    import os
+    import pickle
+    cache = os.environ.get("PUNCH_CACHE")
     res = []
     for i, m in enumerate(levels):
         last = i == len(levels) - 1
-        res.append(solve(geo, m, zone_points=zone_points if last else None,
-                         probe_pts=geo.probe_points() if last else None, verbose=verbose,
-                         vtu=(vf.REFERENCE / f"{vtu_name}_field.vtu") if (last and vtu_name) else None))
+        key = json.dumps([geo.scene["name"], geo.reduction, m, DEPTH_FRACTIONS,
+                          ZONE_CANDIDATE_FRACTIONS, sorted(map(str, zone_points)) if last else None,
+                          vf.NEWTON_RTOL, SEG_LEN, Z_COUNT, GRADE_Q])
+        path = (Path(cache) / (hashlib.sha1(key.encode()).hexdigest() + ".pkl")) if cache else None
+        if path is not None and path.exists():
+            res.append(pickle.load(open(path, "rb")))
+            print(f"  level {m}: reused {path}", flush=True)
+            continue
+        r = solve(geo, m, zone_points=zone_points if last else None,
+                  probe_pts=geo.probe_points() if last else None, verbose=verbose,
+                  vtu=(vf.REFERENCE / f"{vtu_name}_field.vtu") if (last and vtu_name) else None)
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            pickle.dump(r, open(path, "wb"))
+        res.append(r)
     return res
+
+
+def mirror_vtu(src, dst, planes):
+    """Write the full-body field by mirroring a symmetry-reduced VTU across planes [(axis, c)].
+    Nodes on the planes are duplicated (harmless for viewing)."""
+    import meshio
+    m = meshio.read(src)
+    pts, cells, data = m.points, m.cells_dict["hexahedron"], dict(m.point_data)
+    for a, c in planes:
+        p2 = pts.copy()
+        p2[:, a] = 2 * c - p2[:, a]
+        d2 = {k: v.copy() for k, v in data.items()}
+        d2["displacement"][:, a] *= -1.0
+        c2 = cells + len(pts)
+        # mirroring flips the orientation of the hexahedra: swap the two faces' order
+        c2 = c2[:, [0, 3, 2, 1, 4, 7, 6, 5]]
+        pts = np.vstack([pts, p2])
+        cells = np.vstack([cells, c2])
+        data = {k: np.concatenate([data[k], d2[k]]) for k in data}
+    meshio.write(dst, meshio.Mesh(pts, [("hexahedron", cells)], point_data=data))
 
 
 def report(name, s):
@@ -426,6 +467,8 @@ def main():
             res = run_levels(geo, a.levels or LEVELS[name], zone_points_for(geo), name, not a.quiet)
             report(name, write_scene_outputs(name, geo, res, 1.0,
                                              solved_as="solved as the half model y >= 5 mm (x2)"))
+            mirror_vtu(vf.REFERENCE / f"{name}_field.vtu", vf.REFERENCE / f"{name}_field.vtu",
+                       geo.reduction)
         elif name in ("punch_centred", "punch_centred_quarter"):
             # one quarter-model solve serves both scenes: punch_centred (reduced by symmetry,
             # forces x4, fields mirrored) and punch_centred_quarter (the same mesh as the scene)
@@ -454,6 +497,9 @@ def main():
                                               "y = 5 mm (forces are of the quarter footprint: "
                                               "1/4 of punch_centred)")
             report("punch_centred_quarter", s)
+            if levels == LEVELS["punch_centred_quarter"] or a.levels is None:
+                mirror_vtu(vf.REFERENCE / "punch_centred_quarter_field.vtu",
+                           vf.REFERENCE / "punch_centred_field.vtu", geo.reduction)
 
 
 if __name__ == "__main__":
