@@ -245,7 +245,7 @@ def proj_rhs(proj, q):
 def mesh_text(geo, m):
     n = [len(geo.axis_nodes(a, m)) - 1 for a in range(3)]
     hmin = [np.diff(geo.axis_nodes(a, m)).min() for a in range(3)]
-    red = ("full model" if not geo.reduction else
+    red = ("the scene's body box, no further reduction" if not geo.reduction else
            "symmetry-reduced model " + " and ".join(f"{AXES[a]}>={c:g}" for a, c in geo.reduction)
            + f" (x{geo.copies} for full-body forces)")
     return (f"level {m}: {n[0]}x{n[1]}x{n[2]} hexahedra on [{geo.dlo[0]:g},{geo.dhi[0]:g}]x"
