@@ -16,7 +16,8 @@ Meshes: tensor-product 27-node hexahedra, graded toward the footprint edges with
 x = a + (b-a) t^2 on each segment; level m multiplies every segment's element count by m, so the
 meshes are self-similar (h ~ 1/m) and a generalised Richardson extrapolation applies.
 
-Usage: python verification/punch.py [scene ...] [--levels 1 2 3] [--quick]
+Usage: python verification/punch.py [punch_offset] [punch_centred] [--levels 1 2 3]
+       (punch_centred also writes punch_centred_quarter; PUNCH_CACHE=dir reuses coarse levels)
 """
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ import vonmises_fem as vf  # noqa: E402
 
 SCENES = ["punch_offset", "punch_centred", "punch_centred_quarter"]
 # per-scene mesh levels (finest within ~10 min on one core) and full-model check levels
-LEVELS = {"punch_offset": [1, 2, 3], "punch_centred_quarter": [1, 2, 3, 4]}
+LEVELS = {"punch_offset": [1, 2, 3, 4], "punch_centred_quarter": [1, 2, 3, 4]}
 FULL_CHECK_LEVELS = [1]             # punch_centred solved without symmetry reduction (agrees to 4e-15)
 SEG_LEN = 1.5e-3                    # base element count of a segment: ceil(length / SEG_LEN)
 Z_COUNT = 3                         # base element count through the thickness
@@ -179,7 +180,6 @@ def solve(geo: Geometry, m: int, zone_points=None, probe_pts=None, verbose=True,
     probe_names = list((probe_pts or {}).keys())
     if probe_pts:
         P2 = proj.probes_q2(geo.to_model(np.array([probe_pts[k] for k in probe_names])))
-        import scipy.sparse.linalg as sla
         Z = proj._M2lu.solve(np.asarray(P2.toarray().T))       # M2^{-1} P2^T, (N2, nprobe)
     depths = [geo.depth * fr for fr in DEPTH_FRACTIONS]
     zone_depths = [geo.depth * fr for fr in ZONE_CANDIDATE_FRACTIONS]
@@ -276,7 +276,6 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
     fine = results[-1]
     hs = [1.0 / r["level"] for r in results]
     F_final = [r["force"][-1] * force_scale for r in results]
-    results_scaled = results
     F_inf, p = vf.richardson(hs, F_final) if len(results) >= 3 else (float("nan"),) * 2
     dist = abs(F_final[-1] - F_inf) / abs(F_inf) if np.isfinite(F_inf) else float("nan")
     if zone_depths is None:

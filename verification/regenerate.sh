@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerate everything in reference/ (about 45 min on one core; see verification/README.md).
+# Regenerate everything in reference/ (45-90 min on one core; see verification/README.md).
 # Usage: bash verification/regenerate.sh          (after bash verification/setup.sh)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
