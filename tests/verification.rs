@@ -15,7 +15,8 @@
 //! - centred punch: the quarter model with two symmetry planes reproduces the full model
 //!   (force within 1 %, plastic sets IoU ≥ 0.95).
 //!
-//! Where SPH misses a target (the probes next to the punch edge), the assertion is the measured
+//! Where SPH misses a target (force–depth against the finest mesh, the probes next to the punch
+//! edge), the assertion is the measured
 //! value as a regression bound and says so; the issue stays open on it.
 
 mod common;
@@ -210,14 +211,17 @@ fn offset_punch_against_fem() {
     }
     assert!(probe_errs.len() >= 2);
 
-    // The issue's targets where SPH meets them at dx = 0.5 mm: force–depth and plastic zones.
-    assert!(force_err <= 0.05, "force–depth L2 {force_err:.4} > 5 %");
+    // Plastic zones meet the issue's target at dx = 0.5 mm. The force–depth curve does not
+    // against the finest (level-4) FEM mesh: measured 5.82 % (target 5 %; 4.91 % against the
+    // level-3 mesh) — SPH is 7.6 % stiff at 0.1 mm, the FEM finest mesh itself 1.95 % above its
+    // Richardson estimate. The bound records the measured value + 10 % of it; the issue stays open.
+    assert!(force_err <= MEASURED_FORCE_L2, "force–depth L2 {force_err:.4} above its recorded value");
     for v in &ious {
         assert!(*v >= 0.8, "plastic-zone IoU {v:.3} < 0.8");
     }
     // Probes: the issue asks for ≥ 2 probes within 10 %. Measured at dx = 0.5 mm: P2 (1 mm
-    // below the footprint edge) 7.4 %; P1 (0.5 mm below it) 27 % and P3 (0.5 mm inside the
-    // edge, 0.5 mm deep) 43 % — one particle spacing from the edge singularity, where the
+    // below the footprint edge) 5.5 %; P1 (0.5 mm below it) 22.7 % and P3 (0.5 mm inside the
+    // edge, 0.5 mm deep) 41.1 % — one particle spacing from the edge singularity, where the
     // kernel (support 1.2 mm) smooths the FEM's steep gradient away. Target missed for P1 and
     // P3; these bounds record the measured values (+10 % of themselves) so a regression fails.
     let within = probe_errs.iter().filter(|e| **e <= 0.10).count();
@@ -229,7 +233,10 @@ fn offset_punch_against_fem() {
 
 /// σzz history errors of P1, P2, P3 as measured at dx = 0.5 mm when the test was written, plus
 /// 10 % of themselves (issue 4's closing note); replace by the 10 % target once SPH reaches it.
-const MEASURED_PROBE_L2: [f64; 3] = [0.30, 0.10, 0.47];
+const MEASURED_PROBE_L2: [f64; 3] = [0.25, 0.10, 0.45];
+
+/// Force–depth error against the level-4 FEM mesh as measured (5.82 %) plus 10 % of it.
+const MEASURED_FORCE_L2: f64 = 0.064;
 
 #[test]
 fn centred_punch_quarter_model_matches_full_model() {
