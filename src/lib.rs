@@ -25,6 +25,7 @@ pub mod scene;
 pub mod run;
 pub mod simulation;
 pub mod simd;
+pub mod total_lagrangian;
 
 pub use error::{Error, Result};
 pub use simulation::Simulation;

@@ -221,6 +221,21 @@ pub fn inverse_with_relative_det<const D: usize>(m: &Matrix<D>) -> Option<(Matri
     Some((Matrix::<D>::from_fn(|i, j| inv[(i, j)] / scale), det))
 }
 
+/// Inverse and determinant of a D×D matrix (through the 3×3 padded with the identity, which
+/// keeps the determinant); `None` if singular.
+#[inline]
+pub fn inverse_and_det<const D: usize>(m: &Matrix<D>) -> Option<(Matrix<D>, f64)> {
+    let mut m3 = Matrix3::identity();
+    for i in 0..D {
+        for j in 0..D {
+            m3[(i, j)] = m[(i, j)];
+        }
+    }
+    let det = m3.determinant();
+    let inv = m3.try_inverse()?;
+    Some((Matrix::<D>::from_fn(|i, j| inv[(i, j)]), det))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,8 @@ use crate::monitor::{EnergyAccount, EnergyReport};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::output::StageTimes;
 use crate::particles::Particles;
-use crate::scene::{geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Scene};
+use crate::scene::{geometry, BoundaryKind, ContactModel, Formulation, InitialVelocity, PlaneMode, Scene};
+use crate::total_lagrangian::TotalLagrangian;
 use crate::{Error, Result};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -77,6 +78,9 @@ pub struct Simulation<const D: usize> {
     viscosity: Option<MonaghanViscosity>,
     artificial_stress: Option<ArtificialStressTerm>,
     force_work: ForceWork,
+    /// Reference configuration and F under `formulation = "total_lagrangian"`; `None` for the
+    /// paper's updated-Lagrangian sums.
+    pub total_lagrangian: Option<TotalLagrangian<D>>,
 }
 
 fn vec_d<const D: usize>(a: &[f64; 3]) -> Vector<D> {
@@ -228,11 +232,19 @@ impl<const D: usize> Simulation<D> {
             viscosity,
             artificial_stress,
             force_work: ForceWork::default(),
+            total_lagrangian: None,
         };
         // Prescribed velocities hold from t = 0 (ramps start at zero).
         let mut scratch = vec![Vector::<D>::zeros(); sim.constraints.len()];
         boundary::apply_velocity_constraints(&mut sim.particles, &sim.constraints, 0.0, &mut scratch);
         sim.rebuild_neighbours();
+        if scene.sph.formulation == Formulation::TotalLagrangian {
+            let youngs: Vec<f64> =
+                (0..n_real).map(|i| sim.material_of(sim.particles.body[i] as usize).elastic().youngs_modulus).collect();
+            let tl = TotalLagrangian::new(&sim.particles, n_real, &sim.sph_neighbours, &sim.kernel, &youngs, scene.sph.hourglass_control);
+            sim.particles.correction[..n_real].copy_from_slice(tl.correction());
+            sim.total_lagrangian = Some(tl);
+        }
         let limit = sim.stable_time_step();
         if let Some(dt) = scene.run.dt {
             if dt > limit && !scene.run.allow_unstable_dt {
@@ -287,12 +299,19 @@ impl<const D: usize> Simulation<D> {
 
     /// Rebuilds ghosts and neighbour lists now (benchmarks; the step rebuilds by itself when
     /// a particle has moved more than half the skin).
+    /// Under the total-Lagrangian formulation the neighbours are fixed and this does nothing.
     pub fn force_neighbour_rebuild(&mut self) {
+        if self.total_lagrangian.is_some() {
+            return;
+        }
         self.rebuild_neighbours();
     }
 
     /// Mean number of SPH neighbours of a real particle.
     pub fn mean_neighbours(&self) -> f64 {
+        if let Some(tl) = &self.total_lagrangian {
+            return tl.mean_neighbours();
+        }
         self.sph_neighbours.mean_count()
     }
 
@@ -308,6 +327,9 @@ impl<const D: usize> Simulation<D> {
     }
 
     fn needs_rebuild(&self) -> bool {
+        if self.total_lagrangian.is_some() {
+            return false;
+        }
         let half_skin = 0.5 * self.scene.sph.skin * self.kernel.support_radius;
         let limit2 = half_skin * half_skin;
         self.particles.position[..self.n_real]
@@ -360,13 +382,17 @@ impl<const D: usize> Simulation<D> {
 
         // Velocity gradient (eq. 11) and continuity.
         let t0 = Instant::now();
-        kinematics::velocity_gradient(
-            &mut self.particles,
-            n,
-            &self.sph_neighbours,
-            &self.kernel,
-            self.scene.sph.gradient_correction,
-        );
+        if let Some(tl) = self.total_lagrangian.as_mut() {
+            tl.velocity_gradient(&mut self.particles, &self.ghosts, n, dt);
+        } else {
+            kinematics::velocity_gradient(
+                &mut self.particles,
+                n,
+                &self.sph_neighbours,
+                &self.kernel,
+                self.scene.sph.gradient_correction,
+            );
+        }
         self.stage_times.velocity_gradient += t0.elapsed().as_secs_f64();
 
         // Stress update (eq. 12 with the Jaumann rate; plasticity inside the material).
@@ -406,11 +432,18 @@ impl<const D: usize> Simulation<D> {
     pub fn compute_velocity_gradient(&mut self) {
         let n = self.n_real;
         self.ghosts.update_kinematics(&mut self.particles, n);
+        if let Some(tl) = self.total_lagrangian.as_mut() {
+            tl.velocity_gradient(&mut self.particles, &self.ghosts, n, 0.0);
+            return;
+        }
         kinematics::velocity_gradient(&mut self.particles, n, &self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
     }
 
     /// Number of SPH neighbours of real particle i (ghosts included).
     pub fn neighbour_count(&self, i: usize) -> usize {
+        if let Some(tl) = &self.total_lagrangian {
+            return tl.neighbour_count(i);
+        }
         self.sph_neighbours.of(i).len()
     }
 
@@ -473,6 +506,11 @@ impl<const D: usize> Simulation<D> {
     /// σ/ρ² (and the artificial stress R) of every real particle, then the ghosts' copies.
     fn update_stress_factors(&mut self) {
         let n = self.n_real;
+        if let Some(tl) = &self.total_lagrangian {
+            tl.stress_factors(&mut self.particles, n);
+            self.ghosts.update_state(&mut self.particles, n);
+            return;
+        }
         let ast = self.artificial_stress;
         let corrected = self.scene.sph.gradient_correction;
         let Particles { stress, density, mass, momentum_factor, pair_weight, correction, artificial_stress, .. } =
@@ -518,14 +556,18 @@ impl<const D: usize> Simulation<D> {
             artificial_stress: self.artificial_stress,
             contact,
         };
-        forces::accelerations(
-            &mut self.particles,
-            n,
-            &self.sph_neighbours,
-            &self.contact_neighbours,
-            &model,
-            &mut self.force_work,
-        );
+        if let Some(tl) = &self.total_lagrangian {
+            tl.accelerations(&mut self.particles, n, self.viscosity, &self.sound_speed, &mut self.force_work);
+        } else {
+            forces::accelerations(
+                &mut self.particles,
+                n,
+                &self.sph_neighbours,
+                &self.contact_neighbours,
+                &model,
+                &mut self.force_work,
+            );
+        }
         let traction_power = boundary::apply_surface_forces(&mut self.particles, &self.surface_forces, self.time);
         let zeta = self.scene.run.damping;
         let mut damping_power = 0.0;

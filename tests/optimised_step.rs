@@ -76,6 +76,6 @@ fn vectorised_step_equals_plain_step_to_round_off() {
     let blocks = load("two_blocks_2d.toml");
     compare::<2>("two blocks 2D", &blocks, 60);
     // 2D with artificial stress (the momentum pass is then plain; the gradient pass vectorised).
-    let plate = load("oscillating_plate.toml");
+    let plate = load("oscillating_plate_updated_lagrangian.toml");
     compare::<2>("oscillating plate", &plate, 40);
 }

@@ -24,20 +24,35 @@
 mod common;
 use common::*;
 use sphsolid::analytical::cantilever;
-use sphsolid::scene::*;
+use sphsolid::scene::{self, *};
 use sphsolid::Simulation;
 
+/// The plate with the updated-Lagrangian sums (artificial stress and a little viscosity on).
 fn period(spacing: f64) -> f64 {
-    let mut scene = box_scene(2, [-0.04, -0.01, 0.0], [0.2, 0.01, 0.0], spacing, elastic(1000.0, 2.0e6, 0.3975));
-    scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 };
+    let mut scene = plate(spacing);
     scene.sph.artificial_stress = Some(ArtificialStress { epsilon: 0.3, exponent: 4.0 });
     scene.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 0.1, beta: 0.0 });
+    measure_period(scene)
+}
+
+fn plate(spacing: f64) -> Scene {
+    let mut scene = box_scene(2, [-0.04, -0.01, 0.0], [0.2, 0.01, 0.0], spacing, elastic(1000.0, 2.0e6, 0.3975));
+    scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 };
     scene.boundaries.push(Boundary {
         kind: BoundaryKind::Fixed,
         body: 0,
         region: Region { min: [-1.0, -1.0, 0.0], max: [0.0, 1.0, 0.0] },
         ramp: Ramp::None,
     });
+    scene
+}
+
+/// First period (s) from the modal velocity, and the energy-balance error when it is read.
+fn measure_period(scene: Scene) -> f64 {
+    measure(scene).0
+}
+
+fn measure(scene: Scene) -> (f64, f64) {
     let mut sim = Simulation::<2>::new(&scene).unwrap();
     let shape: Vec<f64> = (0..sim.n_real).map(|i| sim.particles.velocity[i][1] * sim.particles.mass[i]).collect();
     let modal = |sim: &Simulation<2>| -> f64 { (0..sim.n_real).map(|i| shape[i] * sim.particles.velocity[i][1]).sum() };
@@ -53,7 +68,7 @@ fn period(spacing: f64) -> f64 {
         last = (sim.time, v);
     }
     assert_eq!(crossings.len(), 2, "the tip did not swing back");
-    2.0 * (crossings[1] - crossings[0])
+    (2.0 * (crossings[1] - crossings[0]), sim.energy_report().balance_error)
 }
 
 #[test]
@@ -73,15 +88,41 @@ fn first_period_against_thin_plate_theory_and_converging() {
     );
     assert!(ef < ec, "no convergence");
     assert!(ex < 0.05);
+}
 
-    // Against the scikit-fem modal period of the same plane-strain plate (issue 4: within 3 %).
-    // Measured: dx = 2 mm +9.9 %, Richardson −4.2 % — the target is not met at these
-    // resolutions; the bound below records the extrapolated value (4.2 % + a margin of 10 % of
-    // it) so a regression fails, and the issue stays open on it.
+/// The shipped scene (total-Lagrangian sums, h = 2·dx, hourglass control α = 1) at spacing dx.
+fn shipped_plate(spacing: f64) -> Scene {
+    let mut scene = scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/oscillating_plate.toml")).unwrap();
+    assert_eq!(scene.sph.formulation, Formulation::TotalLagrangian);
+    scene.bodies[0].spacing = spacing;
+    scene
+}
+
+#[test]
+fn total_lagrangian_first_period_within_5_percent_and_converging_to_the_fem() {
+    let e = sphsolid::material::Elastic { density: 1000.0, youngs_modulus: 2.0e6, poisson_ratio: 0.3975 };
+    let theory = cantilever::thin_plate_period(0.2, 0.02, &e);
+    let (coarse, balance_coarse) = measure(shipped_plate(0.002));
+    let (fine, balance_fine) = measure(shipped_plate(0.001));
+    let (ec, ef) = (relative_error(coarse, theory), relative_error(fine, theory));
     let fem = common::reference::Reference::load("cantilever_modal.csv");
     let fem_period = fem.header_f64("finest_period_s");
-    let ef_fem = relative_error(fine, fem_period);
-    let ex_fem = relative_error(extrapolated, fem_period);
-    eprintln!("oscillating plate vs FEM {fem_period:.4} s: dx = 2 mm {:.2} %, Richardson {:.2} % (target ≤ 3 %)", 100.0 * ef_fem, 100.0 * ex_fem);
-    assert!(ex_fem < 0.047);
+    let (ec_fem, ef_fem) = (relative_error(coarse, fem_period), relative_error(fine, fem_period));
+    eprintln!(
+        "oscillating plate, total-Lagrangian: theory {theory:.5} s, FEM {fem_period:.5} s; dx = 2 mm: {coarse:.5} s ({:+.2} % / FEM {:+.2} %), dx = 1 mm: {fine:.5} s ({:+.2} % / FEM {:+.2} %); energy balance {balance_coarse:.2e}, {balance_fine:.2e}",
+        100.0 * (coarse / theory - 1.0),
+        100.0 * (coarse / fem_period - 1.0),
+        100.0 * (fine / theory - 1.0),
+        100.0 * (fine / fem_period - 1.0),
+    );
+    // Issue 2, 10c: within 5 % of thin-plate theory at the test's resolution (dx = 2 mm, ten
+    // particles through the thickness), and closer at half the spacing.
+    assert!(ec < 0.05, "dx = 2 mm: {:.2} % from thin-plate theory", 100.0 * ec);
+    assert!(ef < ec, "no convergence");
+    // Issue 4: within 3 % of the scikit-fem modal period of the same plate at dx = 1 mm.
+    assert!(ef_fem < 0.03, "dx = 1 mm: {:.2} % from the FEM", 100.0 * ef_fem);
+    assert!(ef_fem < ec_fem);
+    // Issue 2, 10d's energy check carried over: the hourglass forces are booked as numerical
+    // work, so the balance closes to time-integration error.
+    assert!(balance_coarse.abs() < 0.01 && balance_fine.abs() < 0.01);
 }

@@ -576,6 +576,43 @@ fn cases() -> Vec<Case> {
             "sph.kernel",
             &["\"gaussian\"", "\"cubic_spline\", \"wendland_c2\""],
         ),
+        case(
+            "formulation.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"eulerian\""),
+            "sph.formulation",
+            &["\"eulerian\"", "\"updated_lagrangian\", \"total_lagrangian\""],
+        ),
+        case(
+            "hourglass_without_tl.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = 1.0"),
+            "sph.hourglass_control",
+            &["got 1", "total_lagrangian"],
+        ),
+        case("hourglass_range.toml", edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"), "sph.hourglass_control", &["got -1", "[0, 100]"]),
+        case(
+            "tl_artificial_stress.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\""),
+            "sph.artificial_stress",
+            &["tensile", "remove it"],
+        ),
+        case(
+            "tl_uncorrected.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\"\ngradient_correction = false"),
+            "sph.gradient_correction",
+            &["must be true", "total_lagrangian"],
+        ),
+        case(
+            "tl_rigid.toml",
+            edit(&edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""), "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\""),
+            "bodies[3].rigid",
+            &["rigid body", "updated_lagrangian"],
+        ),
+        case(
+            "tl_contact.toml",
+            edit(b2, "[materials.rubber]", "[sph]\nformulation = \"total_lagrangian\"\n\n[materials.rubber]"),
+            "contact.model",
+            &["must be \"none\"", "total_lagrangian"],
+        ),
         // Contact.
         case("contact_model.toml", edit(b3, "model = \"penalty\"", "model = \"glue\""), "contact.model", &["\"glue\"", "\"penalty\", \"sph\", \"none\""]),
         case("contact_stiffness.toml", edit(b3, "stiffness = 1.0", "stiffness = 0.0"), "contact.stiffness", &["got 0", "> 0"]),

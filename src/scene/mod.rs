@@ -185,6 +185,19 @@ pub struct SphSettings {
     pub skin: f64,
     pub artificial_viscosity: Option<ArtificialViscosity>,
     pub artificial_stress: Option<ArtificialStress>,
+    pub formulation: Formulation,
+    /// Hourglass-control coefficient α (dimensionless; total-Lagrangian only).
+    pub hourglass_control: f64,
+}
+
+/// Which configuration the SPH sums are taken in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Formulation {
+    /// The paper's: kernels and neighbours in the current configuration (`forces`, `kinematics`).
+    #[default]
+    UpdatedLagrangian,
+    /// Kernels and neighbours in the initial configuration (`total_lagrangian`).
+    TotalLagrangian,
 }
 
 #[derive(Clone, Debug, PartialEq)]

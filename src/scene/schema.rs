@@ -116,6 +116,13 @@ pub struct SphFile {
     pub artificial_viscosity: Option<ArtificialViscosityFile>,
     /// Present: Gray–Monaghan–Swift artificial stress on.
     pub artificial_stress: Option<ArtificialStressFile>,
+    /// `"updated_lagrangian"` (default, the paper's) or `"total_lagrangian"`.
+    #[serde(default = "default_formulation")]
+    pub formulation: String,
+    /// Hourglass-control coefficient α in [0, 100] (Ganzenmüller 2015), total-Lagrangian only;
+    /// default 0.
+    #[serde(default)]
+    pub hourglass_control: f64,
 }
 
 impl Default for SphFile {
@@ -127,6 +134,8 @@ impl Default for SphFile {
             skin: DEFAULT_SKIN,
             artificial_viscosity: None,
             artificial_stress: None,
+            formulation: default_formulation(),
+            hourglass_control: 0.0,
         }
     }
 }
@@ -366,6 +375,10 @@ fn default_kernel() -> String {
 fn default_support_ratio() -> f64 {
     DEFAULT_SUPPORT_RATIO
 }
+fn default_formulation() -> String {
+    "updated_lagrangian".to_string()
+}
+
 fn default_true() -> bool {
     true
 }

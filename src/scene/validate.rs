@@ -12,7 +12,7 @@ use super::geometry;
 use super::schema::{self, SceneFile};
 use super::{
     ArtificialStress, ArtificialViscosity, Body, Boundary, BoundaryKind, Contact, ContactModel,
-    InitialVelocity, PlaneMode, Probe, Ramp, Region, RunControl, Scene, Shape, SphSettings,
+    Formulation, InitialVelocity, PlaneMode, Probe, Ramp, Region, RunControl, Scene, Shape, SphSettings,
     SymmetryPlane,
 };
 use crate::error::{Error, Result};
@@ -334,6 +334,20 @@ impl Checker<'_> {
             let body = self.body(i, b, &material_names, &bodies)?;
             bodies.push(body);
         }
+        if sph.formulation == Formulation::TotalLagrangian {
+            if let Some(i) = bodies.iter().position(|b| b.rigid) {
+                return Err(self.err(
+                    format!("bodies[{i}].rigid"),
+                    "a rigid body acts only through contact, which the total-Lagrangian formulation does not have; use formulation = \"updated_lagrangian\"",
+                ));
+            }
+            if bodies.len() > 1 && contact.model != ContactModel::None {
+                return Err(self.err(
+                    "contact.model",
+                    "must be \"none\" with formulation = \"total_lagrangian\" (its reference neighbours never change, so bodies cannot meet); use formulation = \"updated_lagrangian\" for contact",
+                ));
+            }
+        }
         let mut total = 0.0;
         for (i, b) in bodies.iter().enumerate() {
             total += geometry::estimated_count(&b.shape, b.spacing, self.dim);
@@ -465,6 +479,22 @@ impl Checker<'_> {
             }),
             None => None,
         };
+        let formulation = match self.one_of("sph.formulation", &s.formulation, &["updated_lagrangian", "total_lagrangian"], &[])? {
+            0 => Formulation::UpdatedLagrangian,
+            _ => Formulation::TotalLagrangian,
+        };
+        let hg = s.hourglass_control;
+        let hourglass_control = self.interval("sph.hourglass_control", hg, (0.0..=100.0).contains(&hg), "[0, 100]")?;
+        if formulation == Formulation::TotalLagrangian {
+            if !s.gradient_correction {
+                return Err(self.err("sph.gradient_correction", "must be true with formulation = \"total_lagrangian\" (the deformation gradient needs the corrected reference gradient)"));
+            }
+            if artificial_stress.is_some() {
+                return Err(self.err("sph.artificial_stress", "is for the tensile instability of the updated-Lagrangian sums; the total-Lagrangian formulation has none: remove it"));
+            }
+        } else if hourglass_control != 0.0 {
+            return Err(self.err("sph.hourglass_control", format!("got {}; hourglass control acts only with formulation = \"total_lagrangian\": remove it or set the formulation", num(hg))));
+        }
         Ok(SphSettings {
             kernel,
             support_ratio,
@@ -472,6 +502,8 @@ impl Checker<'_> {
             skin,
             artificial_viscosity,
             artificial_stress,
+            formulation,
+            hourglass_control,
         })
     }
 

@@ -33,6 +33,8 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             skin: 0.1,
             artificial_viscosity: None,
             artificial_stress: None,
+            formulation: Formulation::UpdatedLagrangian,
+            hourglass_control: 0.0,
         },
         contact: Contact { model: ContactModel::None, stiffness: 1.0 },
         material_names: vec!["m".into()],

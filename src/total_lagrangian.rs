@@ -1,0 +1,234 @@
+//! The total-Lagrangian formulation (DESIGN §3): the SPH sums of the paper taken in the
+//! reference (initial) configuration X instead of the current one. Neighbours, kernel gradients
+//! ∇₀W_IJ = ∇W(X_I − X_J) and the Bonet–Lok correction B₀ are computed once; particles never
+//! change neighbours, so the tensile instability of the updated-Lagrangian sums cannot arise
+//! (Vignjevic, Reveles & Campbell 2006) and no artificial stress is needed.
+//!
+//! Per step, with V₀ = m/ρ₀ and everything at the real particles:
+//!
+//! - deformation gradient  F_I = Σ_J V₀_J (x_J − x_I) ⊗ ∇₀W_IJ · B₀_I, advanced as
+//!   F ← F + Δt Ḟ with Ḟ_I = Σ_J V₀_J (v_J − v_I) ⊗ ∇₀W_IJ · B₀_I (exact for the leapfrog drift,
+//!   since F is linear in x);
+//! - velocity gradient for the unchanged stress update (Jaumann rate, plasticity):
+//!   L = Ḟ F_mid⁻¹ with F_mid = ½(Fⁿ + Fⁿ⁺¹); density ρ = ρ₀ / det F;
+//! - momentum (Bonet & Lok 1999, reference form): a_I = (1/ρ₀_I) Σ_J V₀_J (P_I B₀_Iᵀ + P_J B₀_Jᵀ)
+//!   ∇₀W_IJ with the first Piola–Kirchhoff stress P = det F · σ F⁻ᵀ — the exact adjoint of Ḟ, so
+//!   the stress power balances the kinetic energy pair by pair;
+//! - hourglass control (Ganzenmüller 2015): the corrected F does not see zero-energy modes, so
+//!   each pair is pulled towards the separation F predicts,
+//!   f_I = ½ α E Σ_J V₀_I V₀_J W₀_IJ / |X_IJ|² · [((F_I + F_J) X_IJ − 2 x_IJ) · x̂_IJ] x̂_IJ;
+//! - artificial viscosity (optional): Monaghan's Π_IJ from the current x_IJ, v_IJ with the
+//!   reference gradient, a_I −= Σ_J m_J Π_IJ ∇₀W_IJ.
+//!
+//! Hourglass and viscous forces are the "numerical" forces of the energy account. All loops are
+//! gathers over each particle's own list, so the result does not depend on the thread count.
+//! The reference configuration suits bodies that do not tear or flow far: the plate, the punch,
+//! the cube; fragmentation and sliding contact need the updated-Lagrangian sums.
+
+use crate::boundary::Ghosts;
+use crate::forces::{ForceWork, MonaghanViscosity};
+use crate::kernel::Kernel;
+use crate::math::{in_plane, inverse_and_det, inverse_with_relative_det, Matrix, Vector};
+use crate::neighbours::NeighbourList;
+use crate::particles::Particles;
+use rayon::prelude::*;
+
+/// The fixed reference configuration and the deformation state of a total-Lagrangian run.
+#[derive(Clone, Debug, Default)]
+pub struct TotalLagrangian<const D: usize> {
+    /// Pairs within h in the reference configuration (same body, ghosts included), per real particle.
+    neighbours: NeighbourList,
+    /// ∇₀W_IJ per pair (1/m^(D+1)).
+    kernel_gradient: Vec<Vector<D>>,
+    /// V₀_I V₀_J W₀_IJ / |X_IJ|² per pair (m^(D−2)): the hourglass stiffness without α E.
+    hourglass_weight: Vec<f64>,
+    /// Reference volume V₀ = m/ρ₀ of every particle (m³; m² per metre in 2D).
+    volume: Vec<f64>,
+    /// Reference density ρ₀ of every particle (kg/m³).
+    reference_density: Vec<f64>,
+    /// B₀ of every real particle (identity where the reference sum is singular).
+    correction: Vec<Matrix<D>>,
+    /// Deformation gradient F of every particle (ghosts mirrored from their sources).
+    pub deformation_gradient: Vec<Matrix<D>>,
+    /// α E of each real particle's material (Pa).
+    hourglass_modulus: Vec<f64>,
+}
+
+impl<const D: usize> TotalLagrangian<D> {
+    /// Takes the current state as the reference: `neighbours` are the SPH neighbours of the
+    /// first `n_real` particles in it (pairs beyond h are dropped), `youngs_modulus` is E of each
+    /// real particle and `alpha` the dimensionless hourglass coefficient.
+    pub fn new(particles: &Particles<D>, n_real: usize, neighbours: &NeighbourList, kernel: &Kernel<D>, youngs_modulus: &[f64], alpha: f64) -> Self {
+        let x0 = &particles.initial_position;
+        let volume: Vec<f64> = (0..particles.len()).map(|i| particles.mass[i] / particles.density[i]).collect();
+        let h = kernel.support_radius;
+        let mut offsets = Vec::with_capacity(n_real + 1);
+        let mut indices = Vec::new();
+        let mut kernel_gradient = Vec::new();
+        let mut hourglass_weight = Vec::new();
+        offsets.push(0usize);
+        for i in 0..n_real {
+            for &j in neighbours.of(i) {
+                let x_ij = x0[i] - x0[j as usize];
+                let r = x_ij.norm();
+                if r >= h || r == 0.0 {
+                    continue;
+                }
+                indices.push(j);
+                kernel_gradient.push(kernel.gradient(&x_ij, r));
+                hourglass_weight.push(volume[i] * volume[j as usize] * kernel.w(r) / (r * r));
+            }
+            offsets.push(indices.len());
+        }
+        let neighbours = NeighbourList { offsets, indices };
+        let correction: Vec<Matrix<D>> = (0..n_real)
+            .into_par_iter()
+            .map(|i| {
+                let (range, list) = (pair_range(&neighbours, i), neighbours.of(i));
+                let mut m = Matrix::<D>::zeros();
+                for (k, &j) in range.zip(list) {
+                    m += ((x0[j as usize] - x0[i]) * volume[j as usize]) * kernel_gradient[k].transpose();
+                }
+                match inverse_with_relative_det(&m) {
+                    Some((inv, det)) if det.abs() >= 1e-3 => inv,
+                    _ => Matrix::<D>::identity(),
+                }
+            })
+            .collect();
+        TotalLagrangian {
+            neighbours,
+            kernel_gradient,
+            hourglass_weight,
+            reference_density: particles.density.clone(),
+            volume,
+            correction,
+            deformation_gradient: vec![Matrix::<D>::identity(); particles.len()],
+            hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
+        }
+    }
+
+    /// Mean number of reference neighbours of a real particle.
+    pub fn mean_neighbours(&self) -> f64 {
+        self.neighbours.mean_count()
+    }
+
+    /// Number of reference neighbours of real particle i.
+    pub fn neighbour_count(&self, i: usize) -> usize {
+        self.neighbours.of(i).len()
+    }
+
+    /// B₀ of every real particle.
+    pub fn correction(&self) -> &[Matrix<D>] {
+        &self.correction
+    }
+
+    /// Ḟ from the current velocities; with `dt > 0` advances F by Δt and writes
+    /// L = Ḟ F_mid⁻¹ and the density rate that lands ρ on ρ₀/det Fⁿ⁺¹; with `dt = 0` (diagnostics)
+    /// writes L = Ḟ F⁻¹ and −ρ tr L, leaving F alone.
+    pub fn velocity_gradient(&mut self, particles: &mut Particles<D>, ghosts: &Ghosts<D>, n_real: usize, dt: f64) {
+        let Particles { velocity, velocity_gradient, density, density_rate, .. } = particles;
+        let (velocity, density) = (&velocity[..], &density[..]);
+        let (nl, grad, vol, b0, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.correction, &self.reference_density);
+        self.deformation_gradient[..n_real]
+            .par_iter_mut()
+            .zip(velocity_gradient[..n_real].par_iter_mut())
+            .zip(density_rate[..n_real].par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((f, l), rho_rate))| {
+                let vi = velocity[i];
+                let mut f_dot = Matrix::<D>::zeros();
+                for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
+                    let j = j as usize;
+                    f_dot += ((velocity[j] - vi) * vol[j]) * grad[k].transpose();
+                }
+                f_dot *= b0[i];
+                if dt > 0.0 {
+                    let f_new = *f + f_dot * dt;
+                    let (mid_inv, _) = inverse_and_det(&(0.5 * (*f + f_new))).unwrap_or((Matrix::<D>::identity(), 1.0));
+                    let det_new = inverse_and_det(&f_new).map_or(f64::NAN, |(_, det)| det);
+                    *l = f_dot * mid_inv;
+                    *rho_rate = (rho0[i] / det_new - density[i]) / dt;
+                    *f = f_new;
+                } else {
+                    *l = f_dot * inverse_and_det(f).map_or(Matrix::<D>::identity(), |(inv, _)| inv);
+                    *rho_rate = -density[i] * l.trace();
+                }
+            });
+        self.mirror_to_ghosts(ghosts, n_real);
+    }
+
+    /// F of the ghosts from their sources: F' = S F S with S the mirror's sign matrix.
+    fn mirror_to_ghosts(&mut self, ghosts: &Ghosts<D>, n_real: usize) {
+        for k in 0..ghosts.len() {
+            let s = ghosts.source[k] as usize;
+            let sign = &ghosts.sign[k];
+            let f = &self.deformation_gradient[s];
+            self.deformation_gradient[n_real + k] = Matrix::<D>::from_fn(|a, b| f[(a, b)] * sign[a] * sign[b]);
+        }
+    }
+
+    /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ and pair weight w = V₀ of every
+    /// real particle (the ghosts' copies are made by `Ghosts::update_state`).
+    pub fn stress_factors(&self, particles: &mut Particles<D>, n_real: usize) {
+        let Particles { stress, momentum_factor, pair_weight, .. } = particles;
+        let (f, b0, vol) = (&self.deformation_gradient, &self.correction, &self.volume);
+        momentum_factor[..n_real]
+            .par_iter_mut()
+            .zip(pair_weight[..n_real].par_iter_mut())
+            .zip(stress[..n_real].par_iter())
+            .enumerate()
+            .for_each(|(i, ((x, w), sigma))| {
+                // A singular F (an inverted particle) gives NaN here, which the health check reports.
+                let (f_inv, det) = inverse_and_det(&f[i]).unwrap_or((Matrix::<D>::repeat(f64::NAN), f64::NAN));
+                *x = (in_plane::<D>(sigma) * f_inv.transpose()) * (det * b0[i].transpose());
+                *w = vol[i];
+            });
+    }
+
+    /// Accelerations of the real particles: stress, hourglass and (optional) viscous terms.
+    pub fn accelerations(&self, particles: &mut Particles<D>, n_real: usize, viscosity: Option<MonaghanViscosity>, sound_speed: &[f64], work: &mut ForceWork) {
+        work.numerical_power.resize(n_real, 0.0);
+        work.contact_energy.resize(n_real, 0.0);
+        let Particles { position, velocity, mass, density, momentum_factor, acceleration, .. } = particles;
+        let (x, v, m, rho, factor) = (&position[..], &velocity[..], &mass[..], &density[..], &momentum_factor[..]);
+        let (nl, grad, hg, vol, rho0, f) =
+            (&self.neighbours, &self.kernel_gradient, &self.hourglass_weight, &self.volume, &self.reference_density, &self.deformation_gradient);
+        let x0 = &particles.initial_position;
+        let hg_modulus = &self.hourglass_modulus;
+        acceleration[..n_real]
+            .par_iter_mut()
+            .zip(work.numerical_power.par_iter_mut())
+            .zip(work.contact_energy.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((acc, num_power), contact_energy))| {
+                let mut a_stress = Vector::<D>::zeros();
+                let mut f_num = Vector::<D>::zeros();
+                let mut a_visc = Vector::<D>::zeros();
+                for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
+                    let j = j as usize;
+                    a_stress += ((factor[i] + factor[j]) * grad[k]) * vol[j];
+                    let x_ij = x[i] - x[j];
+                    let r = x_ij.norm();
+                    if hg_modulus[i] > 0.0 && r > 0.0 {
+                        let e = x_ij / r;
+                        let predicted = (f[i] + f[j]) * (x0[i] - x0[j]);
+                        f_num += e * (0.5 * hg_modulus[i] * hg[k] * (predicted - 2.0 * x_ij).dot(&e));
+                    }
+                    if let Some(av) = &viscosity {
+                        let pi = av.pi(&x_ij, r, &(v[i] - v[j]), rho[i], rho[j], sound_speed[i], sound_speed[j]);
+                        a_visc -= grad[k] * (m[j] * pi);
+                    }
+                }
+                let a_num = f_num / m[i] + a_visc;
+                *acc = a_stress / rho0[i] + a_num;
+                *num_power = m[i] * v[i].dot(&a_num);
+                *contact_energy = 0.0;
+            });
+    }
+}
+
+/// Positions of particle i's pairs in the per-pair arrays.
+#[inline]
+fn pair_range(nl: &NeighbourList, i: usize) -> std::ops::Range<usize> {
+    nl.offsets[i]..nl.offsets[i + 1]
+}
