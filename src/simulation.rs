@@ -81,6 +81,8 @@ pub struct Simulation<const D: usize> {
     /// Reference configuration and F under `formulation = "total_lagrangian"`; `None` for the
     /// paper's updated-Lagrangian sums.
     pub total_lagrangian: Option<TotalLagrangian<D>>,
+    /// Step size of the kick that follows the force evaluation (s; 0 at set-up).
+    kick_dt: f64,
 }
 
 fn vec_d<const D: usize>(a: &[f64; 3]) -> Vector<D> {
@@ -233,6 +235,7 @@ impl<const D: usize> Simulation<D> {
             artificial_stress,
             force_work: ForceWork::default(),
             total_lagrangian: None,
+            kick_dt: 0.0,
         };
         // Prescribed velocities hold from t = 0 (ramps start at zero).
         let mut scratch = vec![Vector::<D>::zeros(); sim.constraints.len()];
@@ -404,6 +407,7 @@ impl<const D: usize> Simulation<D> {
         // Accelerations at t + dt (eq. 10), tractions and damping.
         self.time = t_new;
         let t0 = Instant::now();
+        self.kick_dt = dt;
         let (traction_power, damping_power) = self.compute_accelerations();
         self.stage_times.forces += t0.elapsed().as_secs_f64();
 
@@ -557,7 +561,7 @@ impl<const D: usize> Simulation<D> {
             contact,
         };
         if let Some(tl) = &self.total_lagrangian {
-            tl.accelerations(&mut self.particles, n, self.viscosity, &self.sound_speed, &mut self.force_work);
+            tl.accelerations(&mut self.particles, n, self.viscosity, &self.sound_speed, 0.5 * self.kick_dt, &self.damped, &mut self.force_work);
         } else {
             forces::accelerations(
                 &mut self.particles,

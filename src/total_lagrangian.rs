@@ -186,7 +186,21 @@ impl<const D: usize> TotalLagrangian<D> {
     }
 
     /// Accelerations of the real particles: stress, hourglass and (optional) viscous terms.
-    pub fn accelerations(&self, particles: &mut Particles<D>, n_real: usize, viscosity: Option<MonaghanViscosity>, sound_speed: &[f64], work: &mut ForceWork) {
+    /// The numerical power is taken with the velocity at the end of the coming half kick,
+    /// v + ½Δt a: the leapfrog applies a over the interval centred there, and the velocity
+    /// before the kick would book the hourglass work with a bias of ½Δt m a_num·a per step.
+    /// Particles with a prescribed velocity (`free[i]` false) keep theirs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerations(
+        &self,
+        particles: &mut Particles<D>,
+        n_real: usize,
+        viscosity: Option<MonaghanViscosity>,
+        sound_speed: &[f64],
+        half_kick: f64,
+        free: &[bool],
+        work: &mut ForceWork,
+    ) {
         work.numerical_power.resize(n_real, 0.0);
         work.contact_energy.resize(n_real, 0.0);
         let Particles { position, velocity, mass, density, momentum_factor, acceleration, .. } = particles;
@@ -221,7 +235,8 @@ impl<const D: usize> TotalLagrangian<D> {
                 }
                 let a_num = f_num / m[i] + a_visc;
                 *acc = a_stress / rho0[i] + a_num;
-                *num_power = m[i] * v[i].dot(&a_num);
+                let v_end = if free[i] { v[i] + *acc * half_kick } else { v[i] };
+                *num_power = m[i] * v_end.dot(&a_num);
                 *contact_energy = 0.0;
             });
     }

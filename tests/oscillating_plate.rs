@@ -4,18 +4,23 @@
 //! (T ≈ 0.254 s) at the test's resolution, and closer at half the spacing. Thin-plate theory
 //! ignores shear and rotary inertia (≈ 1–2 % at H/L = 0.1) and the clamp's compliance, so 5 %
 //! leaves room for those and for the SPH error; the FEM modal period of the same plate is the
-//! sharper reference (tests/verification.rs).
+//! sharper reference (reference/cantilever_modal.csv).
 //!
-//! Measured (cubic spline, h = 2.4 dx, corrected gradient, artificial stress ε = 0.3, artificial
-//! viscosity α = 0.1 — without a little viscosity a short-wave mode grows after ~0.05 s at
-//! dx = 2 mm): T = 0.313 s at dx = 4 mm (+23 %), 0.279 s at dx = 2 mm (+10 %). The error falls
-//! at first order, so the issue's 5 % at the test's own resolution needs dx ≈ 1 mm (≈ 4800
-//! particles, minutes per run at today's speed). What the test asserts: the error shrinks at half
-//! the spacing, and the first-order Richardson extrapolation of the two runs lies within 5 % of
-//! thin-plate theory — the method converges to the right period; its cost is charted elsewhere.
-//! Without the artificial stress the plate is stiffer at dx = 2 mm (+5.7 %) but at
-//! dx = 1.25 mm the tensile instability grows within the first period (the period then reads
-//! ≈ +14 %), so the artificial stress stays on.
+//! Two formulations are run. The shipped scene (`scenes/oscillating_plate.toml`) uses the
+//! total-Lagrangian sums (`src/total_lagrangian.rs`, h = 2 dx, hourglass α = 1): it has no tensile
+//! instability, needs neither artificial stress nor viscosity, and converges to the FEM period
+//! (measured +4.43 % at dx = 2 mm, +1.70 % at 1 mm against thin-plate theory; α = 0 reads
+//! +4.61 % at 2 mm; h = 2.4 dx reads +5.15 % and +1.91 %). That is the test of items 10c and the
+//! FEM comparison of issue 4.
+//!
+//! The paper's updated-Lagrangian sums need the artificial stress ε = 0.3 (and viscosity
+//! α = 0.1 — without a little viscosity a short-wave mode grows after ~0.05 s at dx = 2 mm):
+//! T = 0.316 s at dx = 4 mm (+24.5 %), 0.280 s at dx = 2 mm (+10.4 %), first-order convergence
+//! towards ≈ 0.244 s (−3.8 %). Without the artificial stress the plate is stiffer at dx = 2 mm
+//! (+5.7 %) but at dx = 1.25 mm the tensile instability grows within the first period, so it
+//! stays on; the GMS term cancels up to 30 % of the tensile pair force between nearest
+//! neighbours, which is what softens the plate. The test records that: the error shrinks at
+//! half the spacing and the first-order extrapolation lies within 5 % of thin-plate theory.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
 //! shape (a single particle's velocity rings with the short waves the start sends out; the
@@ -122,7 +127,8 @@ fn total_lagrangian_first_period_within_5_percent_and_converging_to_the_fem() {
     // Issue 4: within 3 % of the scikit-fem modal period of the same plate at dx = 1 mm.
     assert!(ef_fem < 0.03, "dx = 1 mm: {:.2} % from the FEM", 100.0 * ef_fem);
     assert!(ef_fem < ec_fem);
-    // Issue 2, 10d's energy check carried over: the hourglass forces are booked as numerical
-    // work, so the balance closes to time-integration error.
-    assert!(balance_coarse.abs() < 0.01 && balance_fine.abs() < 0.01);
+    // The hourglass forces are booked as numerical work (with the end-of-kick velocity), so the
+    // energy balance closes to time-integration error: measured 4.5e-7 / 2.3e-7 (at 0.6 s: 1.8e-6); 1e-4
+    // leaves room for the finer run without hiding a missed work term (which shows as 1e-3–1e-2).
+    assert!(balance_coarse.abs() < 1e-4 && balance_fine.abs() < 1e-4, "{balance_coarse:e}, {balance_fine:e}");
 }
