@@ -15,12 +15,14 @@
 //!
 //! The paper's updated-Lagrangian sums need the artificial stress ε = 0.3 (and viscosity
 //! α = 0.1 — without a little viscosity a short-wave mode grows after ~0.05 s at dx = 2 mm):
-//! T = 0.316 s at dx = 4 mm (+24.5 %), 0.280 s at dx = 2 mm (+10.4 %), first-order convergence
-//! towards ≈ 0.244 s (−3.8 %). Without the artificial stress the plate is stiffer at dx = 2 mm
+//! T = 0.316 s at dx = 4 mm (+24.5 %), 0.280 s at dx = 2 mm (+10.4 %) and, not run here
+//! (5 min), 0.271 s at 1 mm (+6.5 %; `cargo run --release --example accuracy_cost`): the
+//! convergence slows (order 1.3, then 0.7). Without the artificial stress the plate is stiffer at dx = 2 mm
 //! (+5.7 %) but at dx = 1.25 mm the tensile instability grows within the first period, so it
 //! stays on; the GMS term cancels up to 30 % of the tensile pair force between nearest
 //! neighbours, which is what softens the plate. The test records that: the error shrinks at
-//! half the spacing and the first-order extrapolation lies within 5 % of thin-plate theory.
+//! half the spacing, and the 2 mm error is the measured 10.4 % (bound 11 %, so a regression
+//! fails) — the 5 % is met by the total-Lagrangian scene, not by this one.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
 //! shape (a single particle's velocity rings with the short waves the start sends out; the
@@ -32,24 +34,19 @@ use sphsolid::analytical::cantilever;
 use sphsolid::scene::{self, *};
 use sphsolid::Simulation;
 
-/// The plate with the updated-Lagrangian sums (artificial stress and a little viscosity on).
-fn period(spacing: f64) -> f64 {
-    let mut scene = plate(spacing);
-    scene.sph.artificial_stress = Some(ArtificialStress { epsilon: 0.3, exponent: 4.0 });
-    scene.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 0.1, beta: 0.0 });
-    measure_period(scene)
+/// A shipped plate scene at spacing dx.
+fn shipped(file: &str, spacing: f64) -> Scene {
+    let mut scene = scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(file)).unwrap();
+    scene.bodies[0].spacing = spacing;
+    scene
 }
 
-fn plate(spacing: f64) -> Scene {
-    let mut scene = box_scene(2, [-0.04, -0.01, 0.0], [0.2, 0.01, 0.0], spacing, elastic(1000.0, 2.0e6, 0.3975));
-    scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 };
-    scene.boundaries.push(Boundary {
-        kind: BoundaryKind::Fixed,
-        body: 0,
-        region: Region { min: [-1.0, -1.0, 0.0], max: [0.0, 1.0, 0.0] },
-        ramp: Ramp::None,
-    });
-    scene
+/// The plate with the updated-Lagrangian sums (artificial stress and a little viscosity on).
+fn period(spacing: f64) -> f64 {
+    let scene = shipped("oscillating_plate_updated_lagrangian.toml", spacing);
+    assert_eq!(scene.sph.formulation, Formulation::UpdatedLagrangian);
+    assert!(scene.sph.artificial_stress.is_some());
+    measure_period(scene)
 }
 
 /// First period (s) from the modal velocity, and the energy-balance error when it is read.
@@ -77,29 +74,25 @@ fn measure(scene: Scene) -> (f64, f64) {
 }
 
 #[test]
-fn first_period_against_thin_plate_theory_and_converging() {
+fn updated_lagrangian_first_period_records_the_artificial_stress_softening() {
     let e = sphsolid::material::Elastic { density: 1000.0, youngs_modulus: 2.0e6, poisson_ratio: 0.3975 };
     let theory = cantilever::thin_plate_period(0.2, 0.02, &e);
     let coarse = period(0.004);
     let fine = period(0.002);
     let (ec, ef) = (relative_error(coarse, theory), relative_error(fine, theory));
-    let extrapolated = 2.0 * fine - coarse;
-    let ex = relative_error(extrapolated, theory);
     eprintln!(
-        "oscillating plate: theory {theory:.4} s; dx = 4 mm: {coarse:.4} s ({:.2} %), dx = 2 mm: {fine:.4} s ({:.2} %), Richardson (order 1): {extrapolated:.4} s ({:.2} %)",
+        "oscillating plate, updated-Lagrangian + artificial stress: theory {theory:.4} s; dx = 4 mm: {coarse:.4} s ({:.2} %), dx = 2 mm: {fine:.4} s ({:.2} %)",
         100.0 * ec,
         100.0 * ef,
-        100.0 * ex
     );
     assert!(ef < ec, "no convergence");
-    assert!(ex < 0.05);
+    assert!(ef < 0.11, "dx = 2 mm: {:.2} % (recorded 10.4 %)", 100.0 * ef);
 }
 
 /// The shipped scene (total-Lagrangian sums, h = 2·dx, hourglass control α = 1) at spacing dx.
 fn shipped_plate(spacing: f64) -> Scene {
-    let mut scene = scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/oscillating_plate.toml")).unwrap();
+    let scene = shipped("oscillating_plate.toml", spacing);
     assert_eq!(scene.sph.formulation, Formulation::TotalLagrangian);
-    scene.bodies[0].spacing = spacing;
     scene
 }
 
