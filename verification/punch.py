@@ -340,6 +340,34 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
                  ["depth_m", "force_N"], rows,
                  [conv_lines[0], conv_lines[2], conv_lines[3],
                   "finest mesh; the other meshes: " + f"{name}_convergence.csv"])
+    # force-depth of every level and its Richardson estimate per depth (for SPH convergence
+    # studies, whose errors at fine spacings reach the finest mesh's own ~2 % error)
+    if len(results) >= 3:
+        lv = [r["level"] for r in results]
+        for r in results:
+            assert np.allclose(r["depth"], fine["depth"], rtol=0, atol=1e-15), "depth schedules differ"
+        rows = []
+        for k, d in enumerate(fine["depth"]):
+            Fk = [r["force"][k] * force_scale for r in results]
+            if k == 0:
+                rich, pk, rich_fixed = 0.0, float("nan"), 0.0
+            else:
+                rich, pk = vf.richardson(hs, Fk)
+                # the same three levels extrapolated with the final depth's observed order p
+                h3, F3 = hs[-3:], Fk[-3:]
+                rich_fixed = F3[2] - (F3[1] - F3[2]) / ((h3[1] / h3[2]) ** p - 1.0)
+            rows.append([d, *Fk, rich, pk, rich_fixed])
+        vf.write_csv(vf.REFERENCE / f"{name}_force_depth_levels.csv",
+                     dict(meta, mesh="levels " + json.dumps(lv) + " (see levels below)"), params,
+                     ["depth_m"] + [f"force_level{m}_N" for m in lv]
+                     + ["force_richardson_N", "richardson_order", "force_richardson_fixed_order_N"],
+                     rows,
+                     [conv_lines[0], conv_lines[1], conv_lines[2], conv_lines[3],
+                      f"force_richardson_N: generalised Richardson per depth from levels {lv[-3:]} "
+                      "with the order fitted at that depth (richardson_order; nan where the "
+                      "differences are not monotone)",
+                      f"force_richardson_fixed_order_N: levels {lv[-2:]} extrapolated with the "
+                      f"order observed at the final depth, p = {p:.4f}"])
     # plastic zone at lattice points
     rows = []
     for d in zone_depths:
