@@ -408,9 +408,9 @@ fn centred_punch_quarter_model_matches_full_model() {
 /// Reference for the force–depth error: the FEM Richardson curve (per depth, from levels 2–4,
 /// `punch_centred_quarter_force_depth_levels.csv`), not the finest mesh: the finest mesh is
 /// 2.1 % above its Richardson estimate at 0.1 mm, which is as large as the SPH error at
-/// dx = 0.25 mm against that mesh (+2.0 %): against the finest mesh the SPH error at the fine
-/// end would be half the FEM's own, and the fitted order is inflated by the stiff reference
-/// (measured 14.7, 5.5, 2.3 %, order 1.35; against the Richardson curve 16.7, 7.3, 4.0 %,
+/// dx = 0.25 mm against that mesh (+2.0 %): at the fine end the SPH error against the finest
+/// mesh is no larger than that mesh's own error, so it would not measure SPH, and the fitted
+/// order is inflated by the stiff reference (measured 14.7, 5.5, 2.3 %, order 1.35; against the Richardson curve 16.7, 7.3, 4.0 %,
 /// order 1.03, pairwise 1.19 and 0.87). Plastic sets and probe histories exist for the finest mesh
 /// only; their errors are against it (the FEM's own error there is stated in
 /// verification/README.md: plastic fraction within ~1–2 points, probe σzz a few %, P1 ~10 %).
