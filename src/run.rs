@@ -31,11 +31,14 @@ pub struct RunResult {
 /// Nothing is written if the scene is refused at set-up. Returns `Error::Unstable` (after
 /// writing the summary) if the run goes unstable.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
-    match scene.dimension {
+    // The whole run executes on a worker of the current rayon pool, so that each parallel
+    // loop of a step starts from a worker (no hand-over from the main thread and back, which
+    // costs a sleep and a wake-up per loop: most of the run time of a small scene).
+    rayon::scope(|_| match scene.dimension {
         2 => run_in::<2>(scene, options),
         3 => run_in::<3>(scene, options),
         d => Err(Error::scene(&scene.file, "dimension", format!("{d}: must be 2 or 3"))),
-    }
+    })
 }
 
 fn pad<const D: usize>(v: &Vector<D>) -> [f64; 3] {
