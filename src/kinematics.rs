@@ -1,7 +1,8 @@
 //! Stage 1 of a step: the velocity gradient (DESIGN eq. 8 in difference form, eq. 11), with the
 //! optional Bonet–Lok kernel gradient correction, and the density rate by continuity.
 //! A gather loop: each particle sums over its own neighbour list, so the result does not
-//! depend on the number of threads.
+//! depend on the number of threads. The vectorised loop also moves each list's neighbours
+//! inside the support to its front (`NeighbourList::active_of`), for the momentum pass.
 
 use crate::kernel::Kernel;
 use crate::math::{inverse_with_relative_det, Matrix, Vector};
@@ -13,10 +14,13 @@ use rayon::prelude::*;
 /// for the first `n_real` particles, with V_J = m_J/ρ_J and B_I the correction
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
+///
+/// The vectorised loop reorders each list (neighbours inside the support first) and records
+/// their number in `neighbours.active`; the plain loop clears it.
 pub fn velocity_gradient<const D: usize>(
     particles: &mut Particles<D>,
     n_real: usize,
-    neighbours: &NeighbourList,
+    neighbours: &mut NeighbourList,
     kernel: &Kernel<D>,
     gradient_correction: bool,
 ) {
@@ -36,16 +40,26 @@ pub fn velocity_gradient<const D: usize>(
         });
     }
     let records = &pass_records[..];
+    let NeighbourList { offsets, indices, active } = neighbours;
+    active.resize(n_real, 0);
+    let offsets = &offsets[..];
+    let lists = ListsPtr(indices.as_mut_ptr());
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
         .zip(correction[..n_real].par_iter_mut())
+        .zip(active[..n_real].par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((l_out, rho_rate), b_out))| {
+        .for_each(|(i, (((l_out, rho_rate), b_out), n_active))| {
+            // SAFETY: particle i's list is indices[offsets[i]..offsets[i + 1]]; the ranges of
+            // different particles are disjoint, so each closure call owns its slice.
+            let list = unsafe { std::slice::from_raw_parts_mut(lists.get().add(offsets[i]), offsets[i + 1] - offsets[i]) };
             let (mut l, m, drho) = if fast {
-                fast_sums(i, neighbours.of(i), position, velocity, mass, density, records, kernel, &consts)
+                let (l, m, drho, n) = fast_sums(i, list, position, velocity, mass, density, records, kernel, &consts);
+                *n_active = n as u32;
+                (l, m, drho)
             } else {
-                plain_sums(i, neighbours.of(i), position, velocity, mass, density, kernel)
+                plain_sums(i, list, position, velocity, mass, density, kernel)
             };
             if gradient_correction {
                 *b_out = invert_well_conditioned(&m).unwrap_or_else(Matrix::<D>::identity);
@@ -54,6 +68,9 @@ pub fn velocity_gradient<const D: usize>(
             *l_out = l;
             *rho_rate = drho;
         });
+    if !fast {
+        active.clear();
+    }
 }
 
 /// The neighbour sums of particle i, one pair at a time: the reference implementation
@@ -87,12 +104,13 @@ fn plain_sums<const D: usize>(
     (l, m, drho)
 }
 
-/// The same sums in blocks of 8 neighbours (`crate::simd`).
+/// The same sums in blocks of 8 neighbours (`crate::simd`), and the number of neighbours
+/// inside the support, which it moves to the front of `list`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn fast_sums<const D: usize>(
     i: usize,
-    list: &[u32],
+    list: &mut [u32],
     position: &[Vector<D>],
     velocity: &[Vector<D>],
     mass: &[f64],
@@ -100,7 +118,7 @@ fn fast_sums<const D: usize>(
     records: &[crate::simd::Record],
     kernel: &Kernel<D>,
     consts: &crate::simd::KernelConsts,
-) -> (Matrix<D>, Matrix<D>, f64) {
+) -> (Matrix<D>, Matrix<D>, f64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
         use crate::kernel::KernelKind;
@@ -109,18 +127,32 @@ fn fast_sums<const D: usize>(
         let rec = records.as_ptr();
         // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`) and
         // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
-        let (l, m, drho) = unsafe {
+        let (l, m, drho, n_active) = unsafe {
             match kernel.kind {
                 KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, consts),
                 KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, consts),
             }
         };
-        (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho)
+        (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho, n_active)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = (consts, records);
-        plain_sums(i, list, position, velocity, mass, density, kernel)
+        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, kernel);
+        (l, m, drho, list.len())
+    }
+}
+
+/// The neighbour lists' index array, shared by the parallel loop: each particle writes only
+/// its own list.
+struct ListsPtr(*mut u32);
+// SAFETY: used only to form disjoint per-particle slices (see `velocity_gradient`).
+unsafe impl Send for ListsPtr {}
+unsafe impl Sync for ListsPtr {}
+impl ListsPtr {
+    #[inline]
+    fn get(&self) -> *mut u32 {
+        self.0
     }
 }
 

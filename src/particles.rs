@@ -43,9 +43,12 @@ pub struct Particles<const D: usize> {
     pub correction: Vec<Matrix<D>>,
     /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
     pub artificial_stress: Vec<Matrix<D>>,
-    /// Scratch of the vectorised velocity-gradient pass: x, v, m, ρ of every particle (ghosts
-    /// included) packed per particle, rewritten by the pass (`crate::simd::Record`).
+    /// Scratch of the vectorised passes: x, v, m, ρ of every particle (ghosts included) packed
+    /// per particle, rewritten by each pass (`crate::simd::Record`).
     pub pass_records: Vec<crate::simd::Record>,
+    /// Scratch of the vectorised momentum pass: the momentum factor X of every particle
+    /// (then w and c in 2D) packed per particle, rewritten by the pass.
+    pub momentum_records: Vec<crate::simd::Record>,
 }
 
 impl<const D: usize> Particles<D> {

@@ -1,12 +1,22 @@
 //! Vectorised neighbour sums of the two gather passes (velocity gradient and momentum), for
 //! x86-64 CPUs with AVX-512F. Each particle's neighbour list is processed in blocks of 8 (one
-//! 512-bit register of f64 per quantity): neighbour data are gathered by index, the kernel is
-//! evaluated branch-free (both cubic-spline pieces computed, one selected), the skin pairs
-//! (r ≥ h) and the padding of the last block are masked out, and one division per pair serves
-//! 1/r and the other reciprocals come from the 14-bit hardware estimates refined by two
-//! Newton steps (no division or square root per pair). The lane sums are reduced in a fixed order, so the result
-//! does not depend on the number of threads; it equals the plain loops in `kinematics` and
-//! `forces` to round-off (tested in `tests/optimised_step.rs`).
+//! 512-bit register of f64 per quantity). Neighbour data are packed per particle in 64-byte
+//! records ([`Record`]), so a block is 8 aligned loads and an 8×8 transpose instead of one
+//! gather per quantity: pass 1 reads one record per neighbour (x, v, m, ρ), pass 2 two (the
+//! same, with the current ρ, and the momentum factor X) plus, in 3D, three gathers (the 9th
+//! entry of X, w, c). The kernel is evaluated branch-free (both cubic-spline pieces computed,
+//! one selected), the skin pairs (r ≥ h) and the padding of the last block are masked out,
+//! and 1/r and the other reciprocals come from the 14-bit hardware estimates refined by two
+//! Newton steps (no division or square root per pair).
+//!
+//! Pass 1 also partitions each list in place, neighbours inside the support first (in their
+//! previous order, then the skin pairs in theirs), and returns how many there are; pass 2, at
+//! the same positions, sums over that prefix only — the pairs it skips are exactly those it
+//! would mask out, because both passes compute r² with the same operations.
+//!
+//! The lane sums are reduced by a fixed tree (eight sums at a time, [`avx512`]'s `reduce8`),
+//! so the result does not depend on the number of threads; it equals the plain loops in
+//! `kinematics` and `forces` to round-off (tested in `tests/optimised_step.rs`).
 //!
 //! [`enabled`] tells whether the passes use these loops: on a CPU with AVX-512F unless switched
 //! off by [`set_enabled`] (the plain loops then run: the reference implementation) or by the
@@ -86,7 +96,8 @@ pub struct ViscConsts {
 
 /// One particle's data for a pass, packed in a 64-byte cache line so that a block of 8
 /// neighbours is 8 aligned loads and an 8×8 transpose instead of one gather per quantity.
-/// Pass 1: x (D), v (D), m, ρ.
+/// Passes 1 and 2: x (D), v (D), m, ρ; pass 2 also: X (D², column-major; the first 8 in 3D),
+/// then in 2D w and c.
 #[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Record(pub [f64; 8]);
@@ -120,19 +131,6 @@ pub mod avx512 {
         unsafe fn factor(s: __m512d, _inv_r: __m512d, k: &KernelConsts) -> __m512d {
             let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
             _mm512_mul_pd(_mm512_set1_pd(k.inner), _mm512_mul_pd(_mm512_mul_pd(t, t), t))
-        }
-    }
-
-    /// The 8 neighbour indices of block `c` (padded with `i` itself, whose r = 0 is masked out).
-    #[inline(always)]
-    unsafe fn block(list: &[u32], c: usize, i: usize) -> __m256i {
-        let n = list.len();
-        if c + 8 <= n {
-            _mm256_loadu_si256(list.as_ptr().add(c) as *const __m256i)
-        } else {
-            let mut t = [i as u32; 8];
-            t[..n - c].copy_from_slice(&list[c..]);
-            _mm256_loadu_si256(t.as_ptr() as *const __m256i)
         }
     }
 
@@ -200,9 +198,10 @@ pub mod avx512 {
         ]
     }
 
-    /// The records of block `c` of `list` (padded with i's own), transposed to fields.
+    /// The 8 neighbour indices of block `c` of `list`, padded with `i` itself (whose r = 0 is
+    /// masked out).
     #[inline(always)]
-    unsafe fn load_block(rec: *const super::Record, list: &[u32], c: usize, i: usize) -> ([__m512d; 8], __m256i) {
+    unsafe fn block_indices(list: &[u32], c: usize, i: usize) -> [u32; 8] {
         let n = list.len();
         let mut j = [i as u32; 8];
         if c + 8 <= n {
@@ -210,25 +209,80 @@ pub mod avx512 {
         } else {
             j[..n - c].copy_from_slice(&list[c..]);
         }
+        j
+    }
+
+    /// The records of the 8 particles `j`, transposed to fields.
+    #[inline(always)]
+    unsafe fn load_rows(rec: *const super::Record, j: &[u32; 8]) -> [__m512d; 8] {
         let mut rows = [_mm512_setzero_pd(); 8];
         for l in 0..8 {
             rows[l] = _mm512_load_pd(rec.add(j[l] as usize) as *const f64);
         }
-        (transpose8(rows), _mm256_loadu_si256(j.as_ptr() as *const __m256i))
+        transpose8(rows)
     }
 
-    /// Pass 1 from packed records (see [`velocity_gradient_sums`]); the correction sum is
-    /// symmetric, so only its upper triangle is accumulated.
+    /// Lane sums of 8 vectors by a fixed tree: lane k of the result is the sum of v[k]'s lanes.
+    #[inline(always)]
+    unsafe fn reduce8(v: &[__m512d; 8]) -> __m512d {
+        // Pairwise within 128-bit lanes: [v_a (2L, 2L+1), v_b (2L, 2L+1)] in lane L.
+        let pair = |a: __m512d, b: __m512d| _mm512_add_pd(_mm512_unpacklo_pd(a, b), _mm512_unpackhi_pd(a, b));
+        let s01 = pair(v[0], v[1]);
+        let s23 = pair(v[2], v[3]);
+        let s45 = pair(v[4], v[5]);
+        let s67 = pair(v[6], v[7]);
+        // Then adjacent 128-bit lanes: [v_a, v_b] halves (0..4, 4..8) of a, then of b.
+        let quad = |a: __m512d, b: __m512d| _mm512_add_pd(_mm512_shuffle_f64x2::<0x88>(a, b), _mm512_shuffle_f64x2::<0xDD>(a, b));
+        let u0 = quad(s01, s23);
+        let u1 = quad(s45, s67);
+        quad(u0, u1)
+    }
+
+    /// The lane sums of the first `count` ≤ 16 vectors of `v`, in order.
+    #[inline(always)]
+    unsafe fn reduce_all(v: &[__m512d; 16], count: usize) -> [f64; 16] {
+        let mut out = [0.0; 16];
+        let lo: &[__m512d; 8] = &*(v.as_ptr() as *const [__m512d; 8]);
+        _mm512_storeu_pd(out.as_mut_ptr(), reduce8(lo));
+        if count > 8 {
+            let hi: &[__m512d; 8] = &*(v.as_ptr().add(8) as *const [__m512d; 8]);
+            _mm512_storeu_pd(out.as_mut_ptr().add(8), reduce8(hi));
+        }
+        out
+    }
+
+    /// x_I − x_J and r² for a block (the same operations in both passes, so they agree on
+    /// which pairs are inside the support).
+    #[inline(always)]
+    unsafe fn separation<const D: usize>(xi: &[__m512d; D], f: &[__m512d; 8]) -> ([__m512d; D], __m512d) {
+        let mut dx = [_mm512_setzero_pd(); D];
+        let mut r2 = _mm512_setzero_pd();
+        for a in 0..D {
+            dx[a] = _mm512_sub_pd(xi[a], f[a]);
+            r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
+        }
+        (dx, r2)
+    }
+
+    /// Longest list that pass 1 partitions (its skin entries wait in a stack buffer); longer
+    /// lists are left as they are and reported as all active.
+    pub const MAX_PARTITION: usize = 256;
+
+    /// Pass 1 sums of particle i from packed records: (Σ V_J (v_J − v_I) ⊗ ∇W,
+    /// −Σ V_J x_IJ ⊗ ∇W, −Σ m_J (v_J − v_I)·∇W), matrices as [row][column], and the number of
+    /// neighbours inside the support, which it moves to the front of `list` (order kept within
+    /// both parts). The correction sum is symmetric, so only its upper triangle is accumulated.
     ///
     /// # Safety
-    /// As [`velocity_gradient_sums`]; `rec` holds a record per particle, D ≤ 3.
-    #[target_feature(enable = "avx512f,avx2,fma")]
+    /// The CPU must have AVX-512F/VL, AVX2 and FMA; `rec` holds an aligned record (x, v, m, ρ)
+    /// for `i` and every index in `list`; D ≤ 3.
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
         i: usize,
-        list: &[u32],
+        list: &mut [u32],
         rec: *const super::Record,
         k: &KernelConsts,
-    ) -> ([[f64; D]; D], [[f64; D]; D], f64) {
+    ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
         let zero = _mm512_setzero_pd();
         let own = &(*rec.add(i)).0;
         let mut xi = [zero; D];
@@ -241,17 +295,28 @@ pub mod avx512 {
         let mut m = [[zero; D]; D];
         let mut drho = zero;
         let inv_h = _mm512_set1_pd(k.inv_h);
+        let n = list.len();
+        let partition = n <= MAX_PARTITION;
+        let mut rest = [0u32; MAX_PARTITION];
+        let (mut n_active, mut n_rest) = (0usize, 0usize);
         let mut c = 0;
-        while c < list.len() {
-            let (f, _) = load_block(rec, list, c, i);
+        while c < n {
+            let j = block_indices(list, c, i);
+            let f = load_rows(rec, &j);
+            let lanes: __mmask8 = if n - c >= 8 { 0xff } else { ((1u32 << (n - c)) - 1) as u8 };
             c += 8;
-            let mut dx = [zero; D];
-            let mut r2 = zero;
-            for a in 0..D {
-                dx[a] = _mm512_sub_pd(xi[a], f[a]);
-                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
-            }
+            let (dx, r2) = separation::<D>(&xi, &f);
             let mask = active(r2, k);
+            if partition {
+                // The block is in registers and n_active + its count ≤ c: the in-place store
+                // overwrites only entries already read (the skin ones among them are in `rest`).
+                let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
+                let skin = lanes & !mask;
+                _mm256_mask_compressstoreu_epi32(list.as_mut_ptr().add(n_active) as *mut i32, mask, idx);
+                _mm256_mask_compressstoreu_epi32(rest.as_mut_ptr().add(n_rest) as *mut i32, skin, idx);
+                n_active += mask.count_ones() as usize;
+                n_rest += skin.count_ones() as usize;
+            }
             let mj = f[2 * D];
             let inv_r = rsqrt(r2);
             let r = _mm512_mul_pd(r2, inv_r);
@@ -277,18 +342,45 @@ pub mod avx512 {
             }
             drho = _mm512_fnmadd_pd(vdx, _mm512_mul_pd(mj, gfac), drho);
         }
-        let mut lo = [[0.0; D]; D];
-        let mut mo = [[0.0; D]; D];
+        if partition {
+            list[n_active..].copy_from_slice(&rest[..n_rest]);
+        } else {
+            n_active = n;
+        }
+        // Reduce the D² + D(D+1)/2 + 1 ≤ 16 sums in one or two trees.
+        let mut v = [zero; 16];
+        let mut q = 0;
         for a in 0..D {
             for b in 0..D {
-                lo[a][b] = _mm512_reduce_add_pd(l[a][b]);
-                if b >= a {
-                    mo[a][b] = _mm512_reduce_add_pd(m[a][b]);
-                    mo[b][a] = mo[a][b];
-                }
+                v[q] = l[a][b];
+                q += 1;
             }
         }
-        (lo, mo, _mm512_reduce_add_pd(drho))
+        for a in 0..D {
+            for b in a..D {
+                v[q] = m[a][b];
+                q += 1;
+            }
+        }
+        v[q] = drho;
+        let s = reduce_all(&v, q + 1);
+        let mut lo = [[0.0; D]; D];
+        let mut mo = [[0.0; D]; D];
+        let mut q = 0;
+        for a in 0..D {
+            for b in 0..D {
+                lo[a][b] = s[q];
+                q += 1;
+            }
+        }
+        for a in 0..D {
+            for b in a..D {
+                mo[a][b] = s[q];
+                mo[b][a] = s[q];
+                q += 1;
+            }
+        }
+        (lo, mo, s[q], n_active)
     }
 
     /// Writes to `out` (in order) the `idx[t]` ≠ `skip` whose point (coords[·][t]) is closer
@@ -340,142 +432,68 @@ pub mod avx512 {
         _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, _mm512_set1_pd(k.h2)) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd())
     }
 
-    /// Pass 1 sums of particle i: (Σ V_J (v_J − v_I) ⊗ ∇W, −Σ V_J x_IJ ⊗ ∇W, −Σ m_J (v_J − v_I)·∇W),
-    /// matrices as [row][column].
+    /// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W), over `list` (the
+    /// active prefix from pass 1, or a whole list). X is column-major D×D per particle
+    /// (nalgebra's layout). Without `VISC` the second sum is zero.
     ///
     /// # Safety
-    /// The CPU must have AVX-512F, AVX2 and FMA; `pos`, `vel` hold D values and `mass`, `rho`
-    /// one value per particle for every index in `list` and for `i`; indices·D² < 2³¹.
-    #[target_feature(enable = "avx512f,avx2,fma")]
+    /// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
+    /// holds the record x, v, m, ρ (current ρ) and `xrec` the record X (then w, c in 2D);
+    /// `factor` holds D² values, `weight` and `sound` one per particle; indices·D² < 2³¹; D ≤ 3.
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn velocity_gradient_sums<const D: usize, K: Shape>(
+    pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool>(
         i: usize,
         list: &[u32],
-        pos: *const f64,
-        vel: *const f64,
-        mass: *const f64,
-        rho: *const f64,
-        k: &KernelConsts,
-    ) -> ([[f64; D]; D], [[f64; D]; D], f64) {
-        let zero = _mm512_setzero_pd();
-        let mut xi = [zero; D];
-        let mut vi = [zero; D];
-        for a in 0..D {
-            xi[a] = _mm512_set1_pd(*pos.add(i * D + a));
-            vi[a] = _mm512_set1_pd(*vel.add(i * D + a));
-        }
-        let mut l = [[zero; D]; D];
-        let mut m = [[zero; D]; D];
-        let mut drho = zero;
-        let dvec = _mm256_set1_epi32(D as i32);
-        let inv_h = _mm512_set1_pd(k.inv_h);
-        let mut c = 0;
-        while c < list.len() {
-            let idx = block(list, c, i);
-            c += 8;
-            let idd = _mm256_mullo_epi32(idx, dvec);
-            let mut dx = [zero; D];
-            let mut r2 = zero;
-            for a in 0..D {
-                dx[a] = _mm512_sub_pd(xi[a], gather(idd, pos.add(a)));
-                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
-            }
-            let mask = active(r2, k);
-            let mj = gather(idx, mass);
-            let rj = gather(idx, rho);
-            // No division or square root: 1/r and 1/ρ_J by estimate and Newton steps.
-            let inv_r = rsqrt(r2);
-            let r = _mm512_mul_pd(r2, inv_r);
-            let vol = _mm512_mul_pd(mj, recip(rj));
-            let f = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
-            let gfac = _mm512_maskz_mov_pd(mask, f);
-            let gvfac = _mm512_maskz_mov_pd(mask, _mm512_mul_pd(f, vol));
-            let mut gv = [zero; D];
-            let mut vji = [zero; D];
-            let mut vdx = zero;
-            for a in 0..D {
-                gv[a] = _mm512_mul_pd(dx[a], gvfac);
-                vji[a] = _mm512_sub_pd(gather(idd, vel.add(a)), vi[a]);
-                vdx = _mm512_fmadd_pd(vji[a], dx[a], vdx);
-            }
-            for a in 0..D {
-                for b in 0..D {
-                    l[a][b] = _mm512_fmadd_pd(vji[a], gv[b], l[a][b]);
-                    m[a][b] = _mm512_fnmadd_pd(dx[a], gv[b], m[a][b]);
-                }
-            }
-            drho = _mm512_fnmadd_pd(vdx, _mm512_mul_pd(mj, gfac), drho);
-        }
-        let mut lo = [[0.0; D]; D];
-        let mut mo = [[0.0; D]; D];
-        for a in 0..D {
-            for b in 0..D {
-                lo[a][b] = _mm512_reduce_add_pd(l[a][b]);
-                mo[a][b] = _mm512_reduce_add_pd(m[a][b]);
-            }
-        }
-        (lo, mo, _mm512_reduce_add_pd(drho))
-    }
-
-    /// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W); X is column-major
-    /// D×D per particle (nalgebra's layout). Without `VISC` the second sum is zero.
-    ///
-    /// # Safety
-    /// As [`velocity_gradient_sums`]; `factor` holds D² values per particle.
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    pub unsafe fn momentum_sums<const D: usize, K: Shape, const VISC: bool>(
-        i: usize,
-        list: &[u32],
-        pos: *const f64,
-        vel: *const f64,
-        mass: *const f64,
-        rho: *const f64,
-        sound: *const f64,
+        rec: *const super::Record,
+        xrec: *const super::Record,
         factor: *const f64,
         weight: *const f64,
+        sound: *const f64,
         k: &KernelConsts,
         v: &ViscConsts,
     ) -> ([f64; D], [f64; D]) {
         let zero = _mm512_setzero_pd();
+        let own = &(*rec.add(i)).0;
         let mut xi = [zero; D];
         let mut vi = [zero; D];
         for a in 0..D {
-            xi[a] = _mm512_set1_pd(*pos.add(i * D + a));
-            vi[a] = _mm512_set1_pd(*vel.add(i * D + a));
+            xi[a] = _mm512_set1_pd(own[a]);
+            vi[a] = _mm512_set1_pd(own[D + a]);
         }
-        let rho_i = _mm512_set1_pd(*rho.add(i));
+        let rho_i = _mm512_set1_pd(own[2 * D + 1]);
         let c_i = _mm512_set1_pd(*sound.add(i));
         let mut acc = [zero; D];
         let mut gsum = [zero; D];
         let mut num = [zero; D];
-        let dvec = _mm256_set1_epi32(D as i32);
         let d2vec = _mm256_set1_epi32((D * D) as i32);
         let inv_h = _mm512_set1_pd(k.inv_h);
         let half = _mm512_set1_pd(0.5);
         let mut c = 0;
         while c < list.len() {
-            let idx = block(list, c, i);
+            let j = block_indices(list, c, i);
             c += 8;
-            let idd = _mm256_mullo_epi32(idx, dvec);
-            let mut dx = [zero; D];
-            let mut r2 = zero;
-            for a in 0..D {
-                dx[a] = _mm512_sub_pd(xi[a], gather(idd, pos.add(a)));
-                r2 = _mm512_fmadd_pd(dx[a], dx[a], r2);
-            }
+            let f = load_rows(rec, &j);
+            let g = load_rows(xrec, &j);
+            let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
+            let (dx, r2) = separation::<D>(&xi, &f);
             let mask = active(r2, k);
             let inv_r = rsqrt(r2);
             let r = _mm512_mul_pd(r2, inv_r);
+            // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
+            let idf = _mm256_mullo_epi32(idx, d2vec);
+            let x_entry = |t: usize| if t < 8 { g[t] } else { gather(idf, factor.add(t)) };
+            let wj = if D * D < 8 { g[D * D] } else { gather(idx, weight) };
             let pi = if VISC {
+                let cj = if D * D + 1 < 8 { g[D * D + 1] } else { gather(idx, sound) };
                 let mut vx = zero;
                 for a in 0..D {
-                    let vij = _mm512_sub_pd(vi[a], gather(idd, vel.add(a)));
+                    let vij = _mm512_sub_pd(vi[a], f[D + a]);
                     vx = _mm512_fmadd_pd(vij, dx[a], vx);
                 }
                 let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
-                let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, gather(idx, rho)));
-                let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, gather(idx, sound)));
+                let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, f[2 * D + 1]));
+                let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, cj));
                 // One reciprocal for 1/q and 1/ρ̄.
                 let inv = recip(_mm512_mul_pd(q, rb));
                 let inv_rb = _mm512_mul_pd(q, inv);
@@ -484,41 +502,43 @@ pub mod avx512 {
                 // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
                 let p = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
                 let approaching = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, zero);
-                _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, gather(idx, mass)))
+                _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, f[2 * D]))
             } else {
                 zero
             };
-            let f = _mm512_maskz_mov_pd(mask, K::factor(_mm512_mul_pd(r, inv_h), inv_r, k));
-            let gw = _mm512_mul_pd(f, gather(idx, weight));
-            let idf = _mm256_mullo_epi32(idx, d2vec);
+            let fk = _mm512_maskz_mov_pd(mask, K::factor(_mm512_mul_pd(r, inv_h), inv_r, k));
+            let gw = _mm512_mul_pd(fk, wj);
             // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
             for b in 0..D {
-                let g = _mm512_mul_pd(dx[b], gw);
-                gsum[b] = _mm512_add_pd(gsum[b], g);
+                let gb = _mm512_mul_pd(dx[b], gw);
+                gsum[b] = _mm512_add_pd(gsum[b], gb);
                 for a in 0..D {
-                    acc[a] = _mm512_fmadd_pd(gather(idf, factor.add(b * D + a)), g, acc[a]);
+                    acc[a] = _mm512_fmadd_pd(x_entry(b * D + a), gb, acc[a]);
                 }
             }
             if VISC {
-                let fp = _mm512_mul_pd(f, pi);
+                let fp = _mm512_mul_pd(fk, pi);
                 for a in 0..D {
                     num[a] = _mm512_fnmadd_pd(dx[a], fp, num[a]);
                 }
             }
         }
+        let mut vs = [zero; 16];
+        for a in 0..D {
+            vs[a] = acc[a];
+            vs[D + a] = gsum[a];
+            vs[2 * D + a] = num[a];
+        }
+        let s = reduce_all(&vs, 3 * D);
         let mut ao = [0.0; D];
         let mut no = [0.0; D];
-        let mut g = [0.0; D];
-        for b in 0..D {
-            g[b] = _mm512_reduce_add_pd(gsum[b]);
-        }
         for a in 0..D {
             let mut xi_g = 0.0;
             for b in 0..D {
-                xi_g += *factor.add(i * D * D + b * D + a) * g[b];
+                xi_g += *factor.add(i * D * D + b * D + a) * s[D + b];
             }
-            ao[a] = xi_g + _mm512_reduce_add_pd(acc[a]);
-            no[a] = _mm512_reduce_add_pd(num[a]);
+            ao[a] = xi_g + s[a];
+            no[a] = s[2 * D + a];
         }
         (ao, no)
     }

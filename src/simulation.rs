@@ -271,11 +271,11 @@ impl<const D: usize> Simulation<D> {
         let all = grid.neighbour_list_of_first(&self.particles.position, n_real, self.search_radius);
         let body = &self.particles.body;
         let (sph, contact) = match self.scene.contact.model {
-            ContactModel::Sph => (all, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() }),
+            ContactModel::Sph => (all, NeighbourList::empty(n_real)),
             ContactModel::Penalty => all.split(|i, j| body[i] == body[j]),
             ContactModel::None => {
                 let (s, _) = all.split(|i, j| body[i] == body[j]);
-                (s, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() })
+                (s, NeighbourList::empty(n_real))
             }
         };
         self.sph_neighbours = sph;
@@ -363,7 +363,7 @@ impl<const D: usize> Simulation<D> {
         kinematics::velocity_gradient(
             &mut self.particles,
             n,
-            &self.sph_neighbours,
+            &mut self.sph_neighbours,
             &self.kernel,
             self.scene.sph.gradient_correction,
         );
@@ -406,7 +406,7 @@ impl<const D: usize> Simulation<D> {
     pub fn compute_velocity_gradient(&mut self) {
         let n = self.n_real;
         self.ghosts.update_kinematics(&mut self.particles, n);
-        kinematics::velocity_gradient(&mut self.particles, n, &self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
+        kinematics::velocity_gradient(&mut self.particles, n, &mut self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
     }
 
     /// Number of SPH neighbours of real particle i (ghosts included).

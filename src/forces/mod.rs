@@ -11,6 +11,9 @@
 //! momentum equation whose work is exactly the stress power σ:L of the corrected gradient, so
 //! energy balances (eq. 10 with a corrected L misses it by several per cent at free surfaces).
 //! Both are a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ with per-particle X, w, s — one loop.
+//! The vectorised loop (`crate::simd`) packs each particle's x, v, m, ρ and X in two 64-byte
+//! records first, and sums only over the neighbours that the velocity-gradient pass found
+//! inside the support (`NeighbourList::active_of`; the same positions).
 
 pub mod artificial_stress;
 pub mod artificial_viscosity;
@@ -59,7 +62,18 @@ pub fn accelerations<const D: usize>(
     work.numerical_power.resize(n_real, 0.0);
     work.contact_energy.resize(n_real, 0.0);
     let Particles {
-        position, velocity, mass, density, momentum_factor, pair_weight, artificial_stress, acceleration, spacing, ..
+        position,
+        velocity,
+        mass,
+        density,
+        momentum_factor,
+        pair_weight,
+        artificial_stress,
+        acceleration,
+        spacing,
+        pass_records,
+        momentum_records,
+        ..
     } = particles;
     let (position, velocity, mass, density, factor, weight, r_art, spacing) = (
         &position[..],
@@ -75,8 +89,12 @@ pub fn accelerations<const D: usize>(
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
-    let fast = crate::simd::enabled() && model.artificial_stress.is_none();
+    let fast = crate::simd::enabled() && model.artificial_stress.is_none() && D <= 3;
     let consts = crate::simd::KernelConsts::new(kernel);
+    if fast {
+        pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records);
+    }
+    let (records, xrecords) = (&pass_records[..], &momentum_records[..]);
     acceleration[..n_real]
         .par_iter_mut()
         .zip(work.numerical_power.par_iter_mut())
@@ -86,7 +104,7 @@ pub fn accelerations<const D: usize>(
             let xi = position[i];
             let vi = velocity[i];
             let (a_stress, a_num) = if fast {
-                fast_sums(i, sph_neighbours.of(i), position, velocity, mass, density, sound_speed, factor, weight, model, &consts)
+                fast_sums(i, sph_neighbours.active_of(i), records, xrecords, sound_speed, factor, weight, model, &consts)
             } else {
                 let mut a_stress = Vector::<D>::zeros();
                 let mut a_num = Vector::<D>::zeros();
@@ -123,17 +141,49 @@ pub fn accelerations<const D: usize>(
         });
 }
 
+/// Records of every particle (ghosts included) for the vectorised loop: x, v, m, ρ and
+/// X (then w, c where they fit, in 2D); see `crate::simd::Record`.
+#[allow(clippy::too_many_arguments)]
+fn pack_records<const D: usize>(
+    position: &[Vector<D>],
+    velocity: &[Vector<D>],
+    mass: &[f64],
+    density: &[f64],
+    factor: &[crate::math::Matrix<D>],
+    weight: &[f64],
+    sound_speed: &[f64],
+    records: &mut Vec<crate::simd::Record>,
+    xrecords: &mut Vec<crate::simd::Record>,
+) {
+    let n = position.len();
+    records.resize(n, crate::simd::Record::default());
+    xrecords.resize(n, crate::simd::Record::default());
+    records.par_iter_mut().zip(xrecords.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(j, (r, x))| {
+        for a in 0..D {
+            r.0[a] = position[j][a];
+            r.0[D + a] = velocity[j][a];
+        }
+        r.0[2 * D] = mass[j];
+        r.0[2 * D + 1] = density[j];
+        let f = factor[j].as_slice();
+        let k = f.len().min(8);
+        x.0[..k].copy_from_slice(&f[..k]);
+        if D * D + 2 <= 8 {
+            x.0[D * D] = weight[j];
+            x.0[D * D + 1] = sound_speed[j];
+        }
+    });
+}
+
 /// Σ w_J (X_I + X_J)·∇W and the viscous sum of particle i in blocks of 8 neighbours
-/// (`crate::simd`); the same as the plain loop above to round-off.
+/// (`crate::simd`) over `list`; the same as the plain loop above to round-off.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn fast_sums<const D: usize>(
     i: usize,
     list: &[u32],
-    position: &[Vector<D>],
-    velocity: &[Vector<D>],
-    mass: &[f64],
-    density: &[f64],
+    records: &[crate::simd::Record],
+    xrecords: &[crate::simd::Record],
     sound_speed: &[f64],
     factor: &[crate::math::Matrix<D>],
     weight: &[f64],
@@ -143,7 +193,7 @@ fn fast_sums<const D: usize>(
     #[cfg(target_arch = "x86_64")]
     {
         use crate::kernel::KernelKind;
-        use crate::simd::avx512::{momentum_sums, Cubic, Wendland};
+        use crate::simd::avx512::{momentum_sums_packed as sums, Cubic, Wendland};
         use crate::simd::ViscConsts;
         let v = match model.viscosity {
             Some(av) => ViscConsts {
@@ -154,22 +204,24 @@ fn fast_sums<const D: usize>(
             },
             None => ViscConsts { alpha: 0.0, beta: 0.0, l: 0.0, eps_l2: 0.0 },
         };
-        let (pos, vel, f) = (position.as_ptr() as *const f64, velocity.as_ptr() as *const f64, factor.as_ptr() as *const f64);
-        let (m, rho, c, w) = (mass.as_ptr(), density.as_ptr(), sound_speed.as_ptr(), weight.as_ptr());
-        // SAFETY: only called when `simd::enabled()` (AVX-512F/AVX2/FMA present); nalgebra
-        // vectors and matrices are contiguous f64 (column-major); every index is a particle.
+        let (rec, xrec, f) = (records.as_ptr(), xrecords.as_ptr(), factor.as_ptr() as *const f64);
+        let (c, w) = (sound_speed.as_ptr(), weight.as_ptr());
+        // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA present) and
+        // D ≤ 3; both record arrays were packed for every particle; nalgebra matrices are
+        // contiguous f64 (column-major); every index in `list` is a particle.
         let (a, n) = unsafe {
             match (kernel_kind(model), model.viscosity.is_some()) {
-                (KernelKind::CubicSpline, true) => momentum_sums::<D, Cubic, true>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
-                (KernelKind::CubicSpline, false) => momentum_sums::<D, Cubic, false>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
-                (KernelKind::WendlandC2, true) => momentum_sums::<D, Wendland, true>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
-                (KernelKind::WendlandC2, false) => momentum_sums::<D, Wendland, false>(i, list, pos, vel, m, rho, c, f, w, consts, &v),
+                (KernelKind::CubicSpline, true) => sums::<D, Cubic, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::CubicSpline, false) => sums::<D, Cubic, false>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, true) => sums::<D, Wendland, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, false) => sums::<D, Wendland, false>(i, list, rec, xrec, f, w, c, consts, &v),
             }
         };
         (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
+        let _ = (i, list, records, xrecords, sound_speed, factor, weight, model, consts);
         unreachable!("the vectorised loops are x86-64 only")
     }
 }

@@ -17,5 +17,5 @@ pub fn neighbour_list<const D: usize>(positions: &[Vector<D>], radius: f64) -> N
         }
         offsets.push(indices.len());
     }
-    NeighbourList { offsets, indices }
+    NeighbourList::new(offsets, indices)
 }

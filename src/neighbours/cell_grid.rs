@@ -242,6 +242,6 @@ impl<const D: usize> CellGrid<D> {
                 k += m;
             }
         });
-        NeighbourList { offsets, indices }
+        NeighbourList::new(offsets, indices)
     }
 }

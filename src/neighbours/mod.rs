@@ -11,16 +11,42 @@ use rayon::prelude::*;
 /// Compressed neighbour lists: the neighbours of particle i are
 /// `indices[offsets[i]..offsets[i + 1]]`, in a deterministic order (independent of threads).
 /// A particle is not its own neighbour.
+///
+/// The vectorised velocity-gradient pass (`kinematics`) may reorder each list in place so that
+/// the neighbours inside the kernel support (0 < r < h) come first, and record how many there
+/// are in `active`; [`NeighbourList::active_of`] is then that prefix, valid for the positions
+/// of that pass (the momentum pass of the same step sums over it only).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     pub offsets: Vec<usize>,
     pub indices: Vec<u32>,
+    /// Number of neighbours inside the support at the front of each list, or empty (no
+    /// partition: the whole list).
+    pub active: Vec<u32>,
 }
 
 impl NeighbourList {
+    /// Lists from CSR offsets and indices (not partitioned).
+    pub fn new(offsets: Vec<usize>, indices: Vec<u32>) -> Self {
+        NeighbourList { offsets, indices, active: Vec::new() }
+    }
+    /// `n` empty lists.
+    pub fn empty(n: usize) -> Self {
+        NeighbourList::new(vec![0; n + 1], Vec::new())
+    }
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
         &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    }
+    /// The neighbours of i that were inside the support at the last partition (the whole
+    /// list when the lists are not partitioned).
+    #[inline]
+    pub fn active_of(&self, i: usize) -> &[u32] {
+        let start = self.offsets[i];
+        match self.active.get(i) {
+            Some(&n) => &self.indices[start..start + n as usize],
+            None => &self.indices[start..self.offsets[i + 1]],
+        }
     }
     pub fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)
@@ -42,10 +68,10 @@ impl NeighbourList {
         let all_kept = (0..self.len()).into_par_iter().all(|i| self.of(i).iter().all(|&j| keep(i, j as usize)));
         if all_kept {
             let n = self.len();
-            return (self, NeighbourList { offsets: vec![0; n + 1], indices: Vec::new() });
+            return (self, NeighbourList::empty(n));
         }
-        let mut a = NeighbourList { offsets: vec![0], indices: Vec::with_capacity(self.indices.len()) };
-        let mut b = NeighbourList { offsets: vec![0], indices: Vec::new() };
+        let mut a = NeighbourList::new(vec![0], Vec::with_capacity(self.indices.len()));
+        let mut b = NeighbourList::new(vec![0], Vec::new());
         for i in 0..self.len() {
             for &j in self.of(i) {
                 if keep(i, j as usize) { a.indices.push(j) } else { b.indices.push(j) }
