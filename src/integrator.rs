@@ -2,6 +2,7 @@
 //! (velocity Verlet) scheme used by `simulation::Simulation::step`.
 
 use crate::math::Vector;
+use crate::particles::LIGHT_LOOP_MIN_LEN;
 use rayon::prelude::*;
 
 /// Δt = C_cfl · min_I dx_I / (c_I + |v_I|) over the given particles (s).
@@ -10,6 +11,7 @@ pub fn stable_time_step<const D: usize>(cfl: f64, spacing: &[f64], sound_speed: 
         .par_iter()
         .zip(sound_speed.par_iter())
         .zip(velocity.par_iter())
+        .with_min_len(LIGHT_LOOP_MIN_LEN)
         .map(|((dx, c), v)| dx / (c + v.norm()))
         .reduce(|| f64::INFINITY, f64::min);
     cfl * worst
@@ -17,10 +19,10 @@ pub fn stable_time_step<const D: usize>(cfl: f64, spacing: &[f64], sound_speed: 
 
 /// v += dt·a (a kick).
 pub fn kick<const D: usize>(velocity: &mut [Vector<D>], acceleration: &[Vector<D>], dt: f64) {
-    velocity.par_iter_mut().zip(acceleration.par_iter()).for_each(|(v, a)| *v += a * dt);
+    velocity.par_iter_mut().zip(acceleration.par_iter()).with_min_len(LIGHT_LOOP_MIN_LEN).for_each(|(v, a)| *v += a * dt);
 }
 
 /// x += dt·v (a drift).
 pub fn drift<const D: usize>(position: &mut [Vector<D>], velocity: &[Vector<D>], dt: f64) {
-    position.par_iter_mut().zip(velocity.par_iter()).for_each(|(x, v)| *x += v * dt);
+    position.par_iter_mut().zip(velocity.par_iter()).with_min_len(LIGHT_LOOP_MIN_LEN).for_each(|(x, v)| *x += v * dt);
 }

@@ -30,7 +30,7 @@ pub fn velocity_gradient<const D: usize>(
     let consts = crate::simd::KernelConsts::new(kernel);
     if fast {
         pass_records.resize(position.len(), crate::simd::Record::default());
-        pass_records.par_iter_mut().enumerate().for_each(|(j, r)| {
+        pass_records.par_iter_mut().enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, r)| {
             for a in 0..D {
                 r.0[a] = position[j][a];
                 r.0[D + a] = velocity[j][a];
@@ -62,7 +62,9 @@ pub fn velocity_gradient<const D: usize>(
                 plain_sums(i, list, position, velocity, mass, density, kernel)
             };
             if gradient_correction {
-                *b_out = invert_well_conditioned(&m).unwrap_or_else(Matrix::<D>::identity);
+                // The vectorised sum is exactly symmetric: its inverse by cofactors, one division.
+                let b = if fast && D >= 2 { invert_symmetric_well_conditioned(&m) } else { invert_well_conditioned(&m) };
+                *b_out = b.unwrap_or_else(Matrix::<D>::identity);
                 l *= *b_out;
             }
             *l_out = l;
@@ -140,6 +142,51 @@ fn fast_sums<const D: usize>(
         let _ = (consts, records);
         let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, kernel);
         (l, m, drho, list.len())
+    }
+}
+
+/// As [`invert_well_conditioned`] for a symmetric 2×2 or 3×3 matrix, by cofactors of the
+/// matrix scaled by its largest entry (the same determinant test), with one division.
+#[inline]
+fn invert_symmetric_well_conditioned<const D: usize>(m: &Matrix<D>) -> Option<Matrix<D>> {
+    let scale = m.abs().max();
+    if !(scale > 0.0) {
+        return None;
+    }
+    let s = 1.0 / scale;
+    match D {
+        3 => {
+            let (a, b, c) = (m[(0, 0)] * s, m[(0, 1)] * s, m[(0, 2)] * s);
+            let (d, e, f) = (m[(1, 1)] * s, m[(1, 2)] * s, m[(2, 2)] * s);
+            // Cofactors of [[a b c] [b d e] [c e f]] (symmetric).
+            let c00 = d * f - e * e;
+            let c01 = c * e - b * f;
+            let c02 = b * e - c * d;
+            let det = a * c00 + b * c01 + c * c02;
+            if !(det.abs() >= 1e-3) {
+                return None;
+            }
+            let k = s / det;
+            let c11 = a * f - c * c;
+            let c12 = b * c - a * e;
+            let c22 = a * d - b * b;
+            let v = [c00 * k, c01 * k, c02 * k, c11 * k, c12 * k, c22 * k];
+            Some(Matrix::<D>::from_fn(|i, j| {
+                let (i, j) = if i <= j { (i, j) } else { (j, i) };
+                v[[[0, 1, 2], [1, 3, 4], [2, 4, 5]][i][j]]
+            }))
+        }
+        2 => {
+            let (a, b, d) = (m[(0, 0)] * s, m[(0, 1)] * s, m[(1, 1)] * s);
+            let det = a * d - b * b;
+            if !(det.abs() >= 1e-3) {
+                return None;
+            }
+            let k = s / det;
+            let v = [[d * k, -b * k], [-b * k, a * k]];
+            Some(Matrix::<D>::from_fn(|i, j| v[i][j]))
+        }
+        _ => invert_well_conditioned(m),
     }
 }
 

@@ -171,10 +171,19 @@ impl Neg for SymTensor {
 /// σ̇ = ωσ − σω to second order in ωΔt.
 #[inline]
 pub fn cayley_rotation(spin: &Matrix3<f64>, dt: f64) -> Matrix3<f64> {
+    // In closed form: with W = ½ωΔt (skew, axial vector w, so W² = w wᵀ − |w|² I and W w = 0),
+    // (I − W)⁻¹ = (I + W + w wᵀ)/(1 + |w|²) and Q = I + 2 (W + W²)/(1 + |w|²) — no inverse
+    // (I − W is invertible for every real skew W: its eigenvalues are 1 ± i|w|).
     let half = spin * (0.5 * dt);
-    let i = Matrix3::identity();
-    // I − ½ωΔt is invertible for every real skew ω (its eigenvalues are 1 ± i·θ/2).
-    (i - half).try_inverse().expect("I − ½ωΔt is invertible for skew ω") * (i + half)
+    let w = [half[(2, 1)], half[(0, 2)], half[(1, 0)]];
+    let w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    let k = 2.0 / (1.0 + w2);
+    Matrix3::from_fn(|i, j| {
+        let sq = w[i] * w[j] - if i == j { w2 } else { 0.0 };
+        let skew = if i == j { 0.0 } else { half[(i, j)] };
+        let id = if i == j { 1.0 } else { 0.0 };
+        id + k * (skew + sq)
+    })
 }
 
 /// Embed a D×D matrix in the top-left block of a 3×3 matrix (zeros elsewhere).
@@ -224,6 +233,20 @@ pub fn inverse_with_relative_det<const D: usize>(m: &Matrix<D>) -> Option<(Matri
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cayley_closed_form_equals_the_inverse_form() {
+        let l: Matrix3<f64> = Matrix3::new(0.3, -1.7, 2.2, 0.9, -0.4, 1.1, -2.5, 0.6, 0.8);
+        let spin: Matrix3<f64> = (l - l.transpose()) * 0.5;
+        for dt in [1e-3, 0.1, 1.0] {
+            let half: Matrix3<f64> = spin * (0.5 * dt);
+            let i = Matrix3::<f64>::identity();
+            let reference: Matrix3<f64> = (i - half).try_inverse().unwrap() * (i + half);
+            let q = cayley_rotation(&spin, dt);
+            assert!((q - reference).abs().max() < 1e-15, "dt = {dt}");
+            assert!((q * q.transpose() - i).abs().max() < 1e-15);
+        }
+    }
 
     #[test]
     fn von_mises_uniaxial_equals_axial_stress() {

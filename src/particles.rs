@@ -6,6 +6,11 @@
 use crate::math::{Matrix, SymTensor, Vector};
 use std::ops::Range;
 
+/// Fewest particles per rayon task in the cheap per-particle loops (packing, kicks, drifts,
+/// the time-step limit): below this a loop runs on the calling worker alone, since splitting
+/// it would cost more than it does (small scenes). Results do not depend on it.
+pub const LIGHT_LOOP_MIN_LEN: usize = 8192;
+
 #[derive(Clone, Debug, Default)]
 pub struct Particles<const D: usize> {
     /// Current position x (m).

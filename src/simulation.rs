@@ -313,6 +313,7 @@ impl<const D: usize> Simulation<D> {
         self.particles.position[..self.n_real]
             .par_iter()
             .zip(self.rebuild_position.par_iter())
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
             .any(|(x, x0)| (x - x0).norm_squared() > limit2)
     }
 
@@ -484,6 +485,7 @@ impl<const D: usize> Simulation<D> {
             .zip(density[..n].par_iter())
             .zip(mass[..n].par_iter())
             .zip(correction[..n].par_iter())
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
             .for_each(|(((((x, w), sigma), rho), m), b)| {
                 if corrected {
                     *x = in_plane::<D>(sigma) * b.transpose();

@@ -158,7 +158,7 @@ fn pack_records<const D: usize>(
     let n = position.len();
     records.resize(n, crate::simd::Record::default());
     xrecords.resize(n, crate::simd::Record::default());
-    records.par_iter_mut().zip(xrecords.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(j, (r, x))| {
+    records.par_iter_mut().zip(xrecords.par_iter_mut()).enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, (r, x))| {
         for a in 0..D {
             r.0[a] = position[j][a];
             r.0[D + a] = velocity[j][a];

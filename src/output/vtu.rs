@@ -255,20 +255,47 @@ impl<W: Write> Base64<W> {
     }
 
     #[inline]
-    fn push(&mut self, bytes: &[u8]) -> std::io::Result<()> {
-        for &b in bytes {
-            self.pending[self.n] = b;
-            self.n += 1;
-            if self.n == 3 {
-                self.emit(3);
-                self.n = 0;
-                if self.buf.len() >= 8188 {
-                    self.out.write_all(&self.buf)?;
-                    self.buf.clear();
+    fn push(&mut self, mut bytes: &[u8]) -> std::io::Result<()> {
+        // Complete a pending group, then encode whole 3-byte groups straight from `bytes`.
+        if self.n > 0 {
+            while self.n < 3 {
+                match bytes.split_first() {
+                    Some((&b, rest)) => {
+                        self.pending[self.n] = b;
+                        self.n += 1;
+                        bytes = rest;
+                    }
+                    None => return Ok(()),
                 }
             }
+            let [a, b, c] = self.pending;
+            self.quad(a, b, c);
+            self.n = 0;
+        }
+        let mut groups = bytes.chunks_exact(3);
+        for g in &mut groups {
+            self.quad(g[0], g[1], g[2]);
+        }
+        let rest = groups.remainder();
+        self.pending[..rest.len()].copy_from_slice(rest);
+        self.n = rest.len();
+        if self.buf.len() >= 8188 {
+            self.out.write_all(&self.buf)?;
+            self.buf.clear();
         }
         Ok(())
+    }
+
+    /// Encodes 3 bytes as 4 characters.
+    #[inline(always)]
+    fn quad(&mut self, a: u8, b: u8, c: u8) {
+        let v = (u32::from(a) << 16) | (u32::from(b) << 8) | u32::from(c);
+        self.buf.extend_from_slice(&[
+            B64[(v >> 18) as usize & 63],
+            B64[(v >> 12) as usize & 63],
+            B64[(v >> 6) as usize & 63],
+            B64[v as usize & 63],
+        ]);
     }
 
     /// Encodes the first `k` (1..=3) pending bytes as 4 characters, padding with `=`.
