@@ -434,15 +434,18 @@ pub mod avx512 {
 
     /// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W), over `list` (the
     /// active prefix from pass 1, or a whole list). X is column-major D×D per particle
-    /// (nalgebra's layout). Without `VISC` the second sum is zero.
+    /// (nalgebra's layout). Without `VISC` the second sum is zero. With `XREC` X (then w, c in
+    /// 2D) comes from the records `xrec`, without it (large scenes, to save their memory) it is
+    /// gathered from `factor`, `weight` and `sound`.
     ///
     /// # Safety
     /// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
-    /// holds the record x, v, m, ρ (current ρ) and `xrec` the record X (then w, c in 2D);
-    /// `factor` holds D² values, `weight` and `sound` one per particle; indices·D² < 2³¹; D ≤ 3.
+    /// holds the record x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c
+    /// in 2D); `factor` holds D² values, `weight` and `sound` one per particle;
+    /// indices·D² < 2³¹; D ≤ 3.
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool>(
+    pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool>(
         i: usize,
         list: &[u32],
         rec: *const super::Record,
@@ -474,7 +477,7 @@ pub mod avx512 {
             let j = block_indices(list, c, i);
             c += 8;
             let f = load_rows(rec, &j);
-            let g = load_rows(xrec, &j);
+            let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
             let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
             let (dx, r2) = separation::<D>(&xi, &f);
             let mask = active(r2, k);
@@ -482,10 +485,10 @@ pub mod avx512 {
             let r = _mm512_mul_pd(r2, inv_r);
             // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
             let idf = _mm256_mullo_epi32(idx, d2vec);
-            let x_entry = |t: usize| if t < 8 { g[t] } else { gather(idf, factor.add(t)) };
-            let wj = if D * D < 8 { g[D * D] } else { gather(idx, weight) };
+            let x_entry = |t: usize| if XREC && t < 8 { g[t] } else { gather(idf, factor.add(t)) };
+            let wj = if XREC && D * D < 8 { g[D * D] } else { gather(idx, weight) };
             let pi = if VISC {
-                let cj = if D * D + 1 < 8 { g[D * D + 1] } else { gather(idx, sound) };
+                let cj = if XREC && D * D + 1 < 8 { g[D * D + 1] } else { gather(idx, sound) };
                 let mut vx = zero;
                 for a in 0..D {
                     let vij = _mm512_sub_pd(vi[a], f[D + a]);

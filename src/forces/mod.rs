@@ -12,7 +12,7 @@
 //! energy balances (eq. 10 with a corrected L misses it by several per cent at free surfaces).
 //! Both are a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ with per-particle X, w, s — one loop.
 //! The vectorised loop (`crate::simd`) packs each particle's x, v, m, ρ and X in two 64-byte
-//! records first, and sums only over the neighbours that the velocity-gradient pass found
+//! records first (X only up to [`PACKED_X_MAX_PARTICLES`]; larger scenes gather it), and sums only over the neighbours that the velocity-gradient pass found
 //! inside the support (`NeighbourList::active_of`; the same positions).
 
 pub mod artificial_stress;
@@ -91,8 +91,10 @@ pub fn accelerations<const D: usize>(
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
     let fast = crate::simd::enabled() && model.artificial_stress.is_none() && D <= 3;
     let consts = crate::simd::KernelConsts::new(kernel);
+    // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
+    let pack_x = position.len() <= PACKED_X_MAX.load(std::sync::atomic::Ordering::Relaxed);
     if fast {
-        pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records);
+        pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records, pack_x);
     }
     let (records, xrecords) = (&pass_records[..], &momentum_records[..]);
     acceleration[..n_real]
@@ -104,7 +106,7 @@ pub fn accelerations<const D: usize>(
             let xi = position[i];
             let vi = velocity[i];
             let (a_stress, a_num) = if fast {
-                fast_sums(i, sph_neighbours.active_of(i), records, xrecords, sound_speed, factor, weight, model, &consts)
+                fast_sums(i, sph_neighbours.active_of(i), records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
             } else {
                 let mut a_stress = Vector::<D>::zeros();
                 let mut a_num = Vector::<D>::zeros();
@@ -141,8 +143,21 @@ pub fn accelerations<const D: usize>(
         });
 }
 
-/// Records of every particle (ghosts included) for the vectorised loop: x, v, m, ρ and
-/// X (then w, c where they fit, in 2D); see `crate::simd::Record`.
+/// Largest particle count (ghosts included) whose momentum factors X are packed in records
+/// for the vectorised loop, by default; above it the loop gathers them (64 bytes per
+/// particle less, for the memory target at 1 M particles).
+pub const PACKED_X_MAX_PARTICLES: usize = 1 << 19;
+
+static PACKED_X_MAX: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(PACKED_X_MAX_PARTICLES);
+
+/// Sets, for the whole process, the largest particle count whose X are packed (0: always
+/// gather, as `tests/optimised_step.rs` does to check that loop too).
+pub fn set_packed_x_max_particles(n: usize) {
+    PACKED_X_MAX.store(n, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Records of every particle (ghosts included) for the vectorised loop: x, v, m, ρ and, with
+/// `pack_x`, X (then w, c where they fit, in 2D); see `crate::simd::Record`.
 #[allow(clippy::too_many_arguments)]
 fn pack_records<const D: usize>(
     position: &[Vector<D>],
@@ -154,17 +169,25 @@ fn pack_records<const D: usize>(
     sound_speed: &[f64],
     records: &mut Vec<crate::simd::Record>,
     xrecords: &mut Vec<crate::simd::Record>,
+    pack_x: bool,
 ) {
     let n = position.len();
     records.resize(n, crate::simd::Record::default());
-    xrecords.resize(n, crate::simd::Record::default());
-    records.par_iter_mut().zip(xrecords.par_iter_mut()).enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, (r, x))| {
+    let min_len = crate::particles::LIGHT_LOOP_MIN_LEN;
+    records.par_iter_mut().enumerate().with_min_len(min_len).for_each(|(j, r)| {
         for a in 0..D {
             r.0[a] = position[j][a];
             r.0[D + a] = velocity[j][a];
         }
         r.0[2 * D] = mass[j];
         r.0[2 * D + 1] = density[j];
+    });
+    if !pack_x {
+        *xrecords = Vec::new();
+        return;
+    }
+    xrecords.resize(n, crate::simd::Record::default());
+    xrecords.par_iter_mut().enumerate().with_min_len(min_len).for_each(|(j, x)| {
         let f = factor[j].as_slice();
         let k = f.len().min(8);
         x.0[..k].copy_from_slice(&f[..k]);
@@ -184,6 +207,7 @@ fn fast_sums<const D: usize>(
     list: &[u32],
     records: &[crate::simd::Record],
     xrecords: &[crate::simd::Record],
+    pack_x: bool,
     sound_speed: &[f64],
     factor: &[crate::math::Matrix<D>],
     weight: &[f64],
@@ -210,18 +234,22 @@ fn fast_sums<const D: usize>(
         // D ≤ 3; both record arrays were packed for every particle; nalgebra matrices are
         // contiguous f64 (column-major); every index in `list` is a particle.
         let (a, n) = unsafe {
-            match (kernel_kind(model), model.viscosity.is_some()) {
-                (KernelKind::CubicSpline, true) => sums::<D, Cubic, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::CubicSpline, false) => sums::<D, Cubic, false>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, true) => sums::<D, Wendland, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, false) => sums::<D, Wendland, false>(i, list, rec, xrec, f, w, c, consts, &v),
+            match (kernel_kind(model), model.viscosity.is_some(), pack_x) {
+                (KernelKind::CubicSpline, true, true) => sums::<D, Cubic, true, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::CubicSpline, false, true) => sums::<D, Cubic, false, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, true, true) => sums::<D, Wendland, true, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, false, true) => sums::<D, Wendland, false, true>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::CubicSpline, true, false) => sums::<D, Cubic, true, false>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::CubicSpline, false, false) => sums::<D, Cubic, false, false>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, true, false) => sums::<D, Wendland, true, false>(i, list, rec, xrec, f, w, c, consts, &v),
+                (KernelKind::WendlandC2, false, false) => sums::<D, Wendland, false, false>(i, list, rec, xrec, f, w, c, consts, &v),
             }
         };
         (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (i, list, records, xrecords, sound_speed, factor, weight, model, consts);
+        let _ = (i, list, records, xrecords, pack_x, sound_speed, factor, weight, model, consts);
         unreachable!("the vectorised loops are x86-64 only")
     }
 }
