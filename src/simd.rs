@@ -297,7 +297,8 @@ pub mod avx512 {
         let inv_h = _mm512_set1_pd(k.inv_h);
         let n = list.len();
         let partition = n <= MAX_PARTITION;
-        let mut rest = [0u32; MAX_PARTITION];
+        // Uninitialised: only the n_rest entries written by the compress stores are read.
+        let mut rest = [std::mem::MaybeUninit::<u32>::uninit(); MAX_PARTITION];
         let (mut n_active, mut n_rest) = (0usize, 0usize);
         let mut c = 0;
         while c < n {
@@ -343,7 +344,8 @@ pub mod avx512 {
             drho = _mm512_fnmadd_pd(vdx, _mm512_mul_pd(mj, gfac), drho);
         }
         if partition {
-            list[n_active..].copy_from_slice(&rest[..n_rest]);
+            debug_assert_eq!(n_active + n_rest, n);
+            std::ptr::copy_nonoverlapping(rest.as_ptr() as *const u32, list.as_mut_ptr().add(n_active), n_rest);
         } else {
             n_active = n;
         }
