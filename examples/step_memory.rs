@@ -4,6 +4,10 @@
 //! the time of the steps and of the rebuild.
 //!
 //! `cargo run --release --example step_memory -- 100` (side 100: 1 M particles).
+//!
+//! Like `sphsolid run`, everything runs on a worker of the rayon pool (`rayon::scope`), so the
+//! parallel loops of a step start from a worker rather than being handed over by the main
+//! thread (before 14 Dec the example ran from the main thread: about 10–40 % slower on 1 thread).
 
 use sphsolid::scene::{self, Region, Shape};
 use sphsolid::Simulation;
@@ -30,6 +34,10 @@ fn cpu_time() -> f64 {
 }
 
 fn main() {
+    rayon::scope(|_| measure());
+}
+
+fn measure() {
     let side: usize = std::env::args().nth(1).map_or(100, |a| a.parse().expect("side: a whole number"));
     let steps: usize = std::env::args().nth(2).map_or(5, |a| a.parse().expect("steps: a whole number"));
     let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bench_3d.toml")).unwrap();
