@@ -32,8 +32,8 @@ pub struct RunResult {
 /// writing the summary) if the run goes unstable.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
     // The whole run executes on a worker of the current rayon pool, so that each parallel
-    // loop of a step starts from a worker (no hand-over from the main thread and back, which
-    // costs a sleep and a wake-up per loop: most of the run time of a small scene).
+    // loop of a step starts from a worker: no hand-over from the main thread and back, which
+    // costs a sleep and a wake-up per loop (7–8 % of the paper-size run on one thread).
     rayon::scope(|_| match scene.dimension {
         2 => run_in::<2>(scene, options),
         3 => run_in::<3>(scene, options),
