@@ -4,7 +4,8 @@
 //! records ([`Record`]), so a block is 8 aligned loads and an 8×8 transpose instead of one
 //! gather per quantity: pass 1 reads one record per neighbour (x, v, m, ρ), pass 2 two (the
 //! same, with the current ρ, and the momentum factor X) plus, in 3D, three gathers (the 9th
-//! entry of X, w, c). The kernel is evaluated branch-free (both cubic-spline pieces computed,
+//! entry of X, w, c); above `forces::PACKED_X_MAX_PARTICLES` particles X is gathered instead of
+//! packed, to save its 64 bytes per particle. The kernel is evaluated branch-free (both cubic-spline pieces computed,
 //! one selected), the skin pairs (r ≥ h) and the padding of the last block are masked out,
 //! and 1/r and the other reciprocals come from the 14-bit hardware estimates refined by two
 //! Newton steps (no division or square root per pair).
