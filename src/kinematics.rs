@@ -1,7 +1,8 @@
 //! Stage 1 of a step: the velocity gradient (DESIGN eq. 8 in difference form, eq. 11), with the
 //! optional Bonet–Lok kernel gradient correction, and the density rate by continuity.
 //! A gather loop: each particle sums over its own neighbour list, so the result does not
-//! depend on the number of threads.
+//! depend on the number of threads. The vectorised loop also moves each list's neighbours
+//! inside the support to its front (`NeighbourList::active_of`), for the momentum pass.
 
 use crate::kernel::Kernel;
 use crate::math::{inverse_with_relative_det, Matrix, Vector};
@@ -13,10 +14,13 @@ use rayon::prelude::*;
 /// for the first `n_real` particles, with V_J = m_J/ρ_J and B_I the correction
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
+///
+/// The vectorised loop reorders each list (neighbours inside the support first) and records
+/// their number in `neighbours.active`; the plain loop clears it.
 pub fn velocity_gradient<const D: usize>(
     particles: &mut Particles<D>,
     n_real: usize,
-    neighbours: &NeighbourList,
+    neighbours: &mut NeighbourList,
     kernel: &Kernel<D>,
     gradient_correction: bool,
 ) {
@@ -26,7 +30,7 @@ pub fn velocity_gradient<const D: usize>(
     let consts = crate::simd::KernelConsts::new(kernel);
     if fast {
         pass_records.resize(position.len(), crate::simd::Record::default());
-        pass_records.par_iter_mut().enumerate().for_each(|(j, r)| {
+        pass_records.par_iter_mut().enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, r)| {
             for a in 0..D {
                 r.0[a] = position[j][a];
                 r.0[D + a] = velocity[j][a];
@@ -36,24 +40,39 @@ pub fn velocity_gradient<const D: usize>(
         });
     }
     let records = &pass_records[..];
+    let NeighbourList { offsets, indices, active } = neighbours;
+    active.resize(n_real, 0);
+    let offsets = &offsets[..];
+    let lists = ListsPtr(indices.as_mut_ptr());
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
         .zip(correction[..n_real].par_iter_mut())
+        .zip(active[..n_real].par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((l_out, rho_rate), b_out))| {
+        .for_each(|(i, (((l_out, rho_rate), b_out), n_active))| {
+            // SAFETY: particle i's list is indices[offsets[i]..offsets[i + 1]]; the ranges of
+            // different particles are disjoint, so each closure call owns its slice.
+            let list = unsafe { std::slice::from_raw_parts_mut(lists.get().add(offsets[i]), offsets[i + 1] - offsets[i]) };
             let (mut l, m, drho) = if fast {
-                fast_sums(i, neighbours.of(i), position, velocity, mass, density, records, kernel, &consts)
+                let (l, m, drho, n) = fast_sums(i, list, position, velocity, mass, density, records, kernel, &consts);
+                *n_active = n as u32;
+                (l, m, drho)
             } else {
-                plain_sums(i, neighbours.of(i), position, velocity, mass, density, kernel)
+                plain_sums(i, list, position, velocity, mass, density, kernel)
             };
             if gradient_correction {
-                *b_out = invert_well_conditioned(&m).unwrap_or_else(Matrix::<D>::identity);
+                // The vectorised sum is exactly symmetric: its inverse by cofactors, one division.
+                let b = if fast && D >= 2 { invert_symmetric_well_conditioned(&m) } else { invert_well_conditioned(&m) };
+                *b_out = b.unwrap_or_else(Matrix::<D>::identity);
                 l *= *b_out;
             }
             *l_out = l;
             *rho_rate = drho;
         });
+    if !fast {
+        active.clear();
+    }
 }
 
 /// The neighbour sums of particle i, one pair at a time: the reference implementation
@@ -87,12 +106,13 @@ fn plain_sums<const D: usize>(
     (l, m, drho)
 }
 
-/// The same sums in blocks of 8 neighbours (`crate::simd`).
+/// The same sums in blocks of 8 neighbours (`crate::simd`), and the number of neighbours
+/// inside the support, which it moves to the front of `list`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn fast_sums<const D: usize>(
     i: usize,
-    list: &[u32],
+    list: &mut [u32],
     position: &[Vector<D>],
     velocity: &[Vector<D>],
     mass: &[f64],
@@ -100,7 +120,7 @@ fn fast_sums<const D: usize>(
     records: &[crate::simd::Record],
     kernel: &Kernel<D>,
     consts: &crate::simd::KernelConsts,
-) -> (Matrix<D>, Matrix<D>, f64) {
+) -> (Matrix<D>, Matrix<D>, f64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
         use crate::kernel::KernelKind;
@@ -109,18 +129,77 @@ fn fast_sums<const D: usize>(
         let rec = records.as_ptr();
         // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`) and
         // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
-        let (l, m, drho) = unsafe {
+        let (l, m, drho, n_active) = unsafe {
             match kernel.kind {
                 KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, consts),
                 KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, consts),
             }
         };
-        (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho)
+        (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho, n_active)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = (consts, records);
-        plain_sums(i, list, position, velocity, mass, density, kernel)
+        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, kernel);
+        (l, m, drho, list.len())
+    }
+}
+
+/// As [`invert_well_conditioned`] for a symmetric 2×2 or 3×3 matrix, by cofactors of the
+/// matrix scaled by its largest entry (the same determinant test), with one division.
+#[inline]
+fn invert_symmetric_well_conditioned<const D: usize>(m: &Matrix<D>) -> Option<Matrix<D>> {
+    let scale = m.abs().max();
+    if !(scale > 0.0) {
+        return None;
+    }
+    let s = 1.0 / scale;
+    match D {
+        3 => {
+            let (a, b, c) = (m[(0, 0)] * s, m[(0, 1)] * s, m[(0, 2)] * s);
+            let (d, e, f) = (m[(1, 1)] * s, m[(1, 2)] * s, m[(2, 2)] * s);
+            // Cofactors of [[a b c] [b d e] [c e f]] (symmetric).
+            let c00 = d * f - e * e;
+            let c01 = c * e - b * f;
+            let c02 = b * e - c * d;
+            let det = a * c00 + b * c01 + c * c02;
+            if !(det.abs() >= 1e-3) {
+                return None;
+            }
+            let k = s / det;
+            let c11 = a * f - c * c;
+            let c12 = b * c - a * e;
+            let c22 = a * d - b * b;
+            let v = [c00 * k, c01 * k, c02 * k, c11 * k, c12 * k, c22 * k];
+            Some(Matrix::<D>::from_fn(|i, j| {
+                let (i, j) = if i <= j { (i, j) } else { (j, i) };
+                v[[[0, 1, 2], [1, 3, 4], [2, 4, 5]][i][j]]
+            }))
+        }
+        2 => {
+            let (a, b, d) = (m[(0, 0)] * s, m[(0, 1)] * s, m[(1, 1)] * s);
+            let det = a * d - b * b;
+            if !(det.abs() >= 1e-3) {
+                return None;
+            }
+            let k = s / det;
+            let v = [[d * k, -b * k], [-b * k, a * k]];
+            Some(Matrix::<D>::from_fn(|i, j| v[i][j]))
+        }
+        _ => invert_well_conditioned(m),
+    }
+}
+
+/// The neighbour lists' index array, shared by the parallel loop: each particle writes only
+/// its own list.
+struct ListsPtr(*mut u32);
+// SAFETY: used only to form disjoint per-particle slices (see `velocity_gradient`).
+unsafe impl Send for ListsPtr {}
+unsafe impl Sync for ListsPtr {}
+impl ListsPtr {
+    #[inline]
+    fn get(&self) -> *mut u32 {
+        self.0
     }
 }
 

@@ -286,11 +286,11 @@ impl<const D: usize> Simulation<D> {
         let all = grid.neighbour_list_of_first(&self.particles.position, n_real, self.search_radius);
         let body = &self.particles.body;
         let (sph, contact) = match self.scene.contact.model {
-            ContactModel::Sph => (all, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() }),
+            ContactModel::Sph => (all, NeighbourList::empty(n_real)),
             ContactModel::Penalty => all.split(|i, j| body[i] == body[j]),
             ContactModel::None => {
                 let (s, _) = all.split(|i, j| body[i] == body[j]);
-                (s, NeighbourList { offsets: vec![0; n_real + 1], indices: Vec::new() })
+                (s, NeighbourList::empty(n_real))
             }
         };
         self.sph_neighbours = sph;
@@ -338,6 +338,7 @@ impl<const D: usize> Simulation<D> {
         self.particles.position[..self.n_real]
             .par_iter()
             .zip(self.rebuild_position.par_iter())
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
             .any(|(x, x0)| (x - x0).norm_squared() > limit2)
     }
 
@@ -391,7 +392,7 @@ impl<const D: usize> Simulation<D> {
             kinematics::velocity_gradient(
                 &mut self.particles,
                 n,
-                &self.sph_neighbours,
+                &mut self.sph_neighbours,
                 &self.kernel,
                 self.scene.sph.gradient_correction,
             );
@@ -440,7 +441,7 @@ impl<const D: usize> Simulation<D> {
             tl.velocity_gradient(&mut self.particles, &self.ghosts, n, 0.0);
             return;
         }
-        kinematics::velocity_gradient(&mut self.particles, n, &self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
+        kinematics::velocity_gradient(&mut self.particles, n, &mut self.sph_neighbours, &self.kernel, self.scene.sph.gradient_correction);
     }
 
     /// Number of SPH neighbours of real particle i (ghosts included).
@@ -526,6 +527,7 @@ impl<const D: usize> Simulation<D> {
             .zip(density[..n].par_iter())
             .zip(mass[..n].par_iter())
             .zip(correction[..n].par_iter())
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
             .for_each(|(((((x, w), sigma), rho), m), b)| {
                 if corrected {
                     *x = in_plane::<D>(sigma) * b.transpose();

@@ -80,7 +80,7 @@ impl<const D: usize> TotalLagrangian<D> {
             }
             offsets.push(indices.len());
         }
-        let neighbours = NeighbourList { offsets, indices };
+        let neighbours = NeighbourList::new(offsets, indices);
         let correction: Vec<Matrix<D>> = (0..n_real)
             .into_par_iter()
             .map(|i| {
