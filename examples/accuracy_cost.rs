@@ -54,20 +54,8 @@ struct Row {
 
 fn plate_period(scene: &Scene) -> (f64, usize, u64) {
     let mut sim = Simulation::<2>::new(scene).unwrap();
-    let shape: Vec<f64> = (0..sim.n_real).map(|i| sim.particles.velocity[i][1] * sim.particles.mass[i]).collect();
-    let modal = |s: &Simulation<2>| -> f64 { (0..s.n_real).map(|i| shape[i] * s.particles.velocity[i][1]).sum() };
-    let mut crossings = Vec::new();
-    let mut last = (sim.time, modal(&sim));
-    while crossings.len() < 2 && sim.time < 0.6 {
-        sim.step(f64::INFINITY).unwrap();
-        let v = modal(&sim);
-        let want_down = crossings.is_empty();
-        if (want_down && last.1 > 0.0 && v <= 0.0) || (!want_down && last.1 < 0.0 && v >= 0.0) {
-            crossings.push(last.0 + last.1 / (last.1 - v) * (sim.time - last.0));
-        }
-        last = (sim.time, v);
-    }
-    (2.0 * (crossings[1] - crossings[0]), sim.n_real, sim.steps)
+    let period = sim.first_period_of_initial_mode(0.6).unwrap().expect("the plate did not swing back");
+    (period, sim.n_real, sim.steps)
 }
 
 fn punch_force(scene: &Scene) -> (f64, usize, u64) {

@@ -432,6 +432,28 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
+    /// Steps until the vibration started by the initial velocity has swung back, and returns its
+    /// first period (s): the modal velocity q̇ = Σ m v_y φ, with φ the initial v_y, crosses zero
+    /// downwards and then upwards half a period later (the projection filters the short waves a
+    /// single particle's velocity rings with). `None` if `t_max` (s) comes first.
+    pub fn first_period_of_initial_mode(&mut self, t_max: f64) -> Result<Option<f64>> {
+        let n = self.n_real;
+        let shape: Vec<f64> = (0..n).map(|i| self.particles.velocity[i][1] * self.particles.mass[i]).collect();
+        let modal = |s: &Self| -> f64 { (0..n).map(|i| shape[i] * s.particles.velocity[i][1]).sum() };
+        let mut crossings = Vec::new();
+        let mut last = (self.time, modal(self));
+        while crossings.len() < 2 && self.time < t_max {
+            self.step(f64::INFINITY)?;
+            let v = modal(self);
+            let want_down = crossings.is_empty();
+            if (want_down && last.1 > 0.0 && v <= 0.0) || (!want_down && last.1 < 0.0 && v >= 0.0) {
+                crossings.push(last.0 + last.1 / (last.1 - v) * (self.time - last.0));
+            }
+            last = (self.time, v);
+        }
+        Ok((crossings.len() == 2).then(|| 2.0 * (crossings[1] - crossings[0])))
+    }
+
     /// Recomputes the velocity gradient and density rate from the current velocities (as the
     /// step does after its drift); for tests and diagnostics.
     pub fn compute_velocity_gradient(&mut self) {

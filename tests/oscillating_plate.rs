@@ -25,8 +25,8 @@
 //! fails) — the 5 % is met by the total-Lagrangian scene, not by this one.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
-//! shape (a single particle's velocity rings with the short waves the start sends out; the
-//! projection filters them): its zero crossings, down then up, are half a period apart.
+//! shape (`Simulation::first_period_of_initial_mode`): its zero crossings, down then up, are
+//! half a period apart.
 
 mod common;
 use common::*;
@@ -56,21 +56,8 @@ fn measure_period(scene: Scene) -> f64 {
 
 fn measure(scene: Scene) -> (f64, f64) {
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    let shape: Vec<f64> = (0..sim.n_real).map(|i| sim.particles.velocity[i][1] * sim.particles.mass[i]).collect();
-    let modal = |sim: &Simulation<2>| -> f64 { (0..sim.n_real).map(|i| shape[i] * sim.particles.velocity[i][1]).sum() };
-    let mut crossings = Vec::new();
-    let mut last = (sim.time, modal(&sim));
-    while crossings.len() < 2 && sim.time < 0.5 {
-        sim.step(f64::INFINITY).unwrap();
-        let v = modal(&sim);
-        let want_down = crossings.is_empty();
-        if (want_down && last.1 > 0.0 && v <= 0.0) || (!want_down && last.1 < 0.0 && v >= 0.0) {
-            crossings.push(last.0 + last.1 / (last.1 - v) * (sim.time - last.0));
-        }
-        last = (sim.time, v);
-    }
-    assert_eq!(crossings.len(), 2, "the tip did not swing back");
-    (2.0 * (crossings[1] - crossings[0]), sim.energy_report().balance_error)
+    let period = sim.first_period_of_initial_mode(0.5).unwrap().expect("the tip did not swing back");
+    (period, sim.energy_report().balance_error)
 }
 
 #[test]
