@@ -11,21 +11,18 @@
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
 //! up). `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops.
 
+#[path = "common/bench_scene.rs"]
+mod bench_scene;
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput};
 use sphsolid::neighbours::CellGrid;
-use sphsolid::scene::{self, Region, Scene, Shape};
+use sphsolid::scene::Scene;
 use sphsolid::Simulation;
-use std::path::Path;
 use std::time::Duration;
 
-/// The bench_3d scene resized to a cube of `side` particles.
+/// The bench_3d scene resized to a cube of `side` particles, run without output.
 fn scene(side: usize) -> Scene {
-    let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bench_3d.toml")).unwrap();
-    let dx = s.bodies[0].spacing;
-    let l = side as f64 * dx;
-    s.bodies[0].shape = Shape::Box { min: [0.0; 3], max: [l; 3] };
-    s.boundaries[0].region = Region { min: [-1.0; 3], max: [1.0, 1.0, dx] };
-    s.boundaries[1].region = Region { min: [-1.0, -1.0, l - dx], max: [1.0; 3] };
+    let mut s = bench_scene::bench_cube(side);
     s.run.end_time = 1.0;
     s.run.output_interval = 1.0;
     s

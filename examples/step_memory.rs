@@ -9,9 +9,10 @@
 //! parallel loops of a step start from a worker rather than being handed over by the main
 //! thread (before 14 Dec the example ran from the main thread: about 10–40 % slower on 1 thread).
 
-use sphsolid::scene::{self, Region, Shape};
+#[path = "../benches/common/bench_scene.rs"]
+mod bench_scene;
+
 use sphsolid::Simulation;
-use std::path::Path;
 use std::time::Instant;
 
 fn peak_rss() -> u64 {
@@ -40,12 +41,7 @@ fn main() {
 fn measure() {
     let side: usize = std::env::args().nth(1).map_or(100, |a| a.parse().expect("side: a whole number"));
     let steps: usize = std::env::args().nth(2).map_or(5, |a| a.parse().expect("steps: a whole number"));
-    let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bench_3d.toml")).unwrap();
-    let dx = s.bodies[0].spacing;
-    let l = side as f64 * dx;
-    s.bodies[0].shape = Shape::Box { min: [0.0; 3], max: [l; 3] };
-    s.boundaries[0].region = Region { min: [-1.0; 3], max: [1.0, 1.0, dx] };
-    s.boundaries[1].region = Region { min: [-1.0, -1.0, l - dx], max: [1.0; 3] };
+    let s = bench_scene::bench_cube(side);
     let t0 = Instant::now();
     let mut sim = Simulation::<3>::new(&s).unwrap();
     let setup = t0.elapsed().as_secs_f64();

@@ -136,6 +136,13 @@ impl<const D: usize> Ghosts<D> {
         self.source.is_empty()
     }
 
+    /// The image of a tensor field's value at ghost k's source: M'_ab = s_a s_b M_ab (σ, F, σBᵀ…).
+    #[inline]
+    pub fn mirror_matrix(&self, k: usize, m: &crate::math::Matrix<D>) -> crate::math::Matrix<D> {
+        let sign = &self.sign[k];
+        crate::math::Matrix::<D>::from_fn(|a, b| m[(a, b)] * sign[a] * sign[b])
+    }
+
     /// Ghost positions and velocities from their sources.
     pub fn update_kinematics(&self, p: &mut Particles<D>, n_real: usize) {
         for k in 0..self.source.len() {
@@ -166,19 +173,10 @@ impl<const D: usize> Ghosts<D> {
                 st[5] * s3[0] * s3[1],
             ]);
             p.density[g] = p.density[s];
-            let mirror = |m: &crate::math::Matrix<D>| {
-                let mut r = *m;
-                for a in 0..D {
-                    for b in 0..D {
-                        r[(a, b)] *= sign[a] * sign[b];
-                    }
-                }
-                r
-            };
-            p.momentum_factor[g] = mirror(&p.momentum_factor[s]);
+            p.momentum_factor[g] = self.mirror_matrix(k, &p.momentum_factor[s]);
             p.pair_weight[g] = p.pair_weight[s];
             if !p.artificial_stress.is_empty() {
-                p.artificial_stress[g] = mirror(&p.artificial_stress[s]);
+                p.artificial_stress[g] = self.mirror_matrix(k, &p.artificial_stress[s]);
             }
         }
     }

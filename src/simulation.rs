@@ -81,8 +81,6 @@ pub struct Simulation<const D: usize> {
     /// Reference configuration and F under `formulation = "total_lagrangian"`; `None` for the
     /// paper's updated-Lagrangian sums.
     pub total_lagrangian: Option<TotalLagrangian<D>>,
-    /// Step size of the kick that follows the force evaluation (s; 0 at set-up).
-    kick_dt: f64,
 }
 
 fn vec_d<const D: usize>(a: &[f64; 3]) -> Vector<D> {
@@ -235,7 +233,6 @@ impl<const D: usize> Simulation<D> {
             artificial_stress,
             force_work: ForceWork::default(),
             total_lagrangian: None,
-            kick_dt: 0.0,
         };
         // Prescribed velocities hold from t = 0 (ramps start at zero).
         let mut scratch = vec![Vector::<D>::zeros(); sim.constraints.len()];
@@ -244,8 +241,7 @@ impl<const D: usize> Simulation<D> {
         if scene.sph.formulation == Formulation::TotalLagrangian {
             let youngs: Vec<f64> =
                 (0..n_real).map(|i| sim.material_of(sim.particles.body[i] as usize).elastic().youngs_modulus).collect();
-            let tl = TotalLagrangian::new(&sim.particles, n_real, &sim.sph_neighbours, &sim.kernel, &youngs, scene.sph.hourglass_control);
-            sim.particles.correction[..n_real].copy_from_slice(tl.correction());
+            let tl = TotalLagrangian::new(&mut sim.particles, n_real, &sim.sph_neighbours, &sim.kernel, &youngs, scene.sph.hourglass_control);
             sim.total_lagrangian = Some(tl);
         }
         let limit = sim.stable_time_step();
@@ -255,7 +251,7 @@ impl<const D: usize> Simulation<D> {
             }
         }
         sim.update_stress_factors();
-        sim.compute_accelerations();
+        sim.compute_accelerations(0.0);
         sim.energy.start(&sim.energy_state());
         Ok(sim)
     }
@@ -408,8 +404,7 @@ impl<const D: usize> Simulation<D> {
         // Accelerations at t + dt (eq. 10), tractions and damping.
         self.time = t_new;
         let t0 = Instant::now();
-        self.kick_dt = dt;
-        let (traction_power, damping_power) = self.compute_accelerations();
+        let (traction_power, damping_power) = self.compute_accelerations(dt);
         self.stage_times.forces += t0.elapsed().as_secs_f64();
 
         // Second kick to t + dt.
@@ -570,7 +565,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Accelerations from the current state; returns (traction power, damping power) in W.
-    fn compute_accelerations(&mut self) -> (f64, f64) {
+    /// `kick_dt` is the step of the kicks that will apply them (s; 0 at set-up).
+    fn compute_accelerations(&mut self, kick_dt: f64) -> (f64, f64) {
         let n = self.n_real;
         let contact = match self.scene.contact.model {
             ContactModel::Penalty => Some(PenaltyContact { modulus: &self.contact_modulus }),
@@ -585,7 +581,7 @@ impl<const D: usize> Simulation<D> {
             contact,
         };
         if let Some(tl) = &self.total_lagrangian {
-            tl.accelerations(&mut self.particles, n, self.viscosity, &self.sound_speed, 0.5 * self.kick_dt, &self.damped, &mut self.force_work);
+            tl.accelerations(&mut self.particles, n, self.viscosity, &self.sound_speed, 0.5 * kick_dt, &self.damped, &mut self.force_work);
         } else {
             forces::accelerations(
                 &mut self.particles,

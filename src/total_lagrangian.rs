@@ -46,8 +46,6 @@ pub struct TotalLagrangian<const D: usize> {
     volume: Vec<f64>,
     /// Reference density ρ₀ of every particle (kg/m³).
     reference_density: Vec<f64>,
-    /// B₀ of every real particle (identity where the reference sum is singular).
-    correction: Vec<Matrix<D>>,
     /// Deformation gradient F of every particle (ghosts mirrored from their sources).
     pub deformation_gradient: Vec<Matrix<D>>,
     /// α E of each real particle's material (Pa).
@@ -57,10 +55,14 @@ pub struct TotalLagrangian<const D: usize> {
 impl<const D: usize> TotalLagrangian<D> {
     /// Takes the current state as the reference: `neighbours` are the SPH neighbours of the
     /// first `n_real` particles in it (pairs beyond h are dropped), `youngs_modulus` is E of each
-    /// real particle and `alpha` the dimensionless hourglass coefficient.
-    pub fn new(particles: &Particles<D>, n_real: usize, neighbours: &NeighbourList, kernel: &Kernel<D>, youngs_modulus: &[f64], alpha: f64) -> Self {
-        let x0 = &particles.initial_position;
-        let volume: Vec<f64> = (0..particles.len()).map(|i| particles.mass[i] / particles.density[i]).collect();
+    /// real particle and `alpha` the dimensionless hourglass coefficient. Writes B₀ into
+    /// `particles.correction` and V₀ into `particles.pair_weight`, where they stay (nothing else
+    /// writes them in this formulation).
+    pub fn new(particles: &mut Particles<D>, n_real: usize, neighbours: &NeighbourList, kernel: &Kernel<D>, youngs_modulus: &[f64], alpha: f64) -> Self {
+        let Particles { initial_position: x0, mass, density, correction, pair_weight, .. } = particles;
+        let volume: Vec<f64> = mass.iter().zip(density.iter()).map(|(m, rho)| m / rho).collect();
+        // w_J = V₀_J of the momentum sum, constant in this formulation (ghosts copy theirs).
+        pair_weight.copy_from_slice(&volume);
         let h = kernel.support_radius;
         let mut offsets = Vec::with_capacity(n_real + 1);
         let mut indices = Vec::new();
@@ -81,28 +83,23 @@ impl<const D: usize> TotalLagrangian<D> {
             offsets.push(indices.len());
         }
         let neighbours = NeighbourList::new(offsets, indices);
-        let correction: Vec<Matrix<D>> = (0..n_real)
-            .into_par_iter()
-            .map(|i| {
-                let (range, list) = (pair_range(&neighbours, i), neighbours.of(i));
-                let mut m = Matrix::<D>::zeros();
-                for (k, &j) in range.zip(list) {
-                    m += ((x0[j as usize] - x0[i]) * volume[j as usize]) * kernel_gradient[k].transpose();
-                }
-                match inverse_with_relative_det(&m) {
-                    Some((inv, det)) if det.abs() >= 1e-3 => inv,
-                    _ => Matrix::<D>::identity(),
-                }
-            })
-            .collect();
+        correction[..n_real].par_iter_mut().enumerate().for_each(|(i, b0)| {
+            let mut m = Matrix::<D>::zeros();
+            for (k, &j) in pair_range(&neighbours, i).zip(neighbours.of(i)) {
+                m += ((x0[j as usize] - x0[i]) * volume[j as usize]) * kernel_gradient[k].transpose();
+            }
+            *b0 = match inverse_with_relative_det(&m) {
+                Some((inv, det)) if det.abs() >= 1e-3 => inv,
+                _ => Matrix::<D>::identity(),
+            };
+        });
         TotalLagrangian {
             neighbours,
             kernel_gradient,
             hourglass_weight,
-            reference_density: particles.density.clone(),
+            reference_density: density.clone(),
+            deformation_gradient: vec![Matrix::<D>::identity(); volume.len()],
             volume,
-            correction,
-            deformation_gradient: vec![Matrix::<D>::identity(); particles.len()],
             hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
         }
     }
@@ -117,18 +114,13 @@ impl<const D: usize> TotalLagrangian<D> {
         self.neighbours.of(i).len()
     }
 
-    /// B₀ of every real particle.
-    pub fn correction(&self) -> &[Matrix<D>] {
-        &self.correction
-    }
-
     /// Ḟ from the current velocities; with `dt > 0` advances F by Δt and writes
     /// L = Ḟ F_mid⁻¹ and the density rate that lands ρ on ρ₀/det Fⁿ⁺¹; with `dt = 0` (diagnostics)
     /// writes L = Ḟ F⁻¹ and −ρ tr L, leaving F alone.
     pub fn velocity_gradient(&mut self, particles: &mut Particles<D>, ghosts: &Ghosts<D>, n_real: usize, dt: f64) {
-        let Particles { velocity, velocity_gradient, density, density_rate, .. } = particles;
-        let (velocity, density) = (&velocity[..], &density[..]);
-        let (nl, grad, vol, b0, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.correction, &self.reference_density);
+        let Particles { velocity, velocity_gradient, density, density_rate, correction, .. } = particles;
+        let (velocity, density, b0) = (&velocity[..], &density[..], &correction[..]);
+        let (nl, grad, vol, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.reference_density);
         self.deformation_gradient[..n_real]
             .par_iter_mut()
             .zip(velocity_gradient[..n_real].par_iter_mut())
@@ -161,28 +153,20 @@ impl<const D: usize> TotalLagrangian<D> {
     fn mirror_to_ghosts(&mut self, ghosts: &Ghosts<D>, n_real: usize) {
         for k in 0..ghosts.len() {
             let s = ghosts.source[k] as usize;
-            let sign = &ghosts.sign[k];
-            let f = &self.deformation_gradient[s];
-            self.deformation_gradient[n_real + k] = Matrix::<D>::from_fn(|a, b| f[(a, b)] * sign[a] * sign[b]);
+            self.deformation_gradient[n_real + k] = ghosts.mirror_matrix(k, &self.deformation_gradient[s]);
         }
     }
 
-    /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ and pair weight w = V₀ of every
-    /// real particle (the ghosts' copies are made by `Ghosts::update_state`).
+    /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ of every real particle (the
+    /// ghosts' copies are made by `Ghosts::update_state`; the pair weight V₀ is set once in `new`).
     pub fn stress_factors(&self, particles: &mut Particles<D>, n_real: usize) {
-        let Particles { stress, momentum_factor, pair_weight, .. } = particles;
-        let (f, b0, vol) = (&self.deformation_gradient, &self.correction, &self.volume);
-        momentum_factor[..n_real]
-            .par_iter_mut()
-            .zip(pair_weight[..n_real].par_iter_mut())
-            .zip(stress[..n_real].par_iter())
-            .enumerate()
-            .for_each(|(i, ((x, w), sigma))| {
-                // A singular F (an inverted particle) gives NaN here, which the health check reports.
-                let (f_inv, det) = inverse_and_det(&f[i]).unwrap_or((Matrix::<D>::repeat(f64::NAN), f64::NAN));
-                *x = (in_plane::<D>(sigma) * f_inv.transpose()) * (det * b0[i].transpose());
-                *w = vol[i];
-            });
+        let Particles { stress, momentum_factor, correction, .. } = particles;
+        let (f, b0) = (&self.deformation_gradient, &correction[..]);
+        momentum_factor[..n_real].par_iter_mut().zip(stress[..n_real].par_iter()).enumerate().for_each(|(i, (x, sigma))| {
+            // A singular F (an inverted particle) gives NaN here, which the health check reports.
+            let (f_inv, det) = inverse_and_det(&f[i]).unwrap_or((Matrix::<D>::repeat(f64::NAN), f64::NAN));
+            *x = (in_plane::<D>(sigma) * f_inv.transpose()) * (det * b0[i].transpose());
+        });
     }
 
     /// Accelerations of the real particles: stress, hourglass and (optional) viscous terms.
@@ -209,6 +193,9 @@ impl<const D: usize> TotalLagrangian<D> {
             (&self.neighbours, &self.kernel_gradient, &self.hourglass_weight, &self.volume, &self.reference_density, &self.deformation_gradient);
         let x0 = &particles.initial_position;
         let hg_modulus = &self.hourglass_modulus;
+        // The current pair geometry is needed only by the hourglass and viscous terms.
+        let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
+        let with_pair_geometry = hourglass || viscosity.is_some();
         acceleration[..n_real]
             .par_iter_mut()
             .zip(work.numerical_power.par_iter_mut())
@@ -221,9 +208,12 @@ impl<const D: usize> TotalLagrangian<D> {
                 for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
                     let j = j as usize;
                     a_stress += ((factor[i] + factor[j]) * grad[k]) * vol[j];
+                    if !with_pair_geometry {
+                        continue;
+                    }
                     let x_ij = x[i] - x[j];
                     let r = x_ij.norm();
-                    if hg_modulus[i] > 0.0 && r > 0.0 {
+                    if hourglass && r > 0.0 {
                         let e = x_ij / r;
                         let predicted = (f[i] + f[j]) * (x0[i] - x0[j]);
                         f_num += e * (0.5 * hg_modulus[i] * hg[k] * (predicted - 2.0 * x_ij).dot(&e));

@@ -13,7 +13,6 @@
 
 mod common;
 use common::*;
-use sphsolid::math::{Matrix, Vector};
 use sphsolid::Simulation;
 
 fn check<const D: usize>(correction: bool) -> (f64, f64, f64) {
@@ -21,8 +20,7 @@ fn check<const D: usize>(correction: bool) -> (f64, f64, f64) {
     let mut scene = box_scene(D, [0.0; 3], max, 0.0005, elastic(2700.0, 70e9, 0.3));
     scene.sph.gradient_correction = correction;
     let mut sim = Simulation::<D>::new(&scene).unwrap();
-    let a = Matrix::<D>::from_fn(|i, j| 10.0 * (1.0 + i as f64) - 7.0 * j as f64 + 3.0 * (i * j) as f64);
-    let b = Vector::<D>::from_fn(|i, _| 0.3 - i as f64);
+    let (a, b) = affine_field::<D>();
     for i in 0..sim.n_real {
         let x = sim.particles.position[i];
         sim.particles.velocity[i] = a * x + b;

@@ -5,7 +5,7 @@
 
 mod common;
 use common::*;
-use sphsolid::math::{Matrix, Vector};
+use sphsolid::math::Vector;
 use sphsolid::scene::{self, *};
 use sphsolid::Simulation;
 use std::path::Path;
@@ -18,8 +18,7 @@ fn total_lagrangian(mut scene: Scene, alpha: f64) -> Scene {
 
 /// Worst relative error of L against an imposed affine field v = A x + b over all particles.
 fn affine_error<const D: usize>(sim: &mut Simulation<D>) -> f64 {
-    let a = Matrix::<D>::from_fn(|i, j| 10.0 * (1.0 + i as f64) - 7.0 * j as f64 + 3.0 * (i * j) as f64);
-    let b = Vector::<D>::from_fn(|i, _| 0.3 - i as f64);
+    let (a, b) = affine_field::<D>();
     for i in 0..sim.n_real {
         let x = sim.particles.position[i];
         sim.particles.velocity[i] = a * x + b;

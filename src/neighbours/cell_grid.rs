@@ -126,6 +126,21 @@ impl<const D: usize> CellGrid<D> {
         let xi = &positions[i];
         let r2 = radius * radius;
         let c = self.cell_coords(xi);
+        self.for_each_cell_around(&c, |a, b| {
+            for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
+                let j = j as usize;
+                let xj = Vector::<D>::from_fn(|k, _| self.sorted_coord[k][t]);
+                if j != i && distance_squared(xi, &xj) < r2 {
+                    f(j);
+                }
+            }
+        });
+    }
+
+    /// Calls `f(a, b)` with the range `sorted[a..b]` of each of the 3^D cells around cell `c`
+    /// that lie in the grid, in a fixed order.
+    #[inline(always)]
+    fn for_each_cell_around(&self, c: &[usize; D], mut f: impl FnMut(usize, usize)) {
         let combos = 3usize.pow(D as u32);
         'cells: for m in 0..combos {
             let mut rest = m;
@@ -139,14 +154,7 @@ impl<const D: usize> CellGrid<D> {
                 }
                 lin += ck as usize * self.strides[k];
             }
-            let (a, b) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
-            for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
-                let j = j as usize;
-                let xj = Vector::<D>::from_fn(|k, _| self.sorted_coord[k][t]);
-                if j != i && distance_squared(xi, &xj) < r2 {
-                    f(j);
-                }
-            }
+            f(self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
         }
     }
 
@@ -159,22 +167,9 @@ impl<const D: usize> CellGrid<D> {
         let xi = &positions[i];
         let r2 = radius * radius;
         let c = self.cell_coords(xi);
-        let combos = 3usize.pow(D as u32);
         let fast = crate::simd::enabled();
         let mut k = 0usize;
-        'cells: for m in 0..combos {
-            let mut rest = m;
-            let mut lin = 0usize;
-            for a in 0..D {
-                let off = (rest % 3) as isize - 1;
-                rest /= 3;
-                let ca = c[a] as isize + off;
-                if ca < 0 || ca >= self.dims[a] as isize {
-                    continue 'cells;
-                }
-                lin += ca as usize * self.strides[a];
-            }
-            let (a, b) = (self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
+        self.for_each_cell_around(&c, |a, b| {
             if buf.len() < k + (b - a) {
                 buf.resize(k + (b - a) + 256, 0);
             }
@@ -184,7 +179,7 @@ impl<const D: usize> CellGrid<D> {
                 // SAFETY: `fast` only where the CPU has AVX-512F/VL (`simd::enabled`); all
                 // slices have b − a entries.
                 k += unsafe { crate::simd::avx512::select_within::<D>(xi, &coords, &self.sorted[a..b], i as u32, r2, out) };
-                continue;
+                return;
             }
             let mut q = 0usize;
             for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
@@ -193,7 +188,7 @@ impl<const D: usize> CellGrid<D> {
                 q += ((j as usize != i) & (distance_squared(xi, &xj) < r2)) as usize;
             }
             k += q;
-        }
+        });
         k
     }
 

@@ -175,30 +175,26 @@ fn close_array<W: Write>(w: &mut W) -> std::io::Result<()> {
 /// `count` doubles from `values`, in the given encoding.
 fn write_f64s<W: Write>(w: &mut W, format: VtuFormat, count: usize, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
     match format {
-        VtuFormat::Binary => {
-            let mut b = Base64::new(w);
-            b.push(&((count * 8) as u64).to_le_bytes())?;
-            for v in values {
-                b.push(&v.to_le_bytes())?;
-            }
-            b.finish()
-        }
+        VtuFormat::Binary => write_base64_words(w, count, values.map(f64::to_le_bytes)),
         VtuFormat::Ascii => write_ascii(w, values.map(Sci)),
     }
 }
 
 fn write_i64s<W: Write>(w: &mut W, format: VtuFormat, count: usize, values: impl Iterator<Item = i64>) -> std::io::Result<()> {
     match format {
-        VtuFormat::Binary => {
-            let mut b = Base64::new(w);
-            b.push(&((count * 8) as u64).to_le_bytes())?;
-            for v in values {
-                b.push(&v.to_le_bytes())?;
-            }
-            b.finish()
-        }
+        VtuFormat::Binary => write_base64_words(w, count, values.map(i64::to_le_bytes)),
         VtuFormat::Ascii => write_ascii(w, values),
     }
+}
+
+/// A binary DataArray of `count` 8-byte words: the byte-count header, then the words, base64.
+fn write_base64_words<W: Write>(w: &mut W, count: usize, words: impl Iterator<Item = [u8; 8]>) -> std::io::Result<()> {
+    let mut b = Base64::new(w);
+    b.push(&((count * 8) as u64).to_le_bytes())?;
+    for word in words {
+        b.push(&word)?;
+    }
+    b.finish()
 }
 
 /// f64 in shortest round-trip scientific notation.

@@ -53,6 +53,13 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
     }
 }
 
+/// The affine velocity field v = A x + b of the gradient tests: a full, non-symmetric A (1/s).
+pub fn affine_field<const D: usize>() -> (sphsolid::math::Matrix<D>, sphsolid::math::Vector<D>) {
+    let a = sphsolid::math::Matrix::<D>::from_fn(|i, j| 10.0 * (1.0 + i as f64) - 7.0 * j as f64 + 3.0 * (i * j) as f64);
+    let b = sphsolid::math::Vector::<D>::from_fn(|i, _| 0.3 - i as f64);
+    (a, b)
+}
+
 pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
