@@ -36,14 +36,23 @@ pub fn velocity_gradient<const D: usize>(
                 r.0[D + a] = velocity[j][a];
             }
             r.0[2 * D] = mass[j];
-            r.0[2 * D + 1] = density[j];
+            // V_J = m_J/ρ_J once per particle, not once per pair.
+            r.0[2 * D + 1] = mass[j] / density[j];
         });
     }
     let records = &pass_records[..];
-    let NeighbourList { offsets, indices, active } = neighbours;
+    let NeighbourList { offsets, indices, active, kernel_factor } = neighbours;
     active.resize(n_real, 0);
+    // Kernel factors for the momentum pass, where their memory is affordable.
+    let cache = fast && position.len() <= crate::forces::packed_x_max_particles();
+    if cache {
+        kernel_factor.resize(indices.len(), 0.0);
+    } else {
+        *kernel_factor = Vec::new();
+    }
     let offsets = &offsets[..];
     let lists = ListsPtr(indices.as_mut_ptr());
+    let factors = FactorsPtr(if cache { kernel_factor.as_mut_ptr() } else { std::ptr::null_mut() });
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
@@ -54,8 +63,9 @@ pub fn velocity_gradient<const D: usize>(
             // SAFETY: particle i's list is indices[offsets[i]..offsets[i + 1]]; the ranges of
             // different particles are disjoint, so each closure call owns its slice.
             let list = unsafe { std::slice::from_raw_parts_mut(lists.get().add(offsets[i]), offsets[i + 1] - offsets[i]) };
+            let cache = factors.at(offsets[i]);
             let (mut l, m, drho) = if fast {
-                let (l, m, drho, n) = fast_sums(i, list, position, velocity, mass, density, records, kernel, &consts);
+                let (l, m, drho, n) = fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts);
                 *n_active = n as u32;
                 (l, m, drho)
             } else {
@@ -113,6 +123,7 @@ fn plain_sums<const D: usize>(
 fn fast_sums<const D: usize>(
     i: usize,
     list: &mut [u32],
+    cache: *mut f64,
     position: &[Vector<D>],
     velocity: &[Vector<D>],
     mass: &[f64],
@@ -131,15 +142,15 @@ fn fast_sums<const D: usize>(
         // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
         let (l, m, drho, n_active) = unsafe {
             match kernel.kind {
-                KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, consts),
-                KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, consts),
+                KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, cache, consts),
+                KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, cache, consts),
             }
         };
         (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho, n_active)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (consts, records);
+        let _ = (consts, records, cache);
         let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, kernel);
         (l, m, drho, list.len())
     }
@@ -149,8 +160,14 @@ fn fast_sums<const D: usize>(
 /// matrix scaled by its largest entry (the same determinant test), with one division.
 #[inline]
 fn invert_symmetric_well_conditioned<const D: usize>(m: &Matrix<D>) -> Option<Matrix<D>> {
-    let scale = m.abs().max();
-    if !(scale > 0.0) {
+    // The largest |entry| (a symmetric matrix: the upper triangle suffices).
+    let mut scale = 0.0f64;
+    for a in 0..D {
+        for b in a..D {
+            scale = scale.max(m[(a, b)].abs());
+        }
+    }
+    if !(scale > 0.0) || !scale.is_finite() {
         return None;
     }
     let s = 1.0 / scale;
@@ -200,6 +217,20 @@ impl ListsPtr {
     #[inline]
     fn get(&self) -> *mut u32 {
         self.0
+    }
+}
+
+/// The kernel-factor array of the lists (or null), shared like [`ListsPtr`].
+struct FactorsPtr(*mut f64);
+// SAFETY: as for `ListsPtr`: each particle writes only its own list's entries.
+unsafe impl Send for FactorsPtr {}
+unsafe impl Sync for FactorsPtr {}
+impl FactorsPtr {
+    /// The entries from `offset` on, or null.
+    #[inline]
+    fn at(&self, offset: usize) -> *mut f64 {
+        // SAFETY: `offset` is a list start, inside the array (resized to the lists' length).
+        if self.0.is_null() { self.0 } else { unsafe { self.0.add(offset) } }
     }
 }
 

@@ -48,7 +48,7 @@ pub struct Particles<const D: usize> {
     pub correction: Vec<Matrix<D>>,
     /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
     pub artificial_stress: Vec<Matrix<D>>,
-    /// Scratch of the vectorised passes: x, v, m, ρ of every particle (ghosts included) packed
+    /// Scratch of the vectorised passes: x, v, m and V = m/ρ (pass 1) or ρ (pass 2) of every particle (ghosts included) packed
     /// per particle, rewritten by each pass (`crate::simd::Record`).
     pub pass_records: Vec<crate::simd::Record>,
     /// Scratch of the vectorised momentum pass: the momentum factor X of every particle

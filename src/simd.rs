@@ -2,10 +2,16 @@
 //! x86-64 CPUs with AVX-512F. Each particle's neighbour list is processed in blocks of 8 (one
 //! 512-bit register of f64 per quantity). Neighbour data are packed per particle in 64-byte
 //! records ([`Record`]), so a block is 8 aligned loads and an 8×8 transpose instead of one
-//! gather per quantity: pass 1 reads one record per neighbour (x, v, m, ρ), pass 2 two (the
-//! same, with the current ρ, and the momentum factor X) plus, in 3D, three gathers (the 9th
-//! entry of X, w, c); above `forces::PACKED_X_MAX_PARTICLES` particles X is gathered instead of
-//! packed, to save its 64 bytes per particle. The kernel is evaluated branch-free (both cubic-spline pieces computed,
+//! gather per quantity: pass 1 reads one record per neighbour (x, v, m, V = m/ρ), pass 2 two
+//! (x, v, m, ρ with the current ρ, and the momentum factor X) plus, in 3D, three gathers (the
+//! 9th entry of X, w, c); above `forces::PACKED_X_MAX_PARTICLES` particles X is gathered
+//! instead of packed, to save its 64 bytes per particle.
+//!
+//! Both passes see the same positions, so pass 1 stores each active pair's kernel factor
+//! ∂W/∂r / r beside the list (`NeighbourList::kernel_factor`, up to the same particle count) and
+//! pass 2 reads it instead of evaluating the square root and the kernel again — the same
+//! values, so the same sums. Pass 1 skips the arithmetic of blocks that lie wholly in the skin
+//! (the tail of a list partitioned at the previous step). The kernel is evaluated branch-free (both cubic-spline pieces computed,
 //! one selected), the skin pairs (r ≥ h) and the padding of the last block are masked out,
 //! and 1/r and the other reciprocals come from the 14-bit hardware estimates refined by two
 //! Newton steps (no division or square root per pair).
@@ -97,8 +103,8 @@ pub struct ViscConsts {
 
 /// One particle's data for a pass, packed in a 64-byte cache line so that a block of 8
 /// neighbours is 8 aligned loads and an 8×8 transpose instead of one gather per quantity.
-/// Passes 1 and 2: x (D), v (D), m, ρ; pass 2 also: X (D², column-major; the first 8 in 3D),
-/// then in 2D w and c.
+/// Pass 1: x (D), v (D), m, V = m/ρ; pass 2: x (D), v (D), m, ρ and a second record with X
+/// (D², column-major; the first 8 in 3D), then in 2D w and c.
 #[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Record(pub [f64; 8]);
@@ -274,14 +280,20 @@ pub mod avx512 {
     /// neighbours inside the support, which it moves to the front of `list` (order kept within
     /// both parts). The correction sum is symmetric, so only its upper triangle is accumulated.
     ///
+    /// With a non-null `cache` (room for `list.len()` values) it also stores each pair's kernel
+    /// factor ∂W/∂r / r at the pair's new position in the list (0 for pairs outside the
+    /// support), for the momentum pass of the same positions.
+    ///
     /// # Safety
-    /// The CPU must have AVX-512F/VL, AVX2 and FMA; `rec` holds an aligned record (x, v, m, ρ)
-    /// for `i` and every index in `list`; D ≤ 3.
+    /// The CPU must have AVX-512F/VL, AVX2 and FMA; `rec` holds an aligned record (x, v, m, V)
+    /// for `i` and every index in `list`; `cache` is null or valid for `list.len()` writes;
+    /// D ≤ 3.
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
         i: usize,
         list: &mut [u32],
         rec: *const super::Record,
+        cache: *mut f64,
         k: &KernelConsts,
     ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
         let zero = _mm512_setzero_pd();
@@ -309,6 +321,7 @@ pub mod avx512 {
             c += 8;
             let (dx, r2) = separation::<D>(&xi, &f);
             let mask = active(r2, k);
+            let block_start = n_active;
             if partition {
                 // The block is in registers and n_active + its count ≤ c: the in-place store
                 // overwrites only entries already read (the skin ones among them are in `rest`).
@@ -319,12 +332,27 @@ pub mod avx512 {
                 n_active += mask.count_ones() as usize;
                 n_rest += skin.count_ones() as usize;
             }
+            if mask == 0 {
+                // The whole block is in the skin (typically the tail of a list partitioned at
+                // the last step): nothing to add.
+                if !cache.is_null() && !partition {
+                    _mm512_mask_storeu_pd(cache.add(c - 8), lanes, zero);
+                }
+                continue;
+            }
             let mj = f[2 * D];
+            let vol = f[2 * D + 1];
             let inv_r = rsqrt(r2);
             let r = _mm512_mul_pd(r2, inv_r);
-            let vol = _mm512_mul_pd(mj, recip(f[2 * D + 1]));
             let w = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
             let gfac = _mm512_maskz_mov_pd(mask, w);
+            if !cache.is_null() {
+                if partition {
+                    _mm512_mask_compressstoreu_pd(cache.add(block_start), mask, w);
+                } else {
+                    _mm512_mask_storeu_pd(cache.add(c - 8), lanes, gfac);
+                }
+            }
             let gvfac = _mm512_maskz_mov_pd(mask, _mm512_mul_pd(w, vol));
             let mut gv = [zero; D];
             let mut vji = [zero; D];
@@ -441,16 +469,21 @@ pub mod avx512 {
     /// 2D) comes from the records `xrec`, without it (large scenes, to save their memory) it is
     /// gathered from `factor`, `weight` and `sound`.
     ///
+    /// With `CACHED` the kernel factors come from `cache` (what pass 1 stored for these
+    /// positions, one per entry of `list`) instead of being evaluated again: the same values,
+    /// so the same sums, without the square root and the kernel per pair.
+    ///
     /// # Safety
     /// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
     /// holds the record x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c
-    /// in 2D); `factor` holds D² values, `weight` and `sound` one per particle;
-    /// indices·D² < 2³¹; D ≤ 3.
+    /// in 2D); `factor` holds D² values, `weight` and `sound` one per particle; with `CACHED`,
+    /// `cache` holds `list.len()` kernel factors; indices·D² < 2³¹; D ≤ 3.
     #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool>(
+    pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
         i: usize,
         list: &[u32],
+        cache: *const f64,
         rec: *const super::Record,
         xrec: *const super::Record,
         factor: *const f64,
@@ -472,22 +505,25 @@ pub mod avx512 {
         let mut acc = [zero; D];
         let mut gsum = [zero; D];
         let mut num = [zero; D];
-        let d2vec = _mm256_set1_epi32((D * D) as i32);
         let inv_h = _mm512_set1_pd(k.inv_h);
         let half = _mm512_set1_pd(0.5);
         let mut c = 0;
         while c < list.len() {
             let j = block_indices(list, c, i);
+            let lanes: __mmask8 = if list.len() - c >= 8 { 0xff } else { ((1u32 << (list.len() - c)) - 1) as u8 };
+            let cached_fk = if CACHED { _mm512_maskz_loadu_pd(lanes, cache.add(c)) } else { zero };
             c += 8;
             let f = load_rows(rec, &j);
             let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
             let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
             let (dx, r2) = separation::<D>(&xi, &f);
-            let mask = active(r2, k);
-            let inv_r = rsqrt(r2);
-            let r = _mm512_mul_pd(r2, inv_r);
             // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
-            let idf = _mm256_mullo_epi32(idx, d2vec);
+            // Index × D² by shifts (a 32-bit multiply has 10 cycles of latency).
+            let idf = match D {
+                3 => _mm256_add_epi32(_mm256_slli_epi32::<3>(idx), idx),
+                2 => _mm256_slli_epi32::<2>(idx),
+                _ => idx,
+            };
             let x_entry = |t: usize| if XREC && t < 8 { g[t] } else { gather(idf, factor.add(t)) };
             let wj = if XREC && D * D < 8 { g[D * D] } else { gather(idx, weight) };
             let pi = if VISC {
@@ -512,7 +548,13 @@ pub mod avx512 {
             } else {
                 zero
             };
-            let fk = _mm512_maskz_mov_pd(mask, K::factor(_mm512_mul_pd(r, inv_h), inv_r, k));
+            let fk = if CACHED {
+                cached_fk
+            } else {
+                let inv_r = rsqrt(r2);
+                let r = _mm512_mul_pd(r2, inv_r);
+                _mm512_maskz_mov_pd(active(r2, k), K::factor(_mm512_mul_pd(r, inv_h), inv_r, k))
+            };
             let gw = _mm512_mul_pd(fk, wj);
             // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
             for b in 0..D {

@@ -92,7 +92,7 @@ pub fn accelerations<const D: usize>(
     let fast = crate::simd::enabled() && model.artificial_stress.is_none() && D <= 3;
     let consts = crate::simd::KernelConsts::new(kernel);
     // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
-    let pack_x = position.len() <= PACKED_X_MAX.load(std::sync::atomic::Ordering::Relaxed);
+    let pack_x = position.len() <= packed_x_max_particles();
     if fast {
         pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records, pack_x);
     }
@@ -106,7 +106,8 @@ pub fn accelerations<const D: usize>(
             let xi = position[i];
             let vi = velocity[i];
             let (a_stress, a_num) = if fast {
-                fast_sums(i, sph_neighbours.active_of(i), records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
+                let cache = sph_neighbours.kernel_factors_of(i);
+                fast_sums(i, sph_neighbours.active_of(i), cache, records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
             } else {
                 let mut a_stress = Vector::<D>::zeros();
                 let mut a_num = Vector::<D>::zeros();
@@ -150,10 +151,16 @@ pub const PACKED_X_MAX_PARTICLES: usize = 1 << 19;
 
 static PACKED_X_MAX: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(PACKED_X_MAX_PARTICLES);
 
-/// Sets, for the whole process, the largest particle count whose X are packed (0: always
-/// gather, as `tests/optimised_step.rs` does to check that loop too).
+/// Sets, for the whole process, the largest particle count whose X are packed and whose
+/// kernel factors are kept between the passes (0: never, as `tests/optimised_step.rs` does to
+/// check those loops too).
 pub fn set_packed_x_max_particles(n: usize) {
     PACKED_X_MAX.store(n, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The current limit of [`set_packed_x_max_particles`].
+pub fn packed_x_max_particles() -> usize {
+    PACKED_X_MAX.load(std::sync::atomic::Ordering::Relaxed)
 }
 
 /// Records of every particle (ghosts included) for the vectorised loop: x, v, m, ρ and, with
@@ -205,6 +212,7 @@ fn pack_records<const D: usize>(
 fn fast_sums<const D: usize>(
     i: usize,
     list: &[u32],
+    cache: Option<&[f64]>,
     records: &[crate::simd::Record],
     xrecords: &[crate::simd::Record],
     pack_x: bool,
@@ -233,23 +241,35 @@ fn fast_sums<const D: usize>(
         // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA present) and
         // D ≤ 3; both record arrays were packed for every particle; nalgebra matrices are
         // contiguous f64 (column-major); every index in `list` is a particle.
+        let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
+        macro_rules! call {
+            ($k:ty, $visc:expr, $xrec:expr, $cached:expr) => {
+                sums::<D, $k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v)
+            };
+        }
+        // SAFETY: as above; `kf` (when used) holds one kernel factor per entry of `list`.
         let (a, n) = unsafe {
-            match (kernel_kind(model), model.viscosity.is_some(), pack_x) {
-                (KernelKind::CubicSpline, true, true) => sums::<D, Cubic, true, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::CubicSpline, false, true) => sums::<D, Cubic, false, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, true, true) => sums::<D, Wendland, true, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, false, true) => sums::<D, Wendland, false, true>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::CubicSpline, true, false) => sums::<D, Cubic, true, false>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::CubicSpline, false, false) => sums::<D, Cubic, false, false>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, true, false) => sums::<D, Wendland, true, false>(i, list, rec, xrec, f, w, c, consts, &v),
-                (KernelKind::WendlandC2, false, false) => sums::<D, Wendland, false, false>(i, list, rec, xrec, f, w, c, consts, &v),
+            match (cache.is_some(), kernel_kind(model), model.viscosity.is_some(), pack_x) {
+                // The stored factors stand for the kernel: its kind no longer matters.
+                (true, _, true, true) => call!(Cubic, true, true, true),
+                (true, _, false, true) => call!(Cubic, false, true, true),
+                (true, _, true, false) => call!(Cubic, true, false, true),
+                (true, _, false, false) => call!(Cubic, false, false, true),
+                (false, KernelKind::CubicSpline, true, true) => call!(Cubic, true, true, false),
+                (false, KernelKind::CubicSpline, false, true) => call!(Cubic, false, true, false),
+                (false, KernelKind::WendlandC2, true, true) => call!(Wendland, true, true, false),
+                (false, KernelKind::WendlandC2, false, true) => call!(Wendland, false, true, false),
+                (false, KernelKind::CubicSpline, true, false) => call!(Cubic, true, false, false),
+                (false, KernelKind::CubicSpline, false, false) => call!(Cubic, false, false, false),
+                (false, KernelKind::WendlandC2, true, false) => call!(Wendland, true, false, false),
+                (false, KernelKind::WendlandC2, false, false) => call!(Wendland, false, false, false),
             }
         };
         (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (i, list, records, xrecords, pack_x, sound_speed, factor, weight, model, consts);
+        let _ = (i, list, cache, records, xrecords, pack_x, sound_speed, factor, weight, model, consts);
         unreachable!("the vectorised loops are x86-64 only")
     }
 }

@@ -23,12 +23,17 @@ pub struct NeighbourList {
     /// Number of neighbours inside the support at the front of each list, or empty (no
     /// partition: the whole list).
     pub active: Vec<u32>,
+    /// ∂W/∂r / r (1/m^(D+2)) of every pair of the active prefixes, at the same positions as
+    /// `indices`, stored by the vectorised velocity-gradient pass so that the momentum pass of
+    /// the same positions does not evaluate the kernel again; empty when not stored (the
+    /// plain loops, or scenes above `forces::PACKED_X_MAX_PARTICLES`, to save 8 bytes per pair).
+    pub kernel_factor: Vec<f64>,
 }
 
 impl NeighbourList {
     /// Lists from CSR offsets and indices (not partitioned).
     pub fn new(offsets: Vec<usize>, indices: Vec<u32>) -> Self {
-        NeighbourList { offsets, indices, active: Vec::new() }
+        NeighbourList { offsets, indices, active: Vec::new(), kernel_factor: Vec::new() }
     }
     /// `n` empty lists.
     pub fn empty(n: usize) -> Self {
@@ -46,6 +51,15 @@ impl NeighbourList {
         match self.active.get(i) {
             Some(&n) => &self.indices[start..start + n as usize],
             None => &self.indices[start..self.offsets[i + 1]],
+        }
+    }
+    /// The kernel factors stored with [`NeighbourList::active_of`]`(i)`, if pass 1 stored them.
+    #[inline]
+    pub fn kernel_factors_of(&self, i: usize) -> Option<&[f64]> {
+        let start = self.offsets[i];
+        match self.active.get(i) {
+            Some(&n) if !self.kernel_factor.is_empty() => Some(&self.kernel_factor[start..start + n as usize]),
+            _ => None,
         }
     }
     pub fn len(&self) -> usize {
