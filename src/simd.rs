@@ -327,8 +327,14 @@ pub mod avx512 {
                 // overwrites only entries already read (the skin ones among them are in `rest`).
                 let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
                 let skin = lanes & !mask;
-                _mm256_mask_compressstoreu_epi32(list.as_mut_ptr().add(n_active) as *mut i32, mask, idx);
-                _mm256_mask_compressstoreu_epi32(rest.as_mut_ptr().add(n_rest) as *mut i32, skin, idx);
+                // In the steady state the front blocks are all inside and stay where they
+                // are: storing them again would only dirty their cache lines.
+                if !(mask == lanes && n_rest == 0) {
+                    _mm256_mask_compressstoreu_epi32(list.as_mut_ptr().add(n_active) as *mut i32, mask, idx);
+                }
+                if skin != 0 {
+                    _mm256_mask_compressstoreu_epi32(rest.as_mut_ptr().add(n_rest) as *mut i32, skin, idx);
+                }
                 n_active += mask.count_ones() as usize;
                 n_rest += skin.count_ones() as usize;
             }
