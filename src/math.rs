@@ -230,10 +230,47 @@ pub fn inverse_with_relative_det<const D: usize>(m: &Matrix<D>) -> Option<(Matri
     Some((Matrix::<D>::from_fn(|i, j| inv[(i, j)] / scale), det))
 }
 
-/// Inverse and determinant of a D×D matrix (through the 3×3 padded with the identity, which
-/// keeps the determinant); `None` if singular.
+/// Inverse and determinant of a D×D matrix by cofactors (one division); `None` if singular
+/// (determinant zero or not finite).
 #[inline]
 pub fn inverse_and_det<const D: usize>(m: &Matrix<D>) -> Option<(Matrix<D>, f64)> {
+    match D {
+        2 => {
+            let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+            let det = a * d - b * c;
+            if det == 0.0 || !det.is_finite() {
+                return None;
+            }
+            let k = 1.0 / det;
+            let v = [[d * k, -b * k], [-c * k, a * k]];
+            Some((Matrix::<D>::from_fn(|i, j| v[i][j]), det))
+        }
+        3 => {
+            let e = |i: usize, j: usize| m[(i, j)];
+            // Cofactors C_ij; the inverse is Cᵀ / det.
+            let c00 = e(1, 1) * e(2, 2) - e(1, 2) * e(2, 1);
+            let c01 = e(1, 2) * e(2, 0) - e(1, 0) * e(2, 2);
+            let c02 = e(1, 0) * e(2, 1) - e(1, 1) * e(2, 0);
+            let det = e(0, 0) * c00 + e(0, 1) * c01 + e(0, 2) * c02;
+            if det == 0.0 || !det.is_finite() {
+                return None;
+            }
+            let k = 1.0 / det;
+            let c10 = e(0, 2) * e(2, 1) - e(0, 1) * e(2, 2);
+            let c11 = e(0, 0) * e(2, 2) - e(0, 2) * e(2, 0);
+            let c12 = e(0, 1) * e(2, 0) - e(0, 0) * e(2, 1);
+            let c20 = e(0, 1) * e(1, 2) - e(0, 2) * e(1, 1);
+            let c21 = e(0, 2) * e(1, 0) - e(0, 0) * e(1, 2);
+            let c22 = e(0, 0) * e(1, 1) - e(0, 1) * e(1, 0);
+            let v = [[c00 * k, c10 * k, c20 * k], [c01 * k, c11 * k, c21 * k], [c02 * k, c12 * k, c22 * k]];
+            Some((Matrix::<D>::from_fn(|i, j| v[i][j]), det))
+        }
+        _ => inverse_and_det_padded(m),
+    }
+}
+
+/// [`inverse_and_det`] through the 3×3 padded with the identity (D = 1).
+fn inverse_and_det_padded<const D: usize>(m: &Matrix<D>) -> Option<(Matrix<D>, f64)> {
     let mut m3 = Matrix3::identity();
     for i in 0..D {
         for j in 0..D {
@@ -248,6 +285,20 @@ pub fn inverse_and_det<const D: usize>(m: &Matrix<D>) -> Option<(Matrix<D>, f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cofactor_inverse_is_the_inverse() {
+        let m3: Matrix<3> = Matrix::<3>::new(1.3, -0.2, 0.4, 0.1, 0.9, -0.3, -0.5, 0.25, 1.1);
+        let (inv, det) = inverse_and_det(&m3).unwrap();
+        assert!((inv * m3 - Matrix::<3>::identity()).abs().max() < 1e-15);
+        assert!((det - m3.determinant()).abs() < 1e-15);
+        let m2: Matrix<2> = Matrix::<2>::new(0.7, 0.2, -0.4, 1.5);
+        let (inv, det) = inverse_and_det(&m2).unwrap();
+        assert!((inv * m2 - Matrix::<2>::identity()).abs().max() < 1e-15);
+        assert!((det - m2.determinant()).abs() < 1e-15);
+        assert!(inverse_and_det(&Matrix::<3>::zeros()).is_none());
+        assert!(inverse_and_det(&Matrix::<2>::repeat(f64::NAN)).is_none());
+    }
 
     #[test]
     fn cayley_closed_form_equals_the_inverse_form() {

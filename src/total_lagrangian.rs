@@ -34,12 +34,13 @@ use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// The fixed reference configuration and the deformation state of a total-Lagrangian run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct TotalLagrangian<const D: usize> {
     /// Pairs within h in the reference configuration (same body, ghosts included), per real particle.
     neighbours: NeighbourList,
-    /// ∇₀W_IJ per pair (1/m^(D+1)).
-    kernel_gradient: Vec<Vector<D>>,
+    /// ∇₀W_IJ per pair (1/m^(D+1)), one array per component (the vectorised loops read 8
+    /// pairs' components at once).
+    kernel_gradient: [Vec<f64>; D],
     /// V₀_I V₀_J W₀_IJ / |X_IJ|² per pair (m^(D−2)): the hourglass stiffness without α E.
     hourglass_weight: Vec<f64>,
     /// Reference volume V₀ = m/ρ₀ of every particle (m³; m² per metre in 2D).
@@ -66,7 +67,7 @@ impl<const D: usize> TotalLagrangian<D> {
         let h = kernel.support_radius;
         let mut offsets = Vec::with_capacity(n_real + 1);
         let mut indices = Vec::new();
-        let mut kernel_gradient = Vec::new();
+        let mut kernel_gradient: [Vec<f64>; D] = std::array::from_fn(|_| Vec::new());
         let mut hourglass_weight = Vec::new();
         offsets.push(0usize);
         for i in 0..n_real {
@@ -77,7 +78,10 @@ impl<const D: usize> TotalLagrangian<D> {
                     continue;
                 }
                 indices.push(j);
-                kernel_gradient.push(kernel.gradient(&x_ij, r));
+                let g = kernel.gradient(&x_ij, r);
+                for a in 0..D {
+                    kernel_gradient[a].push(g[a]);
+                }
                 hourglass_weight.push(volume[i] * volume[j as usize] * kernel.w(r) / (r * r));
             }
             offsets.push(indices.len());
@@ -86,7 +90,7 @@ impl<const D: usize> TotalLagrangian<D> {
         correction[..n_real].par_iter_mut().enumerate().for_each(|(i, b0)| {
             let mut m = Matrix::<D>::zeros();
             for (k, &j) in pair_range(&neighbours, i).zip(neighbours.of(i)) {
-                m += ((x0[j as usize] - x0[i]) * volume[j as usize]) * kernel_gradient[k].transpose();
+                m += ((x0[j as usize] - x0[i]) * volume[j as usize]) * pair_gradient(&kernel_gradient, k).transpose();
             }
             *b0 = match inverse_with_relative_det(&m) {
                 Some((inv, det)) if det.abs() >= 1e-3 => inv,
@@ -121,18 +125,24 @@ impl<const D: usize> TotalLagrangian<D> {
         let Particles { velocity, velocity_gradient, density, density_rate, correction, .. } = particles;
         let (velocity, density, b0) = (&velocity[..], &density[..], &correction[..]);
         let (nl, grad, vol, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.reference_density);
+        let fast = crate::simd::enabled() && D <= 3;
         self.deformation_gradient[..n_real]
             .par_iter_mut()
             .zip(velocity_gradient[..n_real].par_iter_mut())
             .zip(density_rate[..n_real].par_iter_mut())
             .enumerate()
             .for_each(|(i, ((f, l), rho_rate))| {
-                let vi = velocity[i];
-                let mut f_dot = Matrix::<D>::zeros();
-                for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
-                    let j = j as usize;
-                    f_dot += ((velocity[j] - vi) * vol[j]) * grad[k].transpose();
-                }
+                let mut f_dot = if fast {
+                    fast_deformation_rate(i, nl, grad, velocity, vol)
+                } else {
+                    let vi = velocity[i];
+                    let mut f_dot = Matrix::<D>::zeros();
+                    for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
+                        let j = j as usize;
+                        f_dot += ((velocity[j] - vi) * vol[j]) * pair_gradient(grad, k).transpose();
+                    }
+                    f_dot
+                };
                 f_dot *= b0[i];
                 if dt > 0.0 {
                     let f_new = *f + f_dot * dt;
@@ -196,33 +206,57 @@ impl<const D: usize> TotalLagrangian<D> {
         // The current pair geometry is needed only by the hourglass and viscous terms.
         let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
         let with_pair_geometry = hourglass || viscosity.is_some();
+        let fast = crate::simd::enabled() && D <= 3;
+        #[cfg(target_arch = "x86_64")]
+        let arrays = crate::simd::avx512::TlArrays {
+            factor: factor.as_ptr() as *const f64,
+            volume: vol.as_ptr(),
+            position: x.as_ptr() as *const f64,
+            velocity: v.as_ptr() as *const f64,
+            initial_position: x0.as_ptr() as *const f64,
+            deformation_gradient: f.as_ptr() as *const f64,
+            mass: m.as_ptr(),
+            density: rho.as_ptr(),
+            sound: sound_speed.as_ptr(),
+        };
         acceleration[..n_real]
             .par_iter_mut()
             .zip(work.numerical_power.par_iter_mut())
             .zip(work.contact_energy.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((acc, num_power), contact_energy))| {
-                let mut a_stress = Vector::<D>::zeros();
-                let mut f_num = Vector::<D>::zeros();
-                let mut a_visc = Vector::<D>::zeros();
-                for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
-                    let j = j as usize;
-                    a_stress += ((factor[i] + factor[j]) * grad[k]) * vol[j];
-                    if !with_pair_geometry {
-                        continue;
+                let (a_stress, f_num, a_visc) = if fast {
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        fast_force_sums(i, nl, grad, hg, hg_modulus[i], hourglass, viscosity, &arrays)
                     }
-                    let x_ij = x[i] - x[j];
-                    let r = x_ij.norm();
-                    if hourglass && r > 0.0 {
-                        let e = x_ij / r;
-                        let predicted = (f[i] + f[j]) * (x0[i] - x0[j]);
-                        f_num += e * (0.5 * hg_modulus[i] * hg[k] * (predicted - 2.0 * x_ij).dot(&e));
+                    #[cfg(not(target_arch = "x86_64"))]
+                    unreachable!("the vectorised loops are x86-64 only")
+                } else {
+                    let mut a_stress = Vector::<D>::zeros();
+                    let mut f_num = Vector::<D>::zeros();
+                    let mut a_visc = Vector::<D>::zeros();
+                    for (k, &j) in pair_range(nl, i).zip(nl.of(i)) {
+                        let j = j as usize;
+                        let grad_k = pair_gradient(grad, k);
+                        a_stress += ((factor[i] + factor[j]) * grad_k) * vol[j];
+                        if !with_pair_geometry {
+                            continue;
+                        }
+                        let x_ij = x[i] - x[j];
+                        let r = x_ij.norm();
+                        if hourglass && r > 0.0 {
+                            let e = x_ij / r;
+                            let predicted = (f[i] + f[j]) * (x0[i] - x0[j]);
+                            f_num += e * (0.5 * hg_modulus[i] * hg[k] * (predicted - 2.0 * x_ij).dot(&e));
+                        }
+                        if let Some(av) = &viscosity {
+                            let pi = av.pi(&x_ij, r, &(v[i] - v[j]), rho[i], rho[j], sound_speed[i], sound_speed[j]);
+                            a_visc -= grad_k * (m[j] * pi);
+                        }
                     }
-                    if let Some(av) = &viscosity {
-                        let pi = av.pi(&x_ij, r, &(v[i] - v[j]), rho[i], rho[j], sound_speed[i], sound_speed[j]);
-                        a_visc -= grad[k] * (m[j] * pi);
-                    }
-                }
+                    (a_stress, f_num, a_visc)
+                };
                 let a_num = f_num / m[i] + a_visc;
                 *acc = a_stress / rho0[i] + a_num;
                 let v_end = if free[i] { v[i] + *acc * half_kick } else { v[i] };
@@ -230,6 +264,72 @@ impl<const D: usize> TotalLagrangian<D> {
                 *contact_energy = 0.0;
             });
     }
+}
+
+/// ∇₀W of pair k from the per-component arrays.
+#[inline]
+fn pair_gradient<const D: usize>(grad: &[Vec<f64>; D], k: usize) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| grad[a][k])
+}
+
+/// The components' arrays from particle i's first pair on.
+#[inline]
+fn gradient_pointers<const D: usize>(nl: &NeighbourList, grad: &[Vec<f64>; D], i: usize) -> [*const f64; D] {
+    let start = nl.offsets[i];
+    std::array::from_fn(|a| grad[a][start..].as_ptr())
+}
+
+/// Ḟ before B₀ of particle i in blocks of 8 pairs (`crate::simd`); the plain loop above to
+/// round-off.
+#[inline]
+fn fast_deformation_rate<const D: usize>(i: usize, nl: &NeighbourList, grad: &[Vec<f64>; D], velocity: &[Vector<D>], vol: &[f64]) -> Matrix<D> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA) and D ≤ 3; the
+        // gradient arrays hold one value per pair of i's list; every index in the list is a
+        // particle; nalgebra vectors are contiguous f64.
+        let s = unsafe {
+            crate::simd::avx512::tl_deformation_rate_sums::<D>(i, nl.of(i), gradient_pointers(nl, grad, i), velocity.as_ptr() as *const f64, vol.as_ptr())
+        };
+        Matrix::<D>::from_fn(|a, b| s[a][b])
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (i, nl, grad, velocity, vol);
+        unreachable!("the vectorised loops are x86-64 only")
+    }
+}
+
+/// The three force sums of particle i in blocks of 8 pairs (`crate::simd`); the plain loop
+/// above to round-off.
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn fast_force_sums<const D: usize>(
+    i: usize,
+    nl: &NeighbourList,
+    grad: &[Vec<f64>; D],
+    hg_weight: &[f64],
+    hg_modulus: f64,
+    hourglass: bool,
+    viscosity: Option<MonaghanViscosity>,
+    arrays: &crate::simd::avx512::TlArrays,
+) -> (Vector<D>, Vector<D>, Vector<D>) {
+    use crate::simd::avx512::tl_force_sums as sums;
+    let v = crate::simd::ViscConsts::of(viscosity);
+    let (list, g, w) = (nl.of(i), gradient_pointers(nl, grad, i), hg_weight[nl.offsets[i]..].as_ptr());
+    // SAFETY: as in `fast_deformation_rate`; `arrays` points at the particles' arrays (ghosts
+    // included) and the hourglass weights hold one value per pair.
+    let (st, hg, av) = unsafe {
+        match (hourglass, viscosity.is_some()) {
+            (true, true) => sums::<D, true, true>(i, list, g, w, hg_modulus, arrays, &v),
+            (true, false) => sums::<D, true, false>(i, list, g, w, hg_modulus, arrays, &v),
+            (false, true) => sums::<D, false, true>(i, list, g, w, hg_modulus, arrays, &v),
+            (false, false) => sums::<D, false, false>(i, list, g, w, hg_modulus, arrays, &v),
+        }
+    };
+    let vec = |s: [f64; D]| Vector::<D>::from_fn(|a, _| s[a]);
+    (vec(st), vec(hg), vec(av))
 }
 
 /// Positions of particle i's pairs in the per-pair arrays.

@@ -6,7 +6,7 @@
 //! One test function only: the switch is process-wide.
 
 use sphsolid::kernel::KernelKind;
-use sphsolid::scene::{self, Scene};
+use sphsolid::scene::{self, Formulation, Scene};
 use sphsolid::Simulation;
 use std::path::Path;
 
@@ -82,4 +82,15 @@ fn vectorised_step_equals_plain_step_to_round_off() {
     // 2D with artificial stress (the momentum pass is then plain; the gradient pass vectorised).
     let plate = load("oscillating_plate_updated_lagrangian.toml");
     compare::<2>("oscillating plate", &plate, 40);
+    // Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
+    // control, viscosity and a prescribed punch, and 3D without either.
+    let plate = load("oscillating_plate.toml");
+    compare::<2>("oscillating plate, total-Lagrangian", &plate, 200);
+    let mut punch = load("punch_centred.toml");
+    punch.sph.formulation = Formulation::TotalLagrangian;
+    punch.sph.hourglass_control = 1.0;
+    compare::<3>("punch, total-Lagrangian", &punch, 30);
+    punch.sph.hourglass_control = 0.0;
+    punch.sph.artificial_viscosity = None;
+    compare::<3>("punch, total-Lagrangian, no hourglass or viscosity", &punch, 30);
 }

@@ -226,16 +226,7 @@ fn fast_sums<const D: usize>(
     {
         use crate::kernel::KernelKind;
         use crate::simd::avx512::{momentum_sums_packed as sums, Cubic, Wendland};
-        use crate::simd::ViscConsts;
-        let v = match model.viscosity {
-            Some(av) => ViscConsts {
-                alpha: av.alpha,
-                beta: av.beta,
-                l: av.smoothing_length,
-                eps_l2: 0.01 * av.smoothing_length * av.smoothing_length,
-            },
-            None => ViscConsts { alpha: 0.0, beta: 0.0, l: 0.0, eps_l2: 0.0 },
-        };
+        let v = crate::simd::ViscConsts::of(model.viscosity);
         let (rec, xrec, f) = (records.as_ptr(), xrecords.as_ptr(), factor.as_ptr() as *const f64);
         let (c, w) = (sound_speed.as_ptr(), weight.as_ptr());
         // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA present) and
