@@ -83,7 +83,10 @@ fn vectorised_step_equals_plain_step_to_round_off() {
     let plate = load("oscillating_plate_updated_lagrangian.toml");
     compare::<2>("oscillating plate", &plate, 40);
     // Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
-    // control, viscosity and a prescribed punch, and 3D without either.
+    // control, viscosity and a prescribed punch, and 3D without either. The hourglass force is
+    // the small difference (F_I + F_J) X_IJ − 2 x_IJ of two lengths of the pair's size, so the
+    // round-off of either loop is amplified by 1/strain there: 1e-11 (velocity) and 3e-10
+    // (stress, max-normed) on the plate after 200 steps, 1e-16 without hourglass control.
     let plate = load("oscillating_plate.toml");
     compare::<2>("oscillating plate, total-Lagrangian", &plate, 200);
     let mut punch = load("punch_centred.toml");
