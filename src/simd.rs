@@ -25,6 +25,10 @@
 //! so the result does not depend on the number of threads; it equals the plain loops in
 //! `kinematics` and `forces` to round-off (tested in `tests/optimised_step.rs`).
 //!
+//! The total-Lagrangian sums (`total_lagrangian`) have their own two loops here
+//! (`tl_deformation_rate_sums`, `tl_force_sums`): their reference gradients are stored per pair,
+//! one array per component, so a block loads them directly; the neighbours' data are gathered.
+//!
 //! [`enabled`] tells whether the passes use these loops: on a CPU with AVX-512F unless switched
 //! off by [`set_enabled`] (the plain loops then run: the reference implementation) or by the
 //! environment variable `SPHSOLID_PLAIN_LOOPS=1`.
