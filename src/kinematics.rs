@@ -43,8 +43,10 @@ pub fn velocity_gradient<const D: usize>(
     let records = &pass_records[..];
     let NeighbourList { offsets, indices, active, kernel_factor } = neighbours;
     active.resize(n_real, 0);
-    // Kernel factors for the momentum pass, where their memory is affordable.
-    let cache = fast && position.len() <= crate::forces::packed_x_max_particles();
+    // Kernel factors for the momentum pass, only where they stay in the core's cache.
+    let cache = fast
+        && position.len() <= crate::forces::packed_x_max_particles()
+        && indices.len() * std::mem::size_of::<f64>() <= KERNEL_FACTOR_CACHE_BYTES;
     if cache {
         kernel_factor.resize(indices.len(), 0.0);
     } else {
@@ -84,6 +86,14 @@ pub fn velocity_gradient<const D: usize>(
         active.clear();
     }
 }
+
+/// Largest kernel-factor array (bytes) that the vectorised pass 1 stores for pass 2 (see
+/// `NeighbourList::kernel_factor`). Reading a stored factor beats evaluating the kernel again
+/// only while the array stays in the core's 2 MiB L2 cache: measured CPU time per
+/// particle-step, 1 thread, 15 Dec, stored vs evaluated: 2744 particles (1.3 MB of factors)
+/// 0.62 vs 0.66 µs, the paper-size scene (0.6 MB) 2 % less, 10 648 particles (5.6 MB) equal,
+/// 103 823 particles (57 MB, from memory) 0.72 vs 0.64 µs — slower.
+pub const KERNEL_FACTOR_CACHE_BYTES: usize = 1 << 20;
 
 /// The neighbour sums of particle i, one pair at a time: the reference implementation
 /// (and the path on CPUs without AVX-512).

@@ -8,7 +8,7 @@
 //! instead of packed, to save its 64 bytes per particle.
 //!
 //! Both passes see the same positions, so pass 1 stores each active pair's kernel factor
-//! ∂W/∂r / r beside the list (`NeighbourList::kernel_factor`, up to the same particle count) and
+//! ∂W/∂r / r beside the list (`NeighbourList::kernel_factor`, while that array fits in L2) and
 //! pass 2 reads it instead of evaluating the square root and the kernel again — the same
 //! values, so the same sums. Pass 1 skips the arithmetic of blocks that lie wholly in the skin
 //! (the tail of a list partitioned at the previous step). The kernel is evaluated branch-free (both cubic-spline pieces computed,

@@ -61,7 +61,9 @@ fn compare<const D: usize>(label: &str, scene: &Scene, steps: usize) {
 
 #[test]
 fn vectorised_step_equals_plain_step_to_round_off() {
-    // 3D, symmetry ghosts, plasticity, damping, Bonet–Lok correction.
+    // 3D, symmetry ghosts, plasticity, damping, Bonet–Lok correction (1000 particles: pass 1
+    // stores the kernel factors for pass 2; the 4000-particle punch below is above
+    // `kinematics::KERNEL_FACTOR_CACHE_BYTES` and evaluates them again).
     let cube = load("uniaxial_cube_perfect.toml");
     compare::<3>("uniaxial cube", &cube, 60);
     // 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch).

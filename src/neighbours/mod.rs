@@ -26,7 +26,8 @@ pub struct NeighbourList {
     /// ∂W/∂r / r (1/m^(D+2)) of every pair of the active prefixes, at the same positions as
     /// `indices`, stored by the vectorised velocity-gradient pass so that the momentum pass of
     /// the same positions does not evaluate the kernel again; empty when not stored (the
-    /// plain loops, or scenes above `forces::PACKED_X_MAX_PARTICLES`, to save 8 bytes per pair).
+    /// plain loops, or lists too long for the array to stay in cache:
+    /// `kinematics::KERNEL_FACTOR_CACHE_BYTES`).
     pub kernel_factor: Vec<f64>,
 }
 
