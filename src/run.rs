@@ -9,6 +9,7 @@ use crate::simulation::Simulation;
 use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// How to run a scene.
@@ -34,11 +35,43 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
     // The whole run executes on a worker of the current rayon pool, so that each parallel
     // loop of a step starts from a worker: no hand-over from the main thread and back, which
     // costs a sleep and a wake-up per loop (7–8 % of the paper-size run on one thread).
-    rayon::scope(|_| match scene.dimension {
-        2 => run_in::<2>(scene, options),
-        3 => run_in::<3>(scene, options),
-        d => Err(Error::scene(&scene.file, "dimension", format!("{d}: must be 2 or 3"))),
+    let done = AtomicBool::new(false);
+    rayon::scope(|s| {
+        for _ in 1..rayon::current_num_threads() {
+            s.spawn(|_| keep_awake(&done));
+        }
+        let _stop = SetOnDrop(&done);
+        match scene.dimension {
+            2 => run_in::<2>(scene, options),
+            3 => run_in::<3>(scene, options),
+            d => Err(Error::scene(&scene.file, "dimension", format!("{d}: must be 2 or 3"))),
+        }
     })
+}
+
+/// Keeps a worker of the pool busy-waiting for the step's parallel work until `done`.
+/// Between two parallel loops of a step an idle rayon worker goes to sleep after a few
+/// microseconds, and waking it costs about 100 µs on this machine's virtual CPUs — per loop,
+/// while a loop of a small scene lasts 100–300 µs: with 2 threads the paper-size run was
+/// only 1.2× faster than with one. A worker in this loop takes each new piece of work at once
+/// (`rayon::yield_now` runs pending jobs of the pool). It spins on its core for the whole
+/// run, as an OpenMP team with an active wait policy does. Results do not depend on which
+/// worker runs a piece (gather loops).
+fn keep_awake(done: &AtomicBool) {
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            std::hint::spin_loop();
+        }
+    }
+}
+
+/// Sets the flag when dropped: the keep-awake workers stop however the run ends (an error
+/// return or a panic), so the scope can finish.
+struct SetOnDrop<'a>(&'a AtomicBool);
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
 }
 
 fn pad<const D: usize>(v: &Vector<D>) -> [f64; 3] {
