@@ -2,6 +2,11 @@
 //! a contiguous range, so per-body stages branch on the material once per body, not per
 //! particle); mirror ghosts of the symmetry planes follow them and are rewritten from their
 //! sources every step.
+//!
+//! The order of the real particles is free (within each body's range): the solver re-sorts
+//! them into spatial order as they move (`Simulation`'s re-sort, [`Particles::permute`]) so that
+//! a particle's neighbours sit near it in memory. [`Particles::id`] names a particle across
+//! such re-sorts.
 
 use crate::math::{Matrix, SymTensor, Vector};
 use std::ops::Range;
@@ -39,6 +44,9 @@ pub struct Particles<const D: usize> {
     pub spacing: Vec<f64>,
     /// Body index (into `Simulation::bodies`).
     pub body: Vec<u32>,
+    /// The particle's index when it was created (set-up order): its name across re-sorts, as
+    /// written to the outputs. Ghosts carry their own (meaningless) creation index.
+    pub id: Vec<u32>,
     /// X_I, the per-particle factor of the momentum sum a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ
     /// (see `forces`): σ/ρ² for the paper's eq. 10, σ Bᵀ with the gradient correction.
     pub momentum_factor: Vec<Matrix<D>>,
@@ -54,6 +62,9 @@ pub struct Particles<const D: usize> {
     /// Scratch of the vectorised momentum pass: the momentum factor X of every particle
     /// (then w and c in 2D) packed per particle, rewritten by the pass.
     pub momentum_records: Vec<crate::simd::Record>,
+    /// Scratch of [`Particles::permute`]: the permutation's cycles, kept so that a re-sort
+    /// allocates nothing once it has run.
+    permute_cycles: Vec<u32>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -79,6 +90,7 @@ impl<const D: usize> Particles<D> {
         self.internal_energy.push(0.0);
         self.spacing.push(spacing);
         self.body.push(body);
+        self.id.push(u32::try_from(self.id.len()).expect("more than 2^32 particles"));
         self.momentum_factor.push(Matrix::<D>::zeros());
         self.pair_weight.push(mass);
         self.correction.push(Matrix::<D>::identity());
@@ -99,6 +111,7 @@ impl<const D: usize> Particles<D> {
         self.internal_energy.truncate(n);
         self.spacing.truncate(n);
         self.body.truncate(n);
+        self.id.truncate(n);
         self.momentum_factor.truncate(n);
         self.pair_weight.truncate(n);
         self.correction.truncate(n);
@@ -108,5 +121,156 @@ impl<const D: usize> Particles<D> {
     }
 }
 
+impl<const D: usize> Particles<D> {
+    /// Reorders every particle so that the new particle k is the old particle `order[k]`
+    /// (`order` a permutation of `0..len()`), carrying all per-particle state, `id` included.
+    /// Call it with the ghosts truncated (they are regenerated from their sources after it).
+    /// The pass records are scratch rewritten by every pass and are left alone.
+    ///
+    /// Moves each field in place along the permutation's cycles (computed once, kept in a
+    /// reusable buffer): no per-field copy, so the extra memory of a re-sort is at most 1.5
+    /// `u32` per particle.
+    pub fn permute(&mut self, order: &[u32]) {
+        let n = self.len();
+        assert_eq!(order.len(), n, "a permutation of every particle (ghosts truncated)");
+        let mut cycles = std::mem::take(&mut self.permute_cycles);
+        permutation_cycles(order, &mut cycles);
+        let c = &cycles;
+        apply_cycles(&mut self.position, c);
+        apply_cycles(&mut self.initial_position, c);
+        apply_cycles(&mut self.velocity, c);
+        apply_cycles(&mut self.acceleration, c);
+        apply_cycles(&mut self.mass, c);
+        apply_cycles(&mut self.density, c);
+        apply_cycles(&mut self.density_rate, c);
+        apply_cycles(&mut self.stress, c);
+        apply_cycles(&mut self.strain, c);
+        apply_cycles(&mut self.velocity_gradient, c);
+        apply_cycles(&mut self.internal_energy, c);
+        apply_cycles(&mut self.spacing, c);
+        apply_cycles(&mut self.body, c);
+        apply_cycles(&mut self.id, c);
+        apply_cycles(&mut self.momentum_factor, c);
+        apply_cycles(&mut self.pair_weight, c);
+        apply_cycles(&mut self.correction, c);
+        if !self.artificial_stress.is_empty() {
+            apply_cycles(&mut self.artificial_stress, c);
+        }
+        self.permute_cycles = cycles;
+    }
+}
+
+/// Writes the non-trivial cycles of the permutation `order` (new k = old `order[k]`) into
+/// `cycles`, each as its indices k, order[k], order[order[k]], … followed by `u32::MAX`.
+/// Panics if `order` is not a permutation.
+pub fn permutation_cycles(order: &[u32], cycles: &mut Vec<u32>) {
+    let n = order.len();
+    assert!(n < u32::MAX as usize, "too many particles for u32 indices");
+    cycles.clear();
+    // Visited marks in the cycle buffer's own tail would cost a second pass; a bit set is
+    // n/8 bytes, freed at once (a re-sort is rare).
+    let mut seen = vec![0u64; n.div_ceil(64)];
+    for start in 0..n {
+        if seen[start / 64] >> (start % 64) & 1 == 1 {
+            continue;
+        }
+        let first = order[start] as usize;
+        if first == start {
+            seen[start / 64] |= 1 << (start % 64);
+            continue;
+        }
+        let mut k = start;
+        loop {
+            assert!(k < n && seen[k / 64] >> (k % 64) & 1 == 0, "not a permutation: index {k} repeats or is out of range");
+            seen[k / 64] |= 1 << (k % 64);
+            cycles.push(k as u32);
+            let next = order[k] as usize;
+            if next == start {
+                break;
+            }
+            k = next;
+        }
+        cycles.push(u32::MAX);
+    }
+}
+
+/// Applies cycles from [`permutation_cycles`] to one field: along each cycle k₀, k₁, …, kₘ
+/// (k_{t+1} = order[k_t]), v[k_t] ← v[k_{t+1}] and v[kₘ] ← the old v[k₀].
+pub fn apply_cycles<T: Copy>(v: &mut [T], cycles: &[u32]) {
+    let mut rest = cycles;
+    while !rest.is_empty() {
+        let end = rest.iter().position(|&k| k == u32::MAX).unwrap_or(rest.len());
+        let cycle = &rest[..end];
+        let first = v[cycle[0] as usize];
+        for w in cycle.windows(2) {
+            v[w[0] as usize] = v[w[1] as usize];
+        }
+        v[cycle[end - 1] as usize] = first;
+        rest = &rest[(end + 1).min(rest.len())..];
+    }
+}
+
 /// Index range of each body's particles.
 pub type BodyRange = Range<usize>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fixed pseudo-random permutation of 0..n (xorshift Fisher–Yates).
+    fn shuffled(n: usize, mut seed: u64) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        for k in (1..n).rev() {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            order.swap(k, (seed % (k as u64 + 1)) as usize);
+        }
+        order
+    }
+
+    #[test]
+    fn permute_moves_every_field_with_its_particle() {
+        let mut p = Particles::<3>::default();
+        for i in 0..100 {
+            let x = i as f64;
+            p.push(Vector::<3>::new(x, 2.0 * x, 3.0 * x), Vector::<3>::repeat(-x), 1.0 + x, 2.0 + x, 0.1 * x, (i / 50) as u32);
+            p.stress[i] = SymTensor::new(x, 0.0, 0.0, 0.0, 0.0, -x);
+        }
+        p.artificial_stress = (0..100).map(|i| Matrix::<3>::identity() * i as f64).collect();
+        for seed in [1u64, 7, 12345] {
+            let before = p.clone();
+            let order = shuffled(100, seed);
+            p.permute(&order);
+            for k in 0..100 {
+                let o = order[k] as usize;
+                assert_eq!(p.id[k], before.id[o]);
+                assert_eq!(p.position[k], before.position[o]);
+                assert_eq!(p.velocity[k], before.velocity[o]);
+                assert_eq!(p.mass[k], before.mass[o]);
+                assert_eq!(p.density[k], before.density[o]);
+                assert_eq!(p.spacing[k], before.spacing[o]);
+                assert_eq!(p.body[k], before.body[o]);
+                assert_eq!(p.stress[k], before.stress[o]);
+                assert_eq!(p.artificial_stress[k], before.artificial_stress[o]);
+                // The id still names the particle's creation data.
+                assert_eq!(p.initial_position[k][0], p.id[k] as f64);
+            }
+        }
+        // Identity and a single swap.
+        let before = p.clone();
+        p.permute(&(0..100).collect::<Vec<u32>>());
+        assert_eq!(p.id, before.id);
+        let mut swap: Vec<u32> = (0..100).collect();
+        swap.swap(3, 97);
+        p.permute(&swap);
+        assert_eq!((p.id[3], p.id[97]), (before.id[97], before.id[3]));
+    }
+
+    #[test]
+    #[should_panic(expected = "not a permutation")]
+    fn a_repeated_index_is_refused() {
+        let mut c = Vec::new();
+        permutation_cycles(&[1, 1, 0], &mut c);
+    }
+}

@@ -52,7 +52,8 @@ fn pad<const D: usize>(v: &Vector<D>) -> [f64; 3] {
 struct Histories {
     energy: crate::output::EnergyWriter,
     probes: crate::output::ProbeWriter,
-    probe_particles: Vec<(String, usize)>,
+    /// Each probe's particle, by id: re-sorts move it, the id follows it.
+    probe_particles: Vec<(String, u32)>,
     reactions: csv::Writer<std::fs::File>,
 }
 
@@ -68,7 +69,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let mut hist = Histories {
         energy: out.energy_writer()?,
         probes: out.probe_writer()?,
-        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.nearest_particle(&p.point))).collect(),
+        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles.id[sim.nearest_particle(&p.point)])).collect(),
         reactions,
     };
     let mut out = out;
@@ -214,6 +215,7 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
             Field::scalar("yielding", &yielding),
             Field::scalar("density", &p.density[..n]),
             Field::scalar("body", &body),
+            Field::uint32("particle_id", &p.id[..n]),
         ],
     )?;
     hist.energy.write(&EnergyRecord {
@@ -229,11 +231,11 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
     let samples: Vec<ProbeSample> = hist
         .probe_particles
         .iter()
-        .map(|(name, i)| {
-            let i = *i;
+        .map(|(name, id)| {
+            let i = sim.index_of_id(*id);
             ProbeSample {
                 probe: name,
-                particle: i,
+                particle: *id as usize,
                 position: pad(&p.position[i]),
                 displacement: pad(&(p.position[i] - p.initial_position[i])),
                 velocity: pad(&p.velocity[i]),

@@ -14,7 +14,7 @@ use crate::monitor::{EnergyAccount, EnergyReport};
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::output::StageTimes;
 use crate::particles::Particles;
-use crate::scene::{geometry, BoundaryKind, ContactModel, Formulation, InitialVelocity, PlaneMode, Scene};
+use crate::scene::{geometry, BoundaryKind, ContactModel, Formulation, InitialVelocity, PlaneMode, Reorder, Scene};
 use crate::total_lagrangian::TotalLagrangian;
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -67,6 +67,17 @@ pub struct Simulation<const D: usize> {
     /// Positions at the last neighbour rebuild (real particles).
     rebuild_position: Vec<Vector<D>>,
     pub rebuilds: u64,
+    /// Number of re-sorts into spatial order so far (see [`Simulation::resort`]).
+    pub resorts: u64,
+    /// Current index of the real particle of each id (`particles.id` inverted).
+    index_of_id: Vec<u32>,
+    /// [`Simulation::index_spread`] of the lists of the last rebuild.
+    index_spread: f64,
+    /// The index spread right after the last re-sort, or of the set-up order if none: the
+    /// locality the `auto` trigger compares with.
+    spread_reference: f64,
+    /// A re-sort has happened since the lists were last measured.
+    resorted_since_measure: bool,
     /// The stable step of the first step (s): a collapse below 1/1000 of it is an instability.
     initial_stable_dt: f64,
     /// Search radius h·(1 + skin) (m).
@@ -224,6 +235,11 @@ impl<const D: usize> Simulation<D> {
             contact_neighbours: NeighbourList::default(),
             rebuild_position: Vec::new(),
             rebuilds: 0,
+            resorts: 0,
+            index_of_id: (0..n_real as u32).collect(),
+            index_spread: 0.0,
+            spread_reference: 0.0,
+            resorted_since_measure: false,
             initial_stable_dt: 0.0,
             search_radius,
             sound_speed: Vec::new(),
@@ -260,10 +276,21 @@ impl<const D: usize> Simulation<D> {
         &self.scene.materials[self.bodies[body].material]
     }
 
+    /// The neighbour rebuild of a step: first the re-sort into spatial order when it is due
+    /// ([`Self::resort_due`]), then ghosts and lists ([`Self::build_neighbours`]).
+    fn rebuild_neighbours(&mut self) {
+        if self.resort_due() {
+            let t0 = Instant::now();
+            self.sort_spatially();
+            self.stage_times.neighbour_search += t0.elapsed().as_secs_f64();
+        }
+        self.build_neighbours();
+    }
+
     /// Mirror ghosts, per-particle material constants and the neighbour lists: SPH neighbours
     /// (same body, or any body under the paper's contact model) and contact neighbours
-    /// (other bodies, penalty model).
-    fn rebuild_neighbours(&mut self) {
+    /// (other bodies, penalty model); then their index spread, for the re-sort trigger.
+    fn build_neighbours(&mut self) {
         let t0 = Instant::now();
         let n_real = self.n_real;
         self.ghosts = Ghosts::generate(&mut self.particles, n_real, &self.scene.symmetry, self.search_radius);
@@ -291,9 +318,165 @@ impl<const D: usize> Simulation<D> {
         };
         self.sph_neighbours = sph;
         self.contact_neighbours = contact;
-        self.rebuild_position = self.particles.position[..n_real].to_vec();
+        self.rebuild_position.clear();
+        self.rebuild_position.extend_from_slice(&self.particles.position[..n_real]);
+        self.index_spread = self.measure_index_spread();
+        if self.rebuilds == 0 || self.resorted_since_measure {
+            self.spread_reference = self.index_spread;
+            self.resorted_since_measure = false;
+        }
         self.rebuilds += 1;
         self.stage_times.neighbour_search += t0.elapsed().as_secs_f64();
+    }
+
+    /// Whether this rebuild re-sorts the particles first, by `sph.reorder`: `off` never,
+    /// `always` at every rebuild, `auto` when the lists of the last rebuild have an index spread
+    /// ([`Self::index_spread`]) above both [`RESORT_SPREAD_GROWTH`] × its value after the last
+    /// re-sort (or of the set-up order) and [`RESORT_MIN_SPREAD`]. Never under the
+    /// total-Lagrangian formulation, whose reference neighbours are held by index.
+    fn resort_due(&self) -> bool {
+        if self.scene.sph.formulation == Formulation::TotalLagrangian {
+            return false;
+        }
+        match self.scene.sph.reorder {
+            Reorder::Off => false,
+            Reorder::Always => true,
+            Reorder::Auto => {
+                self.rebuilds > 0
+                    && self.index_spread > RESORT_MIN_SPREAD
+                    && self.index_spread > RESORT_SPREAD_GROWTH * self.spread_reference
+            }
+        }
+    }
+
+    /// Mean |i − j| over the SPH neighbour pairs (i, j) of the same body among real particles:
+    /// how far apart in memory a particle's neighbours are. Rigid motion leaves it unchanged
+    /// (it reads indices, not positions); it grows only as neighbourhoods mix. Pairs of
+    /// different bodies are left out, since no order of the bodies' contiguous ranges brings
+    /// them together; ghosts are left out, since they follow all real particles. Integer sums:
+    /// exact, so the same for any thread count.
+    fn measure_index_spread(&self) -> f64 {
+        let n = self.n_real;
+        let list = &self.sph_neighbours;
+        let body = &self.particles.body;
+        let (sum, count) = (0..n)
+            .into_par_iter()
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
+            .map(|i| {
+                let mut sum = 0u64;
+                let mut count = 0u64;
+                for &j in list.of(i) {
+                    let j = j as usize;
+                    if j < n && body[j] == body[i] {
+                        sum += i.abs_diff(j) as u64;
+                        count += 1;
+                    }
+                }
+                (sum, count)
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if count == 0 { 0.0 } else { sum as f64 / count as f64 }
+    }
+
+    /// Mean |i − j| over the same-body SPH neighbour pairs of the last neighbour rebuild
+    /// (particles apart in memory; see the re-sort trigger): about N/3 for a random order,
+    /// about the particles of one lattice layer for the set-up order or a spatial sort.
+    pub fn index_spread(&self) -> f64 {
+        self.index_spread
+    }
+
+    /// Current index of the real particle with creation index `id` (`particles.id`): the way
+    /// to follow a particle (a probe, a test) across re-sorts.
+    pub fn index_of_id(&self, id: u32) -> usize {
+        self.index_of_id[id as usize] as usize
+    }
+
+    /// Re-sorts the real particles into spatial order now and rebuilds the neighbours (a
+    /// benchmark, a test, or a caller who knows the order is poor); nothing under the
+    /// total-Lagrangian formulation, whose reference neighbours are held by index.
+    pub fn resort(&mut self) {
+        if self.scene.sph.formulation == Formulation::TotalLagrangian {
+            return;
+        }
+        let t0 = Instant::now();
+        self.sort_spatially();
+        self.stage_times.neighbour_search += t0.elapsed().as_secs_f64();
+        self.build_neighbours();
+    }
+
+    /// Reorders the real particles so that the new particle k is the old particle `order[k]`,
+    /// carrying all their state, and rebuilds the neighbours: results change only by the order
+    /// of the sums (tests; benchmarks of a poor order). Panics if `order` is not a permutation
+    /// of `0..n_real` that maps each body's range onto itself, or under the total-Lagrangian
+    /// formulation.
+    pub fn permute_particles(&mut self, order: &[u32]) {
+        assert!(self.total_lagrangian.is_none(), "the total-Lagrangian reference holds its neighbours by index: no permutation");
+        assert_eq!(order.len(), self.n_real, "a permutation of the real particles");
+        for b in &self.bodies {
+            let r = b.range.start as u32..b.range.end as u32;
+            assert!(order[b.range.clone()].iter().all(|k| r.contains(k)), "the permutation moves a particle out of body `{}`", b.name);
+        }
+        self.particles.truncate(self.n_real);
+        self.apply_permutation(order);
+        self.build_neighbours();
+    }
+
+    /// Sorts the real particles of each body by the Z-order (Morton) key of their cell in a
+    /// grid of cell size = the search radius, ties by id, so the order is a function of the
+    /// positions and ids alone (not of the order before; identical for any thread count).
+    /// Drops the ghosts; the caller rebuilds ghosts and lists.
+    fn sort_spatially(&mut self) {
+        let n = self.n_real;
+        self.particles.truncate(n);
+        let keys = spatial_keys(&self.particles.position[..n], self.search_radius);
+        let mut order: Vec<u32> = Vec::with_capacity(n);
+        for b in &self.bodies {
+            let mut entries: Vec<(u64, u32, u32)> =
+                b.range.clone().map(|i| (keys[i], self.particles.id[i], i as u32)).collect();
+            entries.par_sort_unstable();
+            order.extend(entries.iter().map(|e| e.2));
+        }
+        drop(keys);
+        self.apply_permutation(&order);
+        self.resorts += 1;
+        self.resorted_since_measure = true;
+    }
+
+    /// Permutes (new k = old `order[k]`) the real particles (ghosts truncated) and everything
+    /// that holds their index or per-particle data: plastic states, constraints, surface
+    /// forces, the damping mask, the rebuild positions, the force by-products, the id map. The
+    /// neighbour lists and ghosts are stale afterwards (the caller rebuilds them).
+    fn apply_permutation(&mut self, order: &[u32]) {
+        let n = self.n_real;
+        debug_assert_eq!(self.particles.len(), n);
+        self.particles.permute(order);
+        let gather = |old: &[bool]| -> Vec<bool> { order.iter().map(|&k| old[k as usize]).collect() };
+        self.damped = gather(&self.damped);
+        for b in self.bodies.iter_mut().filter(|b| !b.plastic.is_empty()) {
+            let start = b.range.start;
+            b.plastic = b.range.clone().map(|k| b.plastic[order[k] as usize - start]).collect();
+        }
+        let mut new_index = vec![0u32; n];
+        for (k, &old) in order.iter().enumerate() {
+            new_index[old as usize] = k as u32;
+        }
+        for c in self.constraints.iter_mut() {
+            c.particle = new_index[c.particle] as usize;
+        }
+        for f in self.surface_forces.iter_mut() {
+            f.particle = new_index[f.particle] as usize;
+        }
+        if self.rebuild_position.len() == n {
+            self.rebuild_position = order.iter().map(|&k| self.rebuild_position[k as usize]).collect();
+        }
+        for v in [&mut self.force_work.numerical_power, &mut self.force_work.contact_energy] {
+            if v.len() == n {
+                *v = order.iter().map(|&k| v[k as usize]).collect();
+            }
+        }
+        for (k, &id) in self.particles.id.iter().enumerate() {
+            self.index_of_id[id as usize] = k as u32;
+        }
     }
 
     /// Rebuilds ghosts and neighbour lists now (benchmarks; the step rebuilds by itself when
@@ -353,8 +536,9 @@ impl<const D: usize> Simulation<D> {
                 .map(|i| (i, self.particles.velocity[i].norm()))
                 .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             return Err(self.unstable(&format!(
-                "the stable time step collapsed to {stable:.3e} s (from {:.3e} s at the start): particle {i} of body `{}` moves at {v:.3e} m/s — the motion is unstable for these settings (more artificial viscosity, a smaller cfl, or a finer spacing may help)",
+                "the stable time step collapsed to {stable:.3e} s (from {:.3e} s at the start): particle {} of body `{}` moves at {v:.3e} m/s — the motion is unstable for these settings (more artificial viscosity, a smaller cfl, or a finer spacing may help)",
                 self.initial_stable_dt,
+                self.particles.id[i],
                 self.bodies[self.particles.body[i] as usize].name
             )));
         }
@@ -433,8 +617,12 @@ impl<const D: usize> Simulation<D> {
     /// single particle's velocity rings with). `None` if `t_max` (s) comes first.
     pub fn first_period_of_initial_mode(&mut self, t_max: f64) -> Result<Option<f64>> {
         let n = self.n_real;
-        let shape: Vec<f64> = (0..n).map(|i| self.particles.velocity[i][1] * self.particles.mass[i]).collect();
-        let modal = |s: &Self| -> f64 { (0..n).map(|i| shape[i] * s.particles.velocity[i][1]).sum() };
+        // By id, since a re-sort may reorder the particles on the way.
+        let mut shape = vec![0.0; n];
+        for i in 0..n {
+            shape[self.particles.id[i] as usize] = self.particles.velocity[i][1] * self.particles.mass[i];
+        }
+        let modal = |s: &Self| -> f64 { (0..n).map(|i| shape[s.particles.id[i] as usize] * s.particles.velocity[i][1]).sum() };
         let mut crossings = Vec::new();
         let mut last = (self.time, modal(self));
         while crossings.len() < 2 && self.time < t_max {
@@ -646,7 +834,7 @@ impl<const D: usize> Simulation<D> {
         let p = &self.particles;
         let bad = (0..n).into_par_iter().find_first(|&i| !(p.position[i].iter().all(|v| v.is_finite()) && p.stress[i].is_finite()));
         if let Some(i) = bad {
-            return Err(self.unstable(&format!("non-finite position or stress at particle {i} (body `{}`); the time step or the method settings are unstable for this scene", self.bodies[p.body[i] as usize].name)));
+            return Err(self.unstable(&format!("non-finite position or stress at particle {} (body `{}`); the time step or the method settings are unstable for this scene", p.id[i], self.bodies[p.body[i] as usize].name)));
         }
         let mut lo = Vector::<D>::repeat(f64::INFINITY);
         let mut hi = Vector::<D>::repeat(f64::NEG_INFINITY);
@@ -657,19 +845,22 @@ impl<const D: usize> Simulation<D> {
         let size = (hi - lo).norm().max(1e-12);
         let far = (0..n).into_par_iter().find_first(|&i| (p.position[i] - p.initial_position[i]).norm() > 10.0 * size);
         if let Some(i) = far {
-            return Err(self.unstable(&format!("particle {i} moved more than 10× the model size from its start: particles are escaping")));
+            return Err(self.unstable(&format!("particle {} moved more than 10× the model size from its start: particles are escaping", p.id[i])));
         }
         Ok(())
     }
 
-    /// Index of the real particle nearest to a point.
+    /// Index of the real particle nearest to a point in the initial configuration (now: a
+    /// re-sort may move it; `particles.id` of it names it for good).
     pub fn nearest_particle(&self, point: &[f64; 3]) -> usize {
         let q = vec_d::<D>(point);
+        // Ties (a point midway between lattice sites) go to the lowest id, whatever the order.
+        let p = &self.particles;
         (0..self.n_real)
             .min_by(|&a, &b| {
-                let da = (self.particles.initial_position[a] - q).norm_squared();
-                let db = (self.particles.initial_position[b] - q).norm_squared();
-                da.partial_cmp(&db).unwrap()
+                let da = (p.initial_position[a] - q).norm_squared();
+                let db = (p.initial_position[b] - q).norm_squared();
+                da.total_cmp(&db).then(p.id[a].cmp(&p.id[b]))
             })
             .unwrap_or(0)
     }
@@ -679,6 +870,48 @@ impl<const D: usize> Simulation<D> {
         let b = &self.bodies[self.particles.body[i] as usize];
         if b.plastic.is_empty() { PlasticPoint::default() } else { b.plastic[i - b.range.start] }
     }
+}
+
+/// `auto` re-sorts when the index spread has grown past this factor of its value after the
+/// last re-sort (or of the set-up order). A lattice under small deformation keeps its
+/// neighbours, so its spread stays within a few per cent and it never re-sorts (its results
+/// stay bit for bit those of `off`); doubling means each particle's neighbours are read from
+/// twice the memory span, i.e. whole neighbourhoods have mixed, and a re-sort (about the cost
+/// of one neighbour rebuild, which happens every few to tens of steps) pays back within steps.
+pub const RESORT_SPREAD_GROWTH: f64 = 2.0;
+
+/// ... and past this many particles (mean |i − j|): at ~1 kB of state per particle, a spread
+/// below it keeps the neighbours within about 1 MB of each particle, inside the L2 cache, so no
+/// order can do much better, and small scenes (all the accuracy tests) never re-sort.
+pub const RESORT_MIN_SPREAD: f64 = 1024.0;
+
+/// Z-order (Morton) key of each position's cell in a grid of cell size `cell` (m) anchored at
+/// the bounding box of the finite positions: 21 bits per axis in 3D, 32 in 2D (cell
+/// coordinates beyond are clamped, as is a non-finite position). Particles close in space get
+/// close keys, in every direction at once.
+pub fn spatial_keys<const D: usize>(positions: &[Vector<D>], cell: f64) -> Vec<u64> {
+    let bits = 64 / D as u32;
+    let max = (1u64 << bits.min(32)) - 1;
+    let mut lo = Vector::<D>::repeat(f64::INFINITY);
+    for p in positions.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        lo = lo.inf(p);
+    }
+    let inv = 1.0 / cell;
+    positions
+        .par_iter()
+        .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
+        .map(|p| {
+            let mut key = 0u64;
+            for k in 0..D {
+                // `as u64` saturates (NaN → 0); then clamp to the bits of an axis.
+                let c = (((p[k] - lo[k]) * inv).floor().max(0.0) as u64).min(max);
+                for b in 0..bits {
+                    key |= ((c >> b) & 1) << (b * D as u32 + k as u32);
+                }
+            }
+            key
+        })
+        .collect()
 }
 
 /// Sum in a fixed order (fixed blocks, then the block sums in sequence): the same result for

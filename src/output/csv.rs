@@ -93,7 +93,8 @@ impl EnergyWriter {
 pub struct ProbeSample<'a> {
     /// Probe name from the scene.
     pub probe: &'a str,
-    /// Index of the particle nearest the probe point.
+    /// Id (`Particles::id`, the set-up index) of the particle nearest the probe point at t = 0:
+    /// the same material particle at every output time, whatever re-sorts happen.
     pub particle: usize,
     /// Current position (m), z = 0 in 2D.
     pub position: [f64; 3],

@@ -64,6 +64,8 @@ pub enum FieldData<'a> {
     Vector(&'a [[f64; 3]]),
     /// Written as a 9-component Float64 array, row-major (xx, xy, xz, yx, …, zz).
     SymTensor(&'a [SymTensor]),
+    /// Written as a 1-component UInt32 array (exact integers: particle ids).
+    UInt32(&'a [u32]),
 }
 
 impl FieldData<'_> {
@@ -73,6 +75,7 @@ impl FieldData<'_> {
             FieldData::Scalar(v) => v.len(),
             FieldData::Vector(v) => v.len(),
             FieldData::SymTensor(v) => v.len(),
+            FieldData::UInt32(v) => v.len(),
         }
     }
 
@@ -83,7 +86,7 @@ impl FieldData<'_> {
     /// Components per particle in the `.vtu` file.
     pub fn components(&self) -> usize {
         match self {
-            FieldData::Scalar(_) => 1,
+            FieldData::Scalar(_) | FieldData::UInt32(_) => 1,
             FieldData::Vector(_) => 3,
             FieldData::SymTensor(_) => 9,
         }
@@ -107,6 +110,9 @@ impl<'a> Field<'a> {
     }
     pub fn sym_tensor(name: &'a str, v: &'a [SymTensor]) -> Self {
         Field { name, data: FieldData::SymTensor(v) }
+    }
+    pub fn uint32(name: &'a str, v: &'a [u32]) -> Self {
+        Field { name, data: FieldData::UInt32(v) }
     }
 }
 

@@ -7,7 +7,8 @@
 //! ```text
 //! <VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
 //!   <UnstructuredGrid><Piece NumberOfPoints="N" NumberOfCells="N">
-//!     <PointData> one <DataArray type="Float64" Name=… NumberOfComponents=1|3|9> per field </PointData>
+//!     <PointData> one <DataArray type="Float64" Name=… NumberOfComponents=1|3|9> per field
+//!                 (type="UInt32" for integer fields: the particle ids) </PointData>
 //!     <Points> Float64 × 3 </Points>
 //!     <Cells> connectivity Int64 [0, 1, …, N−1], offsets Int64 [1, 2, …, N], types UInt8 [1; N] </Cells>
 //!   </Piece></UnstructuredGrid>
@@ -99,18 +100,31 @@ fn write_body<W: Write>(w: &mut W, points: &[[f64; 3]], fields: &[Field<'_>], fo
     writeln!(w, "  <UnstructuredGrid>")?;
     writeln!(w, r#"    <Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#)?;
 
-    // Active attributes: the first field of each kind, so ParaView colours by something sensible.
+    // Active attributes: the first real-valued field of each kind, so ParaView colours by
+    // something sensible (not by the ids).
     let mut active = String::new();
     for (attr, pick) in [("Scalars", 1usize), ("Vectors", 3), ("Tensors", 9)] {
-        if let Some(f) = fields.iter().find(|f| f.data.components() == pick) {
+        if let Some(f) = fields.iter().find(|f| f.data.components() == pick && !matches!(f.data, FieldData::UInt32(_))) {
             active.push_str(&format!(r#" {attr}="{}""#, xml_escape(f.name)));
         }
     }
     writeln!(w, "      <PointData{active}>")?;
     for f in fields {
         let comps = f.data.components();
-        open_array(w, "Float64", Some(f.name), comps, format)?;
+        let ty = if matches!(f.data, FieldData::UInt32(_)) { "UInt32" } else { "Float64" };
+        open_array(w, ty, Some(f.name), comps, format)?;
         match f.data {
+            FieldData::UInt32(v) => match format {
+                VtuFormat::Binary => {
+                    let mut b = Base64::new(&mut *w);
+                    b.push(&((4 * n) as u64).to_le_bytes())?;
+                    for x in v {
+                        b.push(&x.to_le_bytes())?;
+                    }
+                    b.finish()?;
+                }
+                VtuFormat::Ascii => write_ascii(w, v.iter())?,
+            },
             FieldData::Scalar(v) => write_f64s(w, format, n, v.iter().copied())?,
             FieldData::Vector(v) => write_f64s(w, format, 3 * n, v.iter().flatten().copied())?,
             FieldData::SymTensor(v) => write_f64s(
@@ -374,6 +388,35 @@ mod tests {
         assert!(text.contains("1e0 6e0 5e0 6e0 2e0 4e0 5e0 4e0 3e0"), "{text}");
         assert!(text.contains("3.333333333333333e-1 -2.5e-7 0e0"), "{text}");
         assert!(!dir.join("a.vtu.tmp").exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Ids go out as exact UInt32 (4 bytes each after the UInt64 byte count), not as the
+    /// active scalars.
+    #[test]
+    fn uint32_fields_are_written_as_uint32() {
+        let dir = std::env::temp_dir().join(format!("sphsolid-vtu-u32-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pts = [[0.0; 3]; 3];
+        let ids = [7u32, 0, u32::MAX];
+        let p = [1.0, 2.0, 3.0];
+        let fields = [Field::uint32("particle_id", &ids), Field::scalar("pressure", &p)];
+        write_vtu(&dir.join("a.vtu"), &pts, &fields, VtuFormat::Ascii).unwrap();
+        let text = std::fs::read_to_string(dir.join("a.vtu")).unwrap();
+        assert!(text.contains(r#"<DataArray type="UInt32" Name="particle_id" NumberOfComponents="1" format="ascii">"#), "{text}");
+        assert!(text.contains("7 0 4294967295"), "{text}");
+        assert!(text.contains(r#"Scalars="pressure""#), "{text}");
+        write_vtu(&dir.join("b.vtu"), &pts, &fields, VtuFormat::Binary).unwrap();
+        let text = std::fs::read_to_string(dir.join("b.vtu")).unwrap();
+        let start = text.find(r#"Name="particle_id""#).unwrap();
+        let body = &text[start..];
+        let data = body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()].trim();
+        let bytes = decode_base64(data);
+        let mut expect = 12u64.to_le_bytes().to_vec();
+        for x in ids {
+            expect.extend_from_slice(&x.to_le_bytes());
+        }
+        assert_eq!(bytes, expect);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

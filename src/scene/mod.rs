@@ -188,6 +188,23 @@ pub struct SphSettings {
     pub formulation: Formulation,
     /// Hourglass-control coefficient α (dimensionless; total-Lagrangian only).
     pub hourglass_control: f64,
+    /// When the real particles are re-sorted into spatial order (cache locality).
+    pub reorder: Reorder,
+}
+
+/// When the solver re-sorts the particles into spatial order at a neighbour rebuild
+/// (`sph.reorder`). A re-sort changes only the order of the floating-point sums, so results
+/// agree to round-off whatever the choice; the outputs name particles by their id.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Reorder {
+    /// When the neighbours have drifted far apart in memory (`Simulation`'s locality trigger):
+    /// never in a small-deformation run, whose set-up order is already spatial.
+    #[default]
+    Auto,
+    /// Never: the set-up order is kept (bit-for-bit the results of a solver without re-sort).
+    Off,
+    /// At every neighbour rebuild (tests, and scenes known to mix).
+    Always,
 }
 
 /// Which configuration the SPH sums are taken in.

@@ -123,6 +123,10 @@ pub struct SphFile {
     /// default 0.
     #[serde(default)]
     pub hourglass_control: f64,
+    /// `"auto"` (default), `"off"` or `"always"`: when the particles are re-sorted into
+    /// spatial order at a neighbour rebuild (see `scene::Reorder`).
+    #[serde(default = "default_reorder")]
+    pub reorder: String,
 }
 
 impl Default for SphFile {
@@ -136,6 +140,7 @@ impl Default for SphFile {
             artificial_stress: None,
             formulation: default_formulation(),
             hourglass_control: 0.0,
+            reorder: default_reorder(),
         }
     }
 }
@@ -377,6 +382,10 @@ fn default_support_ratio() -> f64 {
 }
 fn default_formulation() -> String {
     "updated_lagrangian".to_string()
+}
+
+fn default_reorder() -> String {
+    "auto".to_string()
 }
 
 fn default_true() -> bool {

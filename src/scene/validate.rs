@@ -12,7 +12,7 @@ use super::geometry;
 use super::schema::{self, SceneFile};
 use super::{
     ArtificialStress, ArtificialViscosity, Body, Boundary, BoundaryKind, Contact, ContactModel,
-    Formulation, InitialVelocity, PlaneMode, Probe, Ramp, Region, RunControl, Scene, Shape, SphSettings,
+    Formulation, InitialVelocity, PlaneMode, Probe, Ramp, Region, Reorder, RunControl, Scene, Shape, SphSettings,
     SymmetryPlane,
 };
 use crate::error::{Error, Result};
@@ -495,6 +495,14 @@ impl Checker<'_> {
         } else if hourglass_control != 0.0 {
             return Err(self.err("sph.hourglass_control", format!("got {}; hourglass control acts only with formulation = \"total_lagrangian\": remove it or set the formulation", num(hg))));
         }
+        let reorder = match self.one_of("sph.reorder", &s.reorder, &["auto", "off", "always"], &[])? {
+            0 => Reorder::Auto,
+            1 => Reorder::Off,
+            _ => Reorder::Always,
+        };
+        if reorder == Reorder::Always && formulation == Formulation::TotalLagrangian {
+            return Err(self.err("sph.reorder", "got \"always\"; the total-Lagrangian formulation keeps its reference neighbours by index and never re-sorts: use \"auto\" or \"off\" (both keep the set-up order there)"));
+        }
         Ok(SphSettings {
             kernel,
             support_ratio,
@@ -504,6 +512,7 @@ impl Checker<'_> {
             artificial_stress,
             formulation,
             hourglass_control,
+            reorder,
         })
     }
 

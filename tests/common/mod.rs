@@ -35,6 +35,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             artificial_stress: None,
             formulation: Formulation::UpdatedLagrangian,
             hourglass_control: 0.0,
+            reorder: Reorder::Auto,
         },
         contact: Contact { model: ContactModel::None, stiffness: 1.0 },
         material_names: vec!["m".into()],
