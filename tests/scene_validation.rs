@@ -608,6 +608,18 @@ fn cases() -> Vec<Case> {
             &["rigid body", "updated_lagrangian"],
         ),
         case(
+            "reorder_value.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nreorder = \"sometimes\""),
+            "sph.reorder",
+            &["got \"sometimes\"", "\"auto\", \"off\", \"always\""],
+        ),
+        case(
+            "tl_reorder_always.toml",
+            edit(&edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""), "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\"\nreorder = \"always\""),
+            "sph.reorder",
+            &["got \"always\"", "never re-sorts", "\"auto\" or \"off\""],
+        ),
+        case(
             "tl_contact.toml",
             edit(b2, "[materials.rubber]", "[sph]\nformulation = \"total_lagrangian\"\n\n[materials.rubber]"),
             "contact.model",
@@ -989,8 +1001,9 @@ fn readme_example_validates() {
 #[test]
 fn bad_fixture_files_name_their_path() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes_bad");
-    let expect: [(&str, &str, &[&str]); 2] = [
+    let expect: [(&str, &str, &[&str]); 3] = [
         ("poisson_half.toml", "materials.steel.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
+        ("reorder_value.toml", "sph.reorder", &["got \"sometimes\"", "must be one of \"auto\", \"off\", \"always\""]),
         ("unknown_key.toml", "bodies[1].shape.raduis", &["unknown key `raduis`", "`radius`", "line 24"]),
     ];
     for (name, field, parts) in expect {
