@@ -164,6 +164,8 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.simulated_time_s = sim.time;
     summary.final_energy_balance_error = report.balance_error;
     summary.neighbour_mean_count = sim.mean_neighbours();
+    summary.neighbour_rebuilds = sim.rebuilds;
+    summary.resorts = sim.resorts;
     summary.stage_time_s = sim.stage_times;
     summary.status = status;
     out.write_summary(&summary)?;

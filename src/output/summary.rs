@@ -16,6 +16,8 @@
 //!   "threads": 2,
 //!   "version": "0.1.0",
 //!   "neighbour_mean_count": 56.3,
+//!   "neighbour_rebuilds": 41,
+//!   "resorts": 0,
 //!   "stage_time_s": { "neighbour_search": 3.1, "velocity_gradient": 9.0, "constitutive_update": 6.2,
 //!                     "forces": 17.5, "integration": 2.0, "output": 3.4 },
 //!   "status": "completed"
@@ -110,6 +112,10 @@ pub struct Summary {
     /// sphsolid version (`CARGO_PKG_VERSION`).
     pub version: String,
     pub neighbour_mean_count: f64,
+    /// Neighbour-list rebuilds (set-up included).
+    pub neighbour_rebuilds: u64,
+    /// Re-sorts of the particles into spatial order (`sph.reorder`).
+    pub resorts: u64,
     pub stage_time_s: StageTimes,
     pub status: RunStatus,
 }
@@ -132,6 +138,8 @@ impl Summary {
             threads: rayon::current_num_threads(),
             version: env!("CARGO_PKG_VERSION").to_owned(),
             neighbour_mean_count: 0.0,
+            neighbour_rebuilds: 0,
+            resorts: 0,
             stage_time_s: StageTimes::default(),
             status: RunStatus::Completed,
         }
