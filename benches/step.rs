@@ -8,8 +8,14 @@
 //! h·(1 + skin), and the peak resident memory (VmHWM) per particle after set-up and the
 //! measured steps (the sizes run in increasing order, so each peak is that size's).
 //!
+//! Group `step_3d_shuffled` (issue 5, item 2: no cache cliff): the 100 k block with its
+//! particles randomly permuted first, stepped in that order (`kept`: every neighbour is a cache
+//! miss) and after one re-sort into spatial order (`resorted`), both with `sph.reorder = "off"`
+//! so the order stays as set; also prints the wall time of that one re-sort.
+//!
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
-//! up). `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops.
+//! up); `cargo bench --bench step -- shuffled` for the shuffled group alone.
+//! `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops.
 
 #[path = "common/bench_scene.rs"]
 mod bench_scene;
@@ -77,5 +83,53 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step);
+/// A fixed pseudo-random permutation of 0..n (xorshift Fisher–Yates).
+fn shuffled_order(n: usize) -> Vec<u32> {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    for k in (1..n).rev() {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        order.swap(k, (seed % (k as u64 + 1)) as usize);
+    }
+    order
+}
+
+fn shuffled(c: &mut Criterion) {
+    let pools: Vec<(usize, rayon::ThreadPool)> =
+        [1, 2].iter().map(|&t| (t, rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap())).collect();
+    let mut group = c.benchmark_group("step_3d_shuffled");
+    group.sampling_mode(SamplingMode::Flat);
+    let (side, label) = (47usize, "100k");
+    let mut sc = scene(side);
+    sc.sph.reorder = sphsolid::scene::Reorder::Off;
+    let mut kept = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
+    let n = kept.n_real;
+    let set_up = kept.index_spread();
+    let order = shuffled_order(n);
+    pools[1].1.install(|| kept.permute_particles(&order));
+    let mut resorted = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
+    pools[1].1.install(|| resorted.permute_particles(&order));
+    let t0 = std::time::Instant::now();
+    pools[0].1.install(|| resorted.resort());
+    let resort_s = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "shuffled {label}: {n} particles; index spread {set_up:.0} (set-up order), {:.0} (shuffled), {:.0} (re-sorted); one re-sort of the shuffled order (with its rebuild) {resort_s:.3} s on 1 thread",
+        kept.index_spread(),
+        resorted.index_spread()
+    );
+    group.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    group.throughput(Throughput::Elements(n as u64));
+    for (name, sim) in [("kept", &mut kept), ("resorted", &mut resorted)] {
+        for (threads, pool) in &pools {
+            group.bench_function(BenchmarkId::new(format!("{name}_{threads}thread"), label), |b| {
+                b.iter(|| pool.install(|| sim.step(f64::INFINITY).unwrap()))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, shuffled, step);
 criterion_main!(benches);
