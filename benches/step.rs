@@ -11,7 +11,8 @@
 //! Group `step_3d_shuffled` (issue 5, item 2: no cache cliff): the 100 k block with its
 //! particles randomly permuted first, stepped in that order (`kept`: every neighbour is a cache
 //! miss) and after one re-sort into spatial order (`resorted`), both with `sph.reorder = "off"`
-//! so the order stays as set; also prints the wall time of that one re-sort.
+//! so the order stays as set; and, for comparison, the set-up order (`setup_order`, as in the
+//! group above). Also prints the wall time of that one re-sort.
 //!
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
 //! up); `cargo bench --bench step -- shuffled` for the shuffled group alone.
@@ -114,14 +115,18 @@ fn shuffled(c: &mut Criterion) {
     let t0 = std::time::Instant::now();
     pools[0].1.install(|| resorted.resort());
     let resort_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    pools[0].1.install(|| resorted.force_neighbour_rebuild());
+    let rebuild_s = t0.elapsed().as_secs_f64();
+    let mut set_up_order = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
     eprintln!(
-        "shuffled {label}: {n} particles; index spread {set_up:.0} (set-up order), {:.0} (shuffled), {:.0} (re-sorted); one re-sort of the shuffled order (with its rebuild) {resort_s:.3} s on 1 thread",
+        "shuffled {label}: {n} particles; index spread {set_up:.0} (set-up order), {:.0} (shuffled), {:.0} (re-sorted); one re-sort of the shuffled order with its rebuild {resort_s:.3} s, a rebuild alone {rebuild_s:.3} s (1 thread)",
         kept.index_spread(),
         resorted.index_spread()
     );
     group.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
     group.throughput(Throughput::Elements(n as u64));
-    for (name, sim) in [("kept", &mut kept), ("resorted", &mut resorted)] {
+    for (name, sim) in [("kept", &mut kept), ("resorted", &mut resorted), ("setup_order", &mut set_up_order)] {
         for (threads, pool) in &pools {
             group.bench_function(BenchmarkId::new(format!("{name}_{threads}thread"), label), |b| {
                 b.iter(|| pool.install(|| sim.step(f64::INFINITY).unwrap()))

@@ -69,7 +69,9 @@ pub struct Simulation<const D: usize> {
     pub rebuilds: u64,
     /// Number of re-sorts into spatial order so far (see [`Simulation::resort`]).
     pub resorts: u64,
-    /// Current index of the real particle of each id (`particles.id` inverted).
+    /// Current index of the real particle of each id (`particles.id` inverted); empty until
+    /// the first permutation (id = index), which saves its 4 B per particle in runs that
+    /// never re-sort.
     index_of_id: Vec<u32>,
     /// [`Simulation::index_spread`] of the lists of the last rebuild.
     index_spread: f64,
@@ -236,7 +238,7 @@ impl<const D: usize> Simulation<D> {
             rebuild_position: Vec::new(),
             rebuilds: 0,
             resorts: 0,
-            index_of_id: (0..n_real as u32).collect(),
+            index_of_id: Vec::new(),
             index_spread: 0.0,
             spread_reference: 0.0,
             resorted_since_measure: false,
@@ -388,7 +390,7 @@ impl<const D: usize> Simulation<D> {
     /// Current index of the real particle with creation index `id` (`particles.id`): the way
     /// to follow a particle (a probe, a test) across re-sorts.
     pub fn index_of_id(&self, id: u32) -> usize {
-        self.index_of_id[id as usize] as usize
+        if self.index_of_id.is_empty() { id as usize } else { self.index_of_id[id as usize] as usize }
     }
 
     /// Re-sorts the real particles into spatial order now and rebuilds the neighbours (a
@@ -474,6 +476,7 @@ impl<const D: usize> Simulation<D> {
                 *v = order.iter().map(|&k| v[k as usize]).collect();
             }
         }
+        self.index_of_id.resize(n, 0);
         for (k, &id) in self.particles.id.iter().enumerate() {
             self.index_of_id[id as usize] = k as u32;
         }
@@ -876,8 +879,9 @@ impl<const D: usize> Simulation<D> {
 /// last re-sort (or of the set-up order). A lattice under small deformation keeps its
 /// neighbours, so its spread stays within a few per cent and it never re-sorts (its results
 /// stay bit for bit those of `off`); doubling means each particle's neighbours are read from
-/// twice the memory span, i.e. whole neighbourhoods have mixed, and a re-sort (about the cost
-/// of one neighbour rebuild, which happens every few to tens of steps) pays back within steps.
+/// twice the memory span, i.e. whole neighbourhoods have mixed, and a re-sort (measured: less
+/// than one neighbour rebuild, which happens every few to tens of steps; a random order steps
+/// 3–4× slower than a sorted one at 100 k) pays back within a step or two.
 pub const RESORT_SPREAD_GROWTH: f64 = 2.0;
 
 /// ... and past this many particles (mean |i − j|): at ~1 kB of state per particle, a spread
@@ -888,7 +892,11 @@ pub const RESORT_MIN_SPREAD: f64 = 1024.0;
 /// Z-order (Morton) key of each position's cell in a grid of cell size `cell` (m) anchored at
 /// the bounding box of the finite positions: 21 bits per axis in 3D, 32 in 2D (cell
 /// coordinates beyond are clamped, as is a non-finite position). Particles close in space get
-/// close keys, in every direction at once.
+/// close keys, in every direction at once, at every scale: the locality of the order does not
+/// depend on the body's shape or size, where a row-by-row (lexicographic) cell order reads each
+/// particle's neighbours from a window of a whole cross-section of the body. (Measured on the
+/// 100 k and 1 M bench cubes, a lexicographic cell order steps 0–10 % faster than this one,
+/// as fast as the set-up order — within the noise of the shared machine; BENCHMARKS.md.)
 pub fn spatial_keys<const D: usize>(positions: &[Vector<D>], cell: f64) -> Vec<u64> {
     let bits = 64 / D as u32;
     let max = (1u64 << bits.min(32)) - 1;
