@@ -482,8 +482,9 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Rebuilds ghosts and neighbour lists now (benchmarks; the step rebuilds by itself when
-    /// a particle has moved more than half the skin).
+    /// Rebuilds ghosts and neighbour lists now, re-sorting first if `sph.reorder` says so
+    /// (benchmarks, tests; the step rebuilds by itself when a particle has moved more than
+    /// half the skin).
     /// Under the total-Lagrangian formulation the neighbours are fixed and this does nothing.
     pub fn force_neighbour_rebuild(&mut self) {
         if self.total_lagrangian.is_some() {
@@ -928,4 +929,32 @@ pub fn deterministic_sum(values: &[f64]) -> f64 {
     const BLOCK: usize = 4096;
     let blocks: Vec<f64> = values.par_chunks(BLOCK).map(|c| c.iter().sum::<f64>()).collect();
     blocks.iter().sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cells of a 4 × 4 grid get their Z-order index: x in the even bits, y in the odd ones.
+    #[test]
+    fn spatial_keys_are_the_z_order_of_the_cells() {
+        let cell = 0.5;
+        let mut points = Vec::new();
+        for y in 0..4 {
+            for x in 0..4 {
+                // The grid is anchored at the lowest point; all coordinates exact in binary.
+                points.push(Vector::<2>::new(0.25 + cell * x as f64, 0.25 + cell * y as f64));
+            }
+        }
+        let keys = spatial_keys(&points, cell);
+        let expect = [0u64, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15];
+        assert_eq!(keys, expect);
+        // 3D: the axes interleave x, y, z from the lowest bit.
+        let p3 = [Vector::<3>::zeros(), Vector::<3>::new(1.0, 0.0, 0.0), Vector::<3>::new(0.0, 1.0, 0.0), Vector::<3>::new(0.0, 0.0, 1.0), Vector::<3>::new(2.0, 2.0, 2.0)];
+        assert_eq!(spatial_keys(&p3, 1.0), vec![0, 1, 2, 4, 0b111000]);
+        // A non-finite position is clamped, not a panic.
+        let bad = [Vector::<3>::zeros(), Vector::<3>::new(f64::NAN, f64::INFINITY, -1.0)];
+        let k = spatial_keys(&bad, 1.0);
+        assert_eq!(k[0], 0);
+    }
 }
