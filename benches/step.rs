@@ -84,19 +84,6 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-/// A fixed pseudo-random permutation of 0..n (xorshift Fisher–Yates).
-fn shuffled_order(n: usize) -> Vec<u32> {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    for k in (1..n).rev() {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        order.swap(k, (seed % (k as u64 + 1)) as usize);
-    }
-    order
-}
-
 fn shuffled(c: &mut Criterion) {
     let pools: Vec<(usize, rayon::ThreadPool)> =
         [1, 2].iter().map(|&t| (t, rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap())).collect();
@@ -108,7 +95,7 @@ fn shuffled(c: &mut Criterion) {
     let mut kept = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
     let n = kept.n_real;
     let set_up = kept.index_spread();
-    let order = shuffled_order(n);
+    let order = sphsolid::particles::pseudo_random_permutation(n, 0x2545_f491_4f6c_dd1d);
     pools[1].1.install(|| kept.permute_particles(&order));
     let mut resorted = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
     pools[1].1.install(|| resorted.permute_particles(&order));

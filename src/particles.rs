@@ -210,24 +210,26 @@ pub fn apply_cycles<T: Copy>(v: &mut [T], cycles: &[u32]) {
     }
 }
 
+/// A fixed pseudo-random permutation of `0..n` from `seed` (xorshift64 Fisher–Yates): the
+/// poor order of the re-sort tests and benchmarks, the same on every machine.
+pub fn pseudo_random_permutation(n: usize, seed: u64) -> Vec<u32> {
+    let mut state = seed.max(1);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    for k in (1..n).rev() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        order.swap(k, (state % (k as u64 + 1)) as usize);
+    }
+    order
+}
+
 /// Index range of each body's particles.
 pub type BodyRange = Range<usize>;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A fixed pseudo-random permutation of 0..n (xorshift Fisher–Yates).
-    fn shuffled(n: usize, mut seed: u64) -> Vec<u32> {
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        for k in (1..n).rev() {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            order.swap(k, (seed % (k as u64 + 1)) as usize);
-        }
-        order
-    }
 
     #[test]
     fn permute_moves_every_field_with_its_particle() {
@@ -240,7 +242,7 @@ mod tests {
         p.artificial_stress = (0..100).map(|i| Matrix::<3>::identity() * i as f64).collect();
         for seed in [1u64, 7, 12345] {
             let before = p.clone();
-            let order = shuffled(100, seed);
+            let order = pseudo_random_permutation(100, seed);
             p.permute(&order);
             for k in 0..100 {
                 let o = order[k] as usize;

@@ -34,17 +34,12 @@ fn run(sim: &mut Simulation<3>, steps: usize, every: usize) {
     }
 }
 
-/// A fixed pseudo-random permutation that keeps each body's range (xorshift Fisher–Yates).
-fn shuffle_within_bodies(sim: &Simulation<3>, mut seed: u64) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..sim.n_real as u32).collect();
-    for b in &sim.bodies {
-        let r = &mut order[b.range.clone()];
-        for k in (1..r.len()).rev() {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            r.swap(k, (seed % (k as u64 + 1)) as usize);
-        }
+/// A fixed pseudo-random permutation that keeps each body's range.
+fn shuffle_within_bodies(sim: &Simulation<3>, seed: u64) -> Vec<u32> {
+    let mut order = Vec::with_capacity(sim.n_real);
+    for (k, b) in sim.bodies.iter().enumerate() {
+        let local = sphsolid::particles::pseudo_random_permutation(b.range.len(), seed + k as u64);
+        order.extend(local.iter().map(|&i| b.range.start as u32 + i));
     }
     order
 }
