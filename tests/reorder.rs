@@ -25,7 +25,7 @@ fn collision(reorder: Reorder) -> Scene {
 
 /// Steps `steps` times, forcing a neighbour rebuild (and so, with `always`, a re-sort) every
 /// `every` steps on top of the skin's own rebuilds.
-fn run(sim: &mut Simulation<3>, steps: usize, every: usize) {
+fn run<const D: usize>(sim: &mut Simulation<D>, steps: usize, every: usize) {
     for k in 1..=steps {
         sim.step(f64::INFINITY).unwrap();
         if k % every == 0 {
@@ -35,7 +35,7 @@ fn run(sim: &mut Simulation<3>, steps: usize, every: usize) {
 }
 
 /// A fixed pseudo-random permutation that keeps each body's range.
-fn shuffle_within_bodies(sim: &Simulation<3>, seed: u64) -> Vec<u32> {
+fn shuffle_within_bodies<const D: usize>(sim: &Simulation<D>, seed: u64) -> Vec<u32> {
     let mut order = Vec::with_capacity(sim.n_real);
     for (k, b) in sim.bodies.iter().enumerate() {
         let local = sphsolid::particles::pseudo_random_permutation(b.range.len(), seed + k as u64);
@@ -46,7 +46,7 @@ fn shuffle_within_bodies(sim: &Simulation<3>, seed: u64) -> Vec<u32> {
 
 /// Largest per-id difference between two runs of the same scene, relative to the largest
 /// magnitude of each field: (position, velocity, stress, ε̄p).
-fn per_id_difference(a: &Simulation<3>, b: &Simulation<3>) -> [f64; 4] {
+fn per_id_difference<const D: usize>(a: &Simulation<D>, b: &Simulation<D>) -> [f64; 4] {
     assert_eq!(a.n_real, b.n_real);
     let n = a.n_real;
     let (pa, pb) = (&a.particles, &b.particles);
@@ -76,21 +76,22 @@ fn per_id_difference(a: &Simulation<3>, b: &Simulation<3>) -> [f64; 4] {
 }
 
 /// Asserts two runs agree per id to round-off (1e-12 of each field's scale), energies included.
-fn assert_round_off(what: &str, a: &mut Simulation<3>, b: &mut Simulation<3>) {
+fn assert_round_off<const D: usize>(what: &str, a: &mut Simulation<D>, b: &mut Simulation<D>) {
     let d = per_id_difference(a, b);
     let (ea, eb) = (a.energy_report(), b.energy_report());
     let balance = (ea.balance_error - eb.balance_error).abs();
     let strain = relative_error(eb.strain_energy, ea.strain_energy);
-    let plastic = relative_error(eb.plastic_dissipation, ea.plastic_dissipation);
+    let plastic = relative_error(eb.plastic_dissipation, ea.plastic_dissipation).min((eb.plastic_dissipation - ea.plastic_dissipation).abs());
+    let contact = relative_error(eb.contact_energy, ea.contact_energy).min((eb.contact_energy - ea.contact_energy).abs());
     eprintln!(
-        "{what}: per-id differences x {:.1e}, v {:.1e}, σ {:.1e}, ε̄p {:.1e}; strain energy {strain:.1e}, plastic {plastic:.1e}, balance error {:.6e} vs {:.6e}",
+        "{what}: per-id differences x {:.1e}, v {:.1e}, σ {:.1e}, ε̄p {:.1e}; strain energy {strain:.1e}, plastic {plastic:.1e}, contact {contact:.1e}, balance error {:.6e} vs {:.6e}",
         d[0], d[1], d[2], d[3], ea.balance_error, eb.balance_error
     );
-    assert!(ea.plastic_dissipation > 0.0, "{what}: the block never yielded");
+    assert!(ea.strain_energy > 0.0, "{what}: nothing deformed");
     for (k, name) in ["position", "velocity", "stress", "eqps"].iter().enumerate() {
         assert!(d[k] <= 1e-12, "{what}: {name} differs by {:e} of its scale", d[k]);
     }
-    assert!(strain <= 1e-12 && plastic <= 1e-12 && balance <= 1e-12, "{what}: energies differ");
+    assert!(strain <= 1e-12 && plastic <= 1e-12 && contact <= 1e-12 && balance <= 1e-12, "{what}: energies differ");
 }
 
 /// (a) `off` vs `always` (a re-sort at set-up and at every rebuild): the same physics. (Here
@@ -104,6 +105,7 @@ fn off_and_always_agree_per_id_to_round_off() {
     assert!(always.particles.id.iter().enumerate().any(|(i, &id)| i != id as usize), "the set-up re-sort left the order unchanged");
     run(&mut off, 300, 25);
     run(&mut always, 300, 25);
+    assert!(off.energy_report().plastic_dissipation > 0.0, "the block never yielded");
     assert_eq!(off.resorts, 0);
     assert_eq!(always.resorts, always.rebuilds, "always re-sorts at every rebuild");
     assert!(always.rebuilds >= 12, "{} rebuilds", always.rebuilds);
@@ -136,6 +138,59 @@ fn a_shuffled_start_gives_the_same_results_and_a_resort_restores_the_order() {
     run(&mut plain, 50, 25);
     run(&mut shuffled, 50, 25);
     assert_round_off("after the re-sort", &mut plain, &mut shuffled);
+}
+
+/// (a, b) with mirror ghosts (the quarter head-on collision: symmetry planes x, y: a shuffled
+/// start re-sorted at every rebuild against the set-up order kept) and in 2D with penalty
+/// contact (two blocks, per-particle contact energy: a shuffled order kept against re-sorts).
+#[test]
+fn ghosts_and_2d_agree_per_id_when_shuffled_and_resorted() {
+    let load = |name: &str, reorder: Reorder| {
+        let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap();
+        s.sph.reorder = reorder;
+        s
+    };
+    let mut quarter = load("paper_headon_collision_quarter.toml", Reorder::Off);
+    quarter.bodies[1].initial_velocity = scene::InitialVelocity::Uniform([0.0, 0.0, -20.0]);
+    let mut off = Simulation::<3>::new(&quarter).unwrap();
+    quarter.sph.reorder = Reorder::Always;
+    let mut always = Simulation::<3>::new(&quarter).unwrap();
+    always.permute_particles(&shuffle_within_bodies(&always, 99));
+    assert!(always.particles.len() > always.n_real, "no ghosts");
+    run(&mut off, 200, 20);
+    run(&mut always, 200, 20);
+    assert!(always.resorts >= 10);
+    assert_round_off("quarter model with ghosts", &mut off, &mut always);
+
+    // In 2D the blocks move rigidly until they meet (every sum is exactly zero), so the
+    // shuffled order is kept throughout (`off`) against re-sorts at every rebuild.
+    let mut off = Simulation::<2>::new(&load("two_blocks_2d.toml", Reorder::Off)).unwrap();
+    off.permute_particles(&shuffle_within_bodies(&off, 7));
+    let mut always = Simulation::<2>::new(&load("two_blocks_2d.toml", Reorder::Always)).unwrap();
+    // To the scene's end: the blocks meet, touch and part.
+    let mut touched = 0.0f64;
+    while off.time < 6.0e-5 {
+        run(&mut off, 20, 20);
+        run(&mut always, 20, 20);
+        touched = touched.max(off.energy_report().contact_energy);
+        always.energy_report(); // (the balance error is relative to the largest energy reported)
+    }
+    assert!(touched > 0.0, "the blocks never met");
+    assert!(always.resorts >= 10 && off.resorts == 0);
+    assert_round_off("2D blocks, penalty contact", &mut off, &mut always);
+}
+
+/// Under the total-Lagrangian formulation the reference neighbours are held by index: no
+/// re-sort, whatever is asked.
+#[test]
+fn total_lagrangian_never_resorts() {
+    let mut s = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/oscillating_plate.toml")).unwrap();
+    s.bodies[0].spacing = 0.004;
+    let mut sim = Simulation::<2>::new(&s).unwrap();
+    sim.resort();
+    run(&mut sim, 20, 5);
+    assert_eq!(sim.resorts, 0);
+    assert!(sim.particles.id.iter().enumerate().all(|(i, &id)| i == id as usize));
 }
 
 /// (c) Re-sorting at every rebuild, 1 and 2 threads give the same bits (the order is a
