@@ -244,8 +244,8 @@ mod tests {
             let before = p.clone();
             let order = pseudo_random_permutation(100, seed);
             p.permute(&order);
-            for k in 0..100 {
-                let o = order[k] as usize;
+            for (k, &o) in order.iter().enumerate() {
+                let o = o as usize;
                 assert_eq!(p.id[k], before.id[o]);
                 assert_eq!(p.position[k], before.position[o]);
                 assert_eq!(p.velocity[k], before.velocity[o]);

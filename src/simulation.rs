@@ -452,8 +452,7 @@ impl<const D: usize> Simulation<D> {
         let n = self.n_real;
         debug_assert_eq!(self.particles.len(), n);
         self.particles.permute(order);
-        let gather = |old: &[bool]| -> Vec<bool> { order.iter().map(|&k| old[k as usize]).collect() };
-        self.damped = gather(&self.damped);
+        self.damped = gathered(&self.damped, order);
         for b in self.bodies.iter_mut().filter(|b| !b.plastic.is_empty()) {
             let start = b.range.start;
             b.plastic = b.range.clone().map(|k| b.plastic[order[k] as usize - start]).collect();
@@ -469,11 +468,11 @@ impl<const D: usize> Simulation<D> {
             f.particle = new_index[f.particle] as usize;
         }
         if self.rebuild_position.len() == n {
-            self.rebuild_position = order.iter().map(|&k| self.rebuild_position[k as usize]).collect();
+            self.rebuild_position = gathered(&self.rebuild_position, order);
         }
         for v in [&mut self.force_work.numerical_power, &mut self.force_work.contact_energy] {
             if v.len() == n {
-                *v = order.iter().map(|&k| v[k as usize]).collect();
+                *v = gathered(v, order);
             }
         }
         self.index_of_id.resize(n, 0);
@@ -874,6 +873,12 @@ impl<const D: usize> Simulation<D> {
         let b = &self.bodies[self.particles.body[i] as usize];
         if b.plastic.is_empty() { PlasticPoint::default() } else { b.plastic[i - b.range.start] }
     }
+}
+
+/// `v` reordered by `order` (new k = old `order[k]`), for the solver's arrays outside
+/// `Particles` (a re-sort is rare: a copy is fine there).
+fn gathered<T: Copy>(v: &[T], order: &[u32]) -> Vec<T> {
+    order.iter().map(|&k| v[k as usize]).collect()
 }
 
 /// `auto` re-sorts when the index spread has grown past this factor of its value after the
