@@ -887,7 +887,7 @@ fn gathered<T: Copy>(v: &[T], order: &[u32]) -> Vec<T> {
 /// stay bit for bit those of `off`); doubling means each particle's neighbours are read from
 /// twice the memory span, i.e. whole neighbourhoods have mixed, and a re-sort (measured: less
 /// than one neighbour rebuild, which happens every few to tens of steps; a random order steps
-/// 3–4× slower than a sorted one at 100 k) pays back within a step or two.
+/// 2.6–4× slower than a sorted one at 100 k) pays back within a step or two.
 pub const RESORT_SPREAD_GROWTH: f64 = 2.0;
 
 /// ... and past this many particles (mean |i − j|): at ~1 kB of state per particle, a spread
