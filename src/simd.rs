@@ -189,6 +189,36 @@ pub mod avx512 {
         y
     }
 
+    /// Monaghan's Π_IJ on 8 lanes (`forces::MonaghanViscosity::pi`) from vx = v_IJ·x_IJ, r²
+    /// and the pair's densities and sound speeds; zero except in the lanes of `valid` that
+    /// approach (vx < 0).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    unsafe fn monaghan_pi(
+        vx: __m512d,
+        r2: __m512d,
+        rho_i: __m512d,
+        rho_j: __m512d,
+        c_i: __m512d,
+        c_j: __m512d,
+        valid: __mmask8,
+        v: &ViscConsts,
+    ) -> __m512d {
+        let half = _mm512_set1_pd(0.5);
+        let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
+        let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, rho_j));
+        let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, c_j));
+        // One reciprocal for 1/q and 1/ρ̄.
+        let inv = recip(_mm512_mul_pd(q, rb));
+        let inv_rb = _mm512_mul_pd(q, inv);
+        let inv_q = _mm512_mul_pd(rb, inv);
+        let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
+        // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
+        let pi = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
+        let approaching = valid & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, _mm512_setzero_pd());
+        _mm512_maskz_mov_pd(approaching, pi)
+    }
+
     /// Transposes 8 rows of 8 f64 (row l = lane l's record) into 8 columns (column q = field q
     /// of the 8 lanes).
     #[inline(always)]
@@ -531,7 +561,6 @@ pub mod avx512 {
         let mut gsum = [zero; D];
         let mut num = [zero; D];
         let inv_h = _mm512_set1_pd(k.inv_h);
-        let half = _mm512_set1_pd(0.5);
         let mut c = 0;
         while c < list.len() {
             let j = block_indices(list, c, i);
@@ -558,18 +587,7 @@ pub mod avx512 {
                     let vij = _mm512_sub_pd(vi[a], f[D + a]);
                     vx = _mm512_fmadd_pd(vij, dx[a], vx);
                 }
-                let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
-                let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, f[2 * D + 1]));
-                let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, cj));
-                // One reciprocal for 1/q and 1/ρ̄.
-                let inv = recip(_mm512_mul_pd(q, rb));
-                let inv_rb = _mm512_mul_pd(q, inv);
-                let inv_q = _mm512_mul_pd(rb, inv);
-                let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
-                // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
-                let p = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
-                let approaching = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, zero);
-                _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(p, f[2 * D]))
+                _mm512_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, 0xff, v), f[2 * D])
             } else {
                 zero
             };
@@ -748,7 +766,6 @@ pub mod avx512 {
         let rho_i = _mm512_set1_pd(*p.density.add(i));
         let c_i = _mm512_set1_pd(*p.sound.add(i));
         let half_hg = _mm512_set1_pd(0.5 * hg_modulus);
-        let half = _mm512_set1_pd(0.5);
         let (mut acc, mut gsum, mut f_num, mut a_visc) = ([zero; D], [zero; D], [zero; D], [zero; D]);
         let mut c = 0;
         while c < list.len() {
@@ -811,16 +828,8 @@ pub mod avx512 {
                     let vij = _mm512_sub_pd(vi[a], gather(idd, p.velocity.add(a)));
                     vx = _mm512_fmadd_pd(vij, x_ij[a], vx);
                 }
-                let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
-                let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, gather(idx, p.density)));
-                let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, gather(idx, p.sound)));
-                let inv = recip(_mm512_mul_pd(q, rb));
-                let inv_rb = _mm512_mul_pd(q, inv);
-                let inv_q = _mm512_mul_pd(rb, inv);
-                let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
-                let pi = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
-                let approaching = valid & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, zero);
-                let mpi = _mm512_maskz_mov_pd(approaching, _mm512_mul_pd(gather(idx, p.mass), pi));
+                let pi = monaghan_pi(vx, r2, rho_i, gather(idx, p.density), c_i, gather(idx, p.sound), valid, v);
+                let mpi = _mm512_mul_pd(gather(idx, p.mass), pi);
                 for a in 0..D {
                     a_visc[a] = _mm512_fnmadd_pd(g[a], mpi, a_visc[a]);
                 }
