@@ -44,17 +44,15 @@ pub fn velocity_gradient<const D: usize>(
     let NeighbourList { offsets, indices, active, kernel_factor } = neighbours;
     active.resize(n_real, 0);
     // Kernel factors for the momentum pass, only where they stay in the core's cache.
-    let cache = fast
-        && position.len() <= crate::forces::packed_x_max_particles()
-        && indices.len() * std::mem::size_of::<f64>() <= KERNEL_FACTOR_CACHE_BYTES;
+    let cache = fast && indices.len() * std::mem::size_of::<f64>() <= KERNEL_FACTOR_CACHE_BYTES;
     if cache {
         kernel_factor.resize(indices.len(), 0.0);
     } else {
         *kernel_factor = Vec::new();
     }
     let offsets = &offsets[..];
-    let lists = ListsPtr(indices.as_mut_ptr());
-    let factors = FactorsPtr(if cache { kernel_factor.as_mut_ptr() } else { std::ptr::null_mut() });
+    let lists = DisjointPtr(indices.as_mut_ptr());
+    let factors = DisjointPtr(if cache { kernel_factor.as_mut_ptr() } else { std::ptr::null_mut() });
     velocity_gradient[..n_real]
         .par_iter_mut()
         .zip(density_rate[..n_real].par_iter_mut())
@@ -64,7 +62,7 @@ pub fn velocity_gradient<const D: usize>(
         .for_each(|(i, (((l_out, rho_rate), b_out), n_active))| {
             // SAFETY: particle i's list is indices[offsets[i]..offsets[i + 1]]; the ranges of
             // different particles are disjoint, so each closure call owns its slice.
-            let list = unsafe { std::slice::from_raw_parts_mut(lists.get().add(offsets[i]), offsets[i + 1] - offsets[i]) };
+            let list = unsafe { std::slice::from_raw_parts_mut(lists.at(offsets[i]), offsets[i + 1] - offsets[i]) };
             let cache = factors.at(offsets[i]);
             let (mut l, m, drho) = if fast {
                 let (l, m, drho, n) = fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts);
@@ -217,30 +215,17 @@ fn invert_symmetric_well_conditioned<const D: usize>(m: &Matrix<D>) -> Option<Ma
     }
 }
 
-/// The neighbour lists' index array, shared by the parallel loop: each particle writes only
-/// its own list.
-struct ListsPtr(*mut u32);
-// SAFETY: used only to form disjoint per-particle slices (see `velocity_gradient`).
-unsafe impl Send for ListsPtr {}
-unsafe impl Sync for ListsPtr {}
-impl ListsPtr {
+/// A per-pair array (the lists' indices, the kernel factors; or null) shared by the parallel
+/// loop: each particle writes only the entries of its own list.
+struct DisjointPtr<T>(*mut T);
+// SAFETY: used only to form disjoint per-particle ranges (see `velocity_gradient`).
+unsafe impl<T> Send for DisjointPtr<T> {}
+unsafe impl<T> Sync for DisjointPtr<T> {}
+impl<T> DisjointPtr<T> {
+    /// The entries from `offset` (a list start) on, or null.
     #[inline]
-    fn get(&self) -> *mut u32 {
-        self.0
-    }
-}
-
-/// The kernel-factor array of the lists (or null), shared like [`ListsPtr`].
-struct FactorsPtr(*mut f64);
-// SAFETY: as for `ListsPtr`: each particle writes only its own list's entries.
-unsafe impl Send for FactorsPtr {}
-unsafe impl Sync for FactorsPtr {}
-impl FactorsPtr {
-    /// The entries from `offset` on, or null.
-    #[inline]
-    fn at(&self, offset: usize) -> *mut f64 {
-        // SAFETY: `offset` is a list start, inside the array (resized to the lists' length).
-        if self.0.is_null() { self.0 } else { unsafe { self.0.add(offset) } }
+    fn at(&self, offset: usize) -> *mut T {
+        if self.0.is_null() { self.0 } else { self.0.wrapping_add(offset) }
     }
 }
 

@@ -278,6 +278,27 @@ pub mod avx512 {
         transpose8(rows)
     }
 
+    /// The lanes of the block starting at entry `c` of an `n`-entry list that hold entries.
+    #[inline(always)]
+    fn tail_mask(n: usize, c: usize) -> __mmask8 {
+        if n - c >= 8 { 0xff } else { ((1u32 << (n - c)) - 1) as u8 }
+    }
+
+    /// (X_I g + s)_a for the column-major D×D factor X_I at `factor` + i·D²: the momentum
+    /// loops sum Σ w_J (X_I + X_J)·g as X_I Σ w_J g + Σ w_J X_J g and apply X_I once here.
+    #[inline(always)]
+    unsafe fn own_factor_applied<const D: usize>(factor: *const f64, i: usize, g: &[f64], s: &[f64]) -> [f64; D] {
+        let mut out = [0.0; D];
+        for a in 0..D {
+            let mut xi_g = 0.0;
+            for b in 0..D {
+                xi_g += *factor.add(i * D * D + b * D + a) * g[b];
+            }
+            out[a] = xi_g + s[a];
+        }
+        out
+    }
+
     /// Lane sums of 8 vectors by a fixed tree: lane k of the result is the sum of v[k]'s lanes.
     #[inline(always)]
     unsafe fn reduce8(v: &[__m512d; 8]) -> __m512d {
@@ -366,7 +387,7 @@ pub mod avx512 {
         while c < n {
             let j = block_indices(list, c, i);
             let f = load_rows(rec, &j);
-            let lanes: __mmask8 = if n - c >= 8 { 0xff } else { ((1u32 << (n - c)) - 1) as u8 };
+            let lanes = tail_mask(n, c);
             c += 8;
             let (dx, r2) = separation::<D>(&xi, &f);
             let mask = active(r2, k);
@@ -495,7 +516,7 @@ pub mod avx512 {
         let mut q = 0usize;
         let mut t = 0usize;
         while t < n {
-            let lanes: __mmask8 = if n - t >= 8 { 0xff } else { ((1u32 << (n - t)) - 1) as u8 };
+            let lanes = tail_mask(n, t);
             let mut d2 = _mm512_setzero_pd();
             for a in 0..D {
                 let c = _mm512_maskz_loadu_pd(lanes, coords[a].as_ptr().add(t));
@@ -564,7 +585,7 @@ pub mod avx512 {
         let mut c = 0;
         while c < list.len() {
             let j = block_indices(list, c, i);
-            let lanes: __mmask8 = if list.len() - c >= 8 { 0xff } else { ((1u32 << (list.len() - c)) - 1) as u8 };
+            let lanes = tail_mask(list.len(), c);
             let cached_fk = if CACHED { _mm512_maskz_loadu_pd(lanes, cache.add(c)) } else { zero };
             c += 8;
             let f = load_rows(rec, &j);
@@ -572,12 +593,7 @@ pub mod avx512 {
             let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
             let (dx, r2) = separation::<D>(&xi, &f);
             // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
-            // Index × D² by shifts (a 32-bit multiply has 10 cycles of latency).
-            let idf = match D {
-                3 => _mm256_add_epi32(_mm256_slli_epi32::<3>(idx), idx),
-                2 => _mm256_slli_epi32::<2>(idx),
-                _ => idx,
-            };
+            let idf = scaled(idx, D * D);
             let x_entry = |t: usize| if XREC && t < 8 { g[t] } else { gather(idf, factor.add(t)) };
             let wj = if XREC && D * D < 8 { g[D * D] } else { gather(idx, weight) };
             let pi = if VISC {
@@ -621,16 +637,8 @@ pub mod avx512 {
             vs[2 * D + a] = num[a];
         }
         let s = reduce_all(&vs, 3 * D);
-        let mut ao = [0.0; D];
-        let mut no = [0.0; D];
-        for a in 0..D {
-            let mut xi_g = 0.0;
-            for b in 0..D {
-                xi_g += *factor.add(i * D * D + b * D + a) * s[D + b];
-            }
-            ao[a] = xi_g + s[a];
-            no[a] = s[2 * D + a];
-        }
+        let ao = own_factor_applied::<D>(factor, i, &s[D..2 * D], &s[..D]);
+        let no: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
         (ao, no)
     }
 
@@ -638,13 +646,13 @@ pub mod avx512 {
     /// mask of the real lanes.
     #[inline(always)]
     unsafe fn block_index_vector(list: &[u32], c: usize, i: usize) -> (__m256i, __mmask8) {
-        let n = list.len();
-        let lanes: __mmask8 = if n - c >= 8 { 0xff } else { ((1u32 << (n - c)) - 1) as u8 };
+        let lanes = tail_mask(list.len(), c);
         let idx = _mm256_mask_loadu_epi32(_mm256_set1_epi32(i as i32), lanes, list.as_ptr().add(c) as *const i32);
         (idx, lanes)
     }
 
-    /// Index × `k` for the gathers of per-particle arrays with k ≤ 9 values per particle.
+    /// Index × `k` for the gathers of per-particle arrays with k values per particle, by
+    /// shifts for the k of D ≤ 3 (a 32-bit multiply has 10 cycles of latency).
     #[inline(always)]
     unsafe fn scaled(idx: __m256i, k: usize) -> __m256i {
         match k {
@@ -843,16 +851,9 @@ pub mod avx512 {
             vs[3 * D + a] = a_visc[a];
         }
         let s = reduce_all(&vs, 4 * D);
-        let (mut st, mut hg, mut av) = ([0.0; D], [0.0; D], [0.0; D]);
-        for a in 0..D {
-            let mut xi_g = 0.0;
-            for b in 0..D {
-                xi_g += *p.factor.add(i * D * D + b * D + a) * s[D + b];
-            }
-            st[a] = xi_g + s[a];
-            hg[a] = s[2 * D + a];
-            av[a] = s[3 * D + a];
-        }
+        let st = own_factor_applied::<D>(p.factor, i, &s[D..2 * D], &s[..D]);
+        let hg: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
+        let av: [f64; D] = std::array::from_fn(|a| s[3 * D + a]);
         (st, hg, av)
     }
 }

@@ -151,9 +151,8 @@ pub const PACKED_X_MAX_PARTICLES: usize = 1 << 19;
 
 static PACKED_X_MAX: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(PACKED_X_MAX_PARTICLES);
 
-/// Sets, for the whole process, the largest particle count whose X are packed and whose
-/// kernel factors are kept between the passes (0: never, as `tests/optimised_step.rs` does to
-/// check those loops too).
+/// Sets, for the whole process, the largest particle count whose X are packed (0: always
+/// gather, as `tests/optimised_step.rs` does to check that loop too).
 pub fn set_packed_x_max_particles(n: usize) {
     PACKED_X_MAX.store(n, std::sync::atomic::Ordering::Relaxed);
 }
