@@ -16,7 +16,8 @@
 //!
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
 //! up); `cargo bench --bench step -- shuffled` for the shuffled group alone.
-//! `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops.
+//! `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops (the bench passes it to
+//! each simulation as its backend).
 
 #[path = "common/bench_scene.rs"]
 mod bench_scene;
@@ -24,10 +25,18 @@ mod bench_scene;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput};
 use sphsolid::neighbours::CellGrid;
 use sphsolid::scene::Scene;
+use sphsolid::simd::Backend;
+use sphsolid::simulation::SimulationOptions;
 use sphsolid::Simulation;
 use std::time::Duration;
 
 /// The bench_3d scene resized to a cube of `side` particles, run without output.
+/// The simulation options of the bench: the plain loops with `SPHSOLID_PLAIN_LOOPS=1`.
+fn options() -> SimulationOptions {
+    let plain = std::env::var("SPHSOLID_PLAIN_LOOPS").is_ok_and(|v| !v.is_empty() && v != "0");
+    SimulationOptions { backend: if plain { Backend::Plain } else { Backend::Auto }, ..SimulationOptions::default() }
+}
+
 fn scene(side: usize) -> Scene {
     let mut s = bench_scene::bench_cube(side);
     s.run.end_time = 1.0;
@@ -49,14 +58,14 @@ fn step(c: &mut Criterion) {
     group.sampling_mode(SamplingMode::Flat);
     for (side, label) in [(22usize, "10k"), (47, "100k"), (100, "1M")] {
         let sc = scene(side);
-        let mut sim = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
-        let n = sim.n_real;
-        let h = sim.kernel.support_radius;
-        let inside = CellGrid::build(&sim.particles.position, h).neighbour_list(&sim.particles.position, h).mean_count();
+        let mut sim = pools[1].1.install(|| Simulation::<3>::with_options(&sc, options()).unwrap());
+        let n = sim.n_real();
+        let h = sim.kernel().support_radius;
+        let inside = CellGrid::build(&sim.particles().position, h).neighbour_list(&sim.particles().position, h).mean_count();
         eprintln!(
-            "step {label}: {n} particles, mean neighbours {inside:.1} within h, {:.1} within h·(1 + skin); vectorised loops: {}",
+            "step {label}: {n} particles, mean neighbours {inside:.1} within h, {:.1} within h·(1 + skin); pair loops: {}",
             sim.mean_neighbours(),
-            sphsolid::simd::enabled()
+            sim.backend().name()
         );
         let (samples, time) = if side >= 100 { (10, 8) } else { (10, 4) };
         group.sample_size(samples).measurement_time(Duration::from_secs(time)).warm_up_time(Duration::from_secs(1));
@@ -76,8 +85,8 @@ fn step(c: &mut Criterion) {
                 "step {label}: peak resident memory {:.0} MB = {:.0} bytes per particle ({} steps, {} rebuilds so far)",
                 peak as f64 / 1e6,
                 peak as f64 / n as f64,
-                sim.steps,
-                sim.rebuilds
+                sim.steps(),
+                sim.rebuilds()
             );
         }
     }
@@ -92,12 +101,12 @@ fn shuffled(c: &mut Criterion) {
     let (side, label) = (47usize, "100k");
     let mut sc = scene(side);
     sc.sph.reorder = sphsolid::scene::Reorder::Off;
-    let mut kept = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
-    let n = kept.n_real;
+    let mut kept = pools[1].1.install(|| Simulation::<3>::with_options(&sc, options()).unwrap());
+    let n = kept.n_real();
     let set_up = kept.index_spread();
     let order = sphsolid::particles::pseudo_random_permutation(n, 0x2545_f491_4f6c_dd1d);
     pools[1].1.install(|| kept.permute_particles(&order));
-    let mut resorted = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
+    let mut resorted = pools[1].1.install(|| Simulation::<3>::with_options(&sc, options()).unwrap());
     pools[1].1.install(|| resorted.permute_particles(&order));
     let t0 = std::time::Instant::now();
     pools[0].1.install(|| resorted.resort());
@@ -105,7 +114,7 @@ fn shuffled(c: &mut Criterion) {
     let t0 = std::time::Instant::now();
     pools[0].1.install(|| resorted.force_neighbour_rebuild());
     let rebuild_s = t0.elapsed().as_secs_f64();
-    let mut set_up_order = pools[1].1.install(|| Simulation::<3>::new(&sc).unwrap());
+    let mut set_up_order = pools[1].1.install(|| Simulation::<3>::with_options(&sc, options()).unwrap());
     eprintln!(
         "shuffled {label}: {n} particles; index spread {set_up:.0} (set-up order), {:.0} (shuffled), {:.0} (re-sorted); one re-sort of the shuffled order with its rebuild {resort_s:.3} s, a rebuild alone {rebuild_s:.3} s (1 thread)",
         kept.index_spread(),

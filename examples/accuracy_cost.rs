@@ -11,6 +11,8 @@
 //!   total-Lagrangian sums, hourglass α = 0) at dx = 1, 0.5, 0.25 mm: force at 0.1 mm depth. The
 //!   fixed bottom and the footprint select the bottom and top particle layer at every spacing.
 
+#[path = "../tests/common/modal.rs"]
+mod modal;
 use sphsolid::scene::{self, Formulation, Scene};
 use sphsolid::Simulation;
 use std::fmt::Write as _;
@@ -54,18 +56,18 @@ struct Row {
 
 fn plate_period(scene: &Scene) -> (f64, usize, u64) {
     let mut sim = Simulation::<2>::new(scene).unwrap();
-    let period = sim.first_period_of_initial_mode(0.6).unwrap().expect("the plate did not swing back");
-    (period, sim.n_real, sim.steps)
+    let period = modal::first_period_of_initial_mode(&mut sim, 0.6).unwrap().expect("the plate did not swing back");
+    (period, sim.n_real(), sim.steps())
 }
 
 fn punch_force(scene: &Scene) -> (f64, usize, u64) {
     let mut sim = Simulation::<3>::new(scene).unwrap();
     let end = scene.run.end_time;
-    while sim.time < end * (1.0 - 1e-12) {
-        sim.step(end - sim.time).unwrap();
+    while sim.time() < end * (1.0 - 1e-12) {
+        sim.step(end - sim.time()).unwrap();
     }
     let foot = sim.boundary_groups.iter().position(|g| g.boundary == 1).unwrap();
-    (-sim.boundary_groups[foot].reaction[2], sim.n_real, sim.steps)
+    (-sim.boundary_groups[foot].reaction[2], sim.n_real(), sim.steps())
 }
 
 fn timed(f: impl FnOnce() -> (f64, usize, u64)) -> (f64, usize, u64, f64, f64) {

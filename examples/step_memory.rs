@@ -45,7 +45,7 @@ fn measure() {
     let t0 = Instant::now();
     let mut sim = Simulation::<3>::new(&s).unwrap();
     let setup = t0.elapsed().as_secs_f64();
-    let n = sim.n_real as f64;
+    let n = sim.n_real() as f64;
     let after_setup = peak_rss();
     sim.step(f64::INFINITY).unwrap();
     let (t0, c0) = (Instant::now(), cpu_time());
@@ -66,7 +66,7 @@ fn measure() {
         "{} particles, {} threads: set-up {setup:.2} s (peak {:.0} B/particle); step {:.3} s = {:.3e} particle-steps/s; \
          rebuild {:.3} s = {:.2} µs/particle; peak resident {:.0} MB = {:.0} bytes/particle; \
          CPU time (all threads) per particle: step {:.3} µs, rebuild {:.2} µs",
-        sim.n_real,
+        sim.n_real(),
         rayon::current_num_threads(),
         after_setup as f64 / n,
         per_step,

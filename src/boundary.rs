@@ -5,6 +5,7 @@
 use crate::math::{SymTensor, Vector};
 use crate::particles::Particles;
 use crate::scene::{Ramp, SymmetryPlane};
+use crate::workspace::StepFields;
 
 /// A prescribed velocity on some components of one particle.
 #[derive(Clone, Copy, Debug)]
@@ -79,10 +80,15 @@ impl<const D: usize> Ghosts<D> {
     /// Appends to `particles` (after the `n_real` real ones, dropping old ghosts) the images of
     /// every real particle within `radius` of a plane, and of every subset of planes it is near
     /// (corner and edge images), so each real particle near a plane sees a full neighbourhood.
-    pub fn generate(particles: &mut Particles<D>, n_real: usize, planes: &[SymmetryPlane], radius: f64) -> Self {
+    /// `fields` is sized to the new particle count (the ghosts' entries neutral, then their
+    /// momentum factors and weights mirrored).
+    pub fn generate(particles: &mut Particles<D>, fields: &mut StepFields<D>, n_real: usize, planes: &[SymmetryPlane], radius: f64) -> Self {
         particles.truncate(n_real);
+        fields.truncate(n_real);
         let mut g = Ghosts { source: Vec::new(), sign: Vec::new(), offset: Vec::new() };
+        let artificial_stress = !fields.artificial_stress.is_empty();
         if planes.is_empty() {
+            fields.resize(&particles.mass, artificial_stress);
             return g;
         }
         let np = planes.len();
@@ -120,12 +126,10 @@ impl<const D: usize> Ghosts<D> {
             let v = particles.velocity[s].component_mul(&g.sign[k]);
             let (m, rho, dx, body) = (particles.mass[s], particles.density[s], particles.spacing[s], particles.body[s]);
             particles.push(x, v, m, rho, dx, body);
-            if !particles.artificial_stress.is_empty() {
-                particles.artificial_stress.push(particles.artificial_stress[s]);
-            }
         }
+        fields.resize(&particles.mass, artificial_stress);
         g.update_kinematics(particles, n_real);
-        g.update_state(particles, n_real);
+        g.update_state(particles, fields, n_real);
         g
     }
 
@@ -153,8 +157,9 @@ impl<const D: usize> Ghosts<D> {
         }
     }
 
-    /// Ghost density and stress (σ'_ab = s_a s_b σ_ab) from their sources.
-    pub fn update_state(&self, p: &mut Particles<D>, n_real: usize) {
+    /// Ghost density and stress (σ'_ab = s_a s_b σ_ab), momentum factors, weights and
+    /// artificial stress from their sources.
+    pub fn update_state(&self, p: &mut Particles<D>, f: &mut StepFields<D>, n_real: usize) {
         for k in 0..self.source.len() {
             let s = self.source[k] as usize;
             let g = n_real + k;
@@ -173,10 +178,10 @@ impl<const D: usize> Ghosts<D> {
                 st[5] * s3[0] * s3[1],
             ]);
             p.density[g] = p.density[s];
-            p.momentum_factor[g] = self.mirror_matrix(k, &p.momentum_factor[s]);
-            p.pair_weight[g] = p.pair_weight[s];
-            if !p.artificial_stress.is_empty() {
-                p.artificial_stress[g] = self.mirror_matrix(k, &p.artificial_stress[s]);
+            f.momentum_factor[g] = self.mirror_matrix(k, &f.momentum_factor[s]);
+            f.pair_weight[g] = f.pair_weight[s];
+            if !f.artificial_stress.is_empty() {
+                f.artificial_stress[g] = self.mirror_matrix(k, &f.artificial_stress[s]);
             }
         }
     }

@@ -18,6 +18,11 @@ pub enum Error {
     #[error("run stopped at step {step}, t = {time:.6e} s: {diagnosis}")]
     Unstable { step: u64, time: f64, diagnosis: String },
 
+    /// A setting asks for something this machine cannot do (e.g. the AVX-512 backend on a CPU
+    /// without it).
+    #[error("{setting}: {message}")]
+    Unsupported { setting: String, message: String },
+
     #[error("{path}: {source}")]
     Io { path: PathBuf, #[source] source: std::io::Error },
 

@@ -1,13 +1,18 @@
-//! Stage 1 of a step: the velocity gradient (DESIGN eq. 8 in difference form, eq. 11), with the
-//! optional Bonet–Lok kernel gradient correction, and the density rate by continuity.
+//! Stage 3 of a step under the updated-Lagrangian formulation: the velocity gradient
+//! (docs/theory.md (3.3), the paper's eq. 8 in difference form and eq. 11), with the optional
+//! Bonet–Lok kernel gradient correction (3.5), and the density rate by continuity (3.2).
 //! A gather loop: each particle sums over its own neighbour list, so the result does not
-//! depend on the number of threads. The vectorised loop also moves each list's neighbours
-//! inside the support to its front (`NeighbourList::active_of`), for the momentum pass.
+//! depend on the number of threads. The plain pair loop ([`plain_sums`]) and the AVX-512 one
+//! (`fast_sums`, `crate::simd::avx512`) sit side by side; the vectorised loop also moves each
+//! list's neighbours inside the support to its front (`crate::simd::ActivePairs`), for the
+//! momentum pass.
 
 use crate::kernel::Kernel;
 use crate::math::{inverse_with_relative_det, Matrix, Vector};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
+use crate::simd::{self, Backend};
+use crate::workspace::StepFields;
 use rayon::prelude::*;
 
 /// Computes L_I = [Σ_J V_J (v_J − v_I) ⊗ ∇_I W_IJ] · B_I and dρ_I/dt = Σ_J m_J (v_I − v_J)·∇_I W_IJ
@@ -15,21 +20,29 @@ use rayon::prelude::*;
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
 ///
-/// The vectorised loop reorders each list (neighbours inside the support first) and records
-/// their number in `neighbours.active`; the plain loop clears it.
+/// Writes L, dρ/dt and B into `fields`. The vectorised loop (`backend` AVX-512) reorders each
+/// list (neighbours inside the support first) and records their number in
+/// `scratch.active_pairs`; the plain loop clears it.
+#[allow(clippy::too_many_arguments)]
 pub fn velocity_gradient<const D: usize>(
-    particles: &mut Particles<D>,
+    particles: &Particles<D>,
     n_real: usize,
     neighbours: &mut NeighbourList,
+    fields: &mut StepFields<D>,
     kernel: &Kernel<D>,
     gradient_correction: bool,
+    backend: Backend,
+    scratch: &mut simd::Scratch,
 ) {
-    let Particles { position, velocity, mass, density, velocity_gradient, density_rate, correction, pass_records, .. } = particles;
+    let Particles { position, velocity, mass, density, .. } = particles;
+    let StepFields { velocity_gradient, density_rate, correction, .. } = fields;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
-    let fast = crate::simd::enabled() && D <= 3;
-    let consts = crate::simd::KernelConsts::new(kernel);
+    let fast = backend.vectorised() && D <= 3;
+    scratch.count_pass(fast);
+    let consts = simd::KernelConsts::from(kernel);
+    let simd::Scratch { pass_records, active_pairs, .. } = scratch;
     if fast {
-        pass_records.resize(position.len(), crate::simd::Record::default());
+        pass_records.resize(position.len(), simd::Record::default());
         pass_records.par_iter_mut().enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, r)| {
             for a in 0..D {
                 r.0[a] = position[j][a];
@@ -41,7 +54,8 @@ pub fn velocity_gradient<const D: usize>(
         });
     }
     let records = &pass_records[..];
-    let NeighbourList { offsets, indices, active, kernel_factor } = neighbours;
+    let NeighbourList { offsets, indices } = neighbours;
+    let simd::ActivePairs { active, kernel_factor } = active_pairs;
     active.resize(n_real, 0);
     // Kernel factors for the momentum pass, only where they stay in the core's cache.
     let cache = fast && indices.len() * std::mem::size_of::<f64>() <= KERNEL_FACTOR_CACHE_BYTES;
@@ -86,7 +100,7 @@ pub fn velocity_gradient<const D: usize>(
 }
 
 /// Largest kernel-factor array (bytes) that the vectorised pass 1 stores for pass 2 (see
-/// `NeighbourList::kernel_factor`). Reading a stored factor beats evaluating the kernel again
+/// `crate::simd::ActivePairs::kernel_factor`). Reading a stored factor beats evaluating the kernel again
 /// only while the array stays in the core's 2 MiB L2 cache: measured CPU time per
 /// particle-step, 1 thread, 15 Dec, stored vs evaluated: 2744 particles (1.3 MB of factors)
 /// 0.62 vs 0.66 µs, the paper-size scene (0.6 MB) 2 % less, 10 648 particles (5.6 MB) equal,
@@ -136,9 +150,9 @@ fn fast_sums<const D: usize>(
     velocity: &[Vector<D>],
     mass: &[f64],
     density: &[f64],
-    records: &[crate::simd::Record],
+    records: &[simd::Record],
     kernel: &Kernel<D>,
-    consts: &crate::simd::KernelConsts,
+    consts: &simd::KernelConsts,
 ) -> (Matrix<D>, Matrix<D>, f64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -146,7 +160,8 @@ fn fast_sums<const D: usize>(
         use crate::simd::avx512::{self, Cubic, Wendland};
         let _ = (position, velocity, mass, density);
         let rec = records.as_ptr();
-        // SAFETY: `fast` is only set when the CPU has AVX-512F/AVX2/FMA (`simd::enabled`) and
+        // SAFETY: `fast` is only set for a resolved `Backend::Avx512` (the CPU has
+        // AVX-512F/VL, AVX2 and FMA) and
         // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
         let (l, m, drho, n_active) = unsafe {
             match kernel.kind {

@@ -12,6 +12,7 @@ pub mod analytical;
 pub mod boundary;
 pub mod error;
 pub mod forces;
+pub mod formulation;
 pub mod integrator;
 pub mod kernel;
 pub mod kinematics;
@@ -25,7 +26,8 @@ pub mod scene;
 pub mod run;
 pub mod simulation;
 pub mod simd;
-pub mod total_lagrangian;
+pub mod state;
+pub mod workspace;
 
 pub use error::{Error, Result};
 pub use simulation::Simulation;

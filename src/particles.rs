@@ -1,4 +1,5 @@
-//! Structure-of-arrays particle storage. Real particles come first, grouped by body (each body
+//! Structure-of-arrays storage of the particles' physical fields (part of `crate::state`:
+//! what a restart needs; the per-step by-products live in `crate::workspace`). Real particles come first, grouped by body (each body
 //! a contiguous range, so per-body stages branch on the material once per body, not per
 //! particle); mirror ghosts of the symmetry planes follow them and are rewritten from their
 //! sources every step.
@@ -8,7 +9,7 @@
 //! a particle's neighbours sit near it in memory. [`Particles::id`] names a particle across
 //! such re-sorts.
 
-use crate::math::{Matrix, SymTensor, Vector};
+use crate::math::{SymTensor, Vector};
 use std::ops::Range;
 
 /// Fewest particles per rayon task in the cheap per-particle loops (packing, kicks, drifts,
@@ -30,14 +31,10 @@ pub struct Particles<const D: usize> {
     pub mass: Vec<f64>,
     /// Density ρ (kg/m³).
     pub density: Vec<f64>,
-    /// dρ/dt by continuity (kg/m³/s).
-    pub density_rate: Vec<f64>,
     /// Cauchy stress σ (Pa), full 3×3 even in 2D.
     pub stress: Vec<SymTensor>,
     /// Accumulated strain ∫ε̇ dt (the rate-of-deformation integral; small-strain strain).
     pub strain: Vec<SymTensor>,
-    /// Velocity gradient L = ∇v (1/s), eq. 11.
-    pub velocity_gradient: Vec<Matrix<D>>,
     /// Specific internal (stress-work) energy e, de/dt = σ:ε̇/ρ (J/kg).
     pub internal_energy: Vec<f64>,
     /// Lattice spacing dx of the particle's body (m).
@@ -47,24 +44,6 @@ pub struct Particles<const D: usize> {
     /// The particle's index when it was created (set-up order): its name across re-sorts, as
     /// written to the outputs. Ghosts carry their own (meaningless) creation index.
     pub id: Vec<u32>,
-    /// X_I, the per-particle factor of the momentum sum a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ
-    /// (see `forces`): σ/ρ² for the paper's eq. 10, σ Bᵀ with the gradient correction.
-    pub momentum_factor: Vec<Matrix<D>>,
-    /// w_J of the momentum sum: m for eq. 10, m/ρ with the gradient correction.
-    pub pair_weight: Vec<f64>,
-    /// Bonet–Lok correction matrix B (identity when switched off).
-    pub correction: Vec<Matrix<D>>,
-    /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
-    pub artificial_stress: Vec<Matrix<D>>,
-    /// Scratch of the vectorised passes: x, v, m and V = m/ρ (pass 1) or ρ (pass 2) of every particle (ghosts included) packed
-    /// per particle, rewritten by each pass (`crate::simd::Record`).
-    pub pass_records: Vec<crate::simd::Record>,
-    /// Scratch of the vectorised momentum pass: the momentum factor X of every particle
-    /// (then w and c in 2D) packed per particle, rewritten by the pass.
-    pub momentum_records: Vec<crate::simd::Record>,
-    /// Scratch of [`Particles::permute`]: the permutation's cycles, kept so that a re-sort
-    /// allocates nothing once it has run.
-    permute_cycles: Vec<u32>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -83,17 +62,12 @@ impl<const D: usize> Particles<D> {
         self.acceleration.push(Vector::<D>::zeros());
         self.mass.push(mass);
         self.density.push(density);
-        self.density_rate.push(0.0);
         self.stress.push(SymTensor::ZERO);
         self.strain.push(SymTensor::ZERO);
-        self.velocity_gradient.push(Matrix::<D>::zeros());
         self.internal_energy.push(0.0);
         self.spacing.push(spacing);
         self.body.push(body);
         self.id.push(u32::try_from(self.id.len()).expect("more than 2^32 particles"));
-        self.momentum_factor.push(Matrix::<D>::zeros());
-        self.pair_weight.push(mass);
-        self.correction.push(Matrix::<D>::identity());
     }
 
     /// Drops every particle from index `n` on (the ghosts).
@@ -104,20 +78,12 @@ impl<const D: usize> Particles<D> {
         self.acceleration.truncate(n);
         self.mass.truncate(n);
         self.density.truncate(n);
-        self.density_rate.truncate(n);
         self.stress.truncate(n);
         self.strain.truncate(n);
-        self.velocity_gradient.truncate(n);
         self.internal_energy.truncate(n);
         self.spacing.truncate(n);
         self.body.truncate(n);
         self.id.truncate(n);
-        self.momentum_factor.truncate(n);
-        self.pair_weight.truncate(n);
-        self.correction.truncate(n);
-        if !self.artificial_stress.is_empty() {
-            self.artificial_stress.truncate(n);
-        }
     }
 }
 
@@ -125,38 +91,27 @@ impl<const D: usize> Particles<D> {
     /// Reorders every particle so that the new particle k is the old particle `order[k]`
     /// (`order` a permutation of `0..len()`), carrying all per-particle state, `id` included.
     /// Call it with the ghosts truncated (they are regenerated from their sources after it).
-    /// The pass records are scratch rewritten by every pass and are left alone.
     ///
-    /// Moves each field in place along the permutation's cycles (computed once, kept in a
-    /// reusable buffer): no per-field copy, so the extra memory of a re-sort is at most 1.5
-    /// `u32` per particle.
-    pub fn permute(&mut self, order: &[u32]) {
+    /// Moves each field in place along the permutation's cycles (computed into `cycles`, a
+    /// buffer the caller keeps, so a re-sort allocates nothing once it has run): no per-field
+    /// copy, so the extra memory of a re-sort is at most 1.5 `u32` per particle.
+    pub fn permute(&mut self, order: &[u32], cycles: &mut Vec<u32>) {
         let n = self.len();
         assert_eq!(order.len(), n, "a permutation of every particle (ghosts truncated)");
-        let mut cycles = std::mem::take(&mut self.permute_cycles);
-        permutation_cycles(order, &mut cycles);
-        let c = &cycles;
+        permutation_cycles(order, cycles);
+        let c = &cycles[..];
         apply_cycles(&mut self.position, c);
         apply_cycles(&mut self.initial_position, c);
         apply_cycles(&mut self.velocity, c);
         apply_cycles(&mut self.acceleration, c);
         apply_cycles(&mut self.mass, c);
         apply_cycles(&mut self.density, c);
-        apply_cycles(&mut self.density_rate, c);
         apply_cycles(&mut self.stress, c);
         apply_cycles(&mut self.strain, c);
-        apply_cycles(&mut self.velocity_gradient, c);
         apply_cycles(&mut self.internal_energy, c);
         apply_cycles(&mut self.spacing, c);
         apply_cycles(&mut self.body, c);
         apply_cycles(&mut self.id, c);
-        apply_cycles(&mut self.momentum_factor, c);
-        apply_cycles(&mut self.pair_weight, c);
-        apply_cycles(&mut self.correction, c);
-        if !self.artificial_stress.is_empty() {
-            apply_cycles(&mut self.artificial_stress, c);
-        }
-        self.permute_cycles = cycles;
     }
 }
 
@@ -239,11 +194,11 @@ mod tests {
             p.push(Vector::<3>::new(x, 2.0 * x, 3.0 * x), Vector::<3>::repeat(-x), 1.0 + x, 2.0 + x, 0.1 * x, (i / 50) as u32);
             p.stress[i] = SymTensor::new(x, 0.0, 0.0, 0.0, 0.0, -x);
         }
-        p.artificial_stress = (0..100).map(|i| Matrix::<3>::identity() * i as f64).collect();
+        let mut cycles = Vec::new();
         for seed in [1u64, 7, 12345] {
             let before = p.clone();
             let order = pseudo_random_permutation(100, seed);
-            p.permute(&order);
+            p.permute(&order, &mut cycles);
             for (k, &o) in order.iter().enumerate() {
                 let o = o as usize;
                 assert_eq!(p.id[k], before.id[o]);
@@ -254,18 +209,17 @@ mod tests {
                 assert_eq!(p.spacing[k], before.spacing[o]);
                 assert_eq!(p.body[k], before.body[o]);
                 assert_eq!(p.stress[k], before.stress[o]);
-                assert_eq!(p.artificial_stress[k], before.artificial_stress[o]);
                 // The id still names the particle's creation data.
                 assert_eq!(p.initial_position[k][0], p.id[k] as f64);
             }
         }
         // Identity and a single swap.
         let before = p.clone();
-        p.permute(&(0..100).collect::<Vec<u32>>());
+        p.permute(&(0..100).collect::<Vec<u32>>(), &mut cycles);
         assert_eq!(p.id, before.id);
         let mut swap: Vec<u32> = (0..100).collect();
         swap.swap(3, 97);
-        p.permute(&swap);
+        p.permute(&swap, &mut cycles);
         assert_eq!((p.id[3], p.id[97]), (before.id[97], before.id[3]));
     }
 

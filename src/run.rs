@@ -102,7 +102,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let mut hist = Histories {
         energy: out.energy_writer()?,
         probes: out.probe_writer()?,
-        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles.id[sim.nearest_particle(&p.point)])).collect(),
+        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
         reactions,
     };
     let mut out = out;
@@ -129,9 +129,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             "{}: {}D, {} particles ({} with ghosts), h = {:.3e} m, {} neighbours on average, stable Δt = {:.3e} s",
             scene.name,
             D,
-            sim.n_real,
-            sim.particles.len(),
-            sim.kernel.support_radius,
+            sim.n_real(),
+            sim.particles().len(),
+            sim.kernel().support_radius,
             sim.mean_neighbours().round(),
             sim.stable_time_step()
         );
@@ -143,20 +143,20 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let mut failure = None;
     let step_start = Instant::now();
     let eps = 1e-12 * end;
-    while sim.time < end - eps {
-        if sim.steps >= scene.run.max_steps {
+    while sim.time() < end - eps {
+        if sim.steps() >= scene.run.max_steps {
             let d = format!("reached run.max_steps = {} before the end time", scene.run.max_steps);
             status = RunStatus::Unstable(d.clone());
-            failure = Some(Error::Unstable { step: sim.steps, time: sim.time, diagnosis: d });
+            failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
             break;
         }
         let target = next_output.min(end);
-        if let Err(e) = sim.step(target - sim.time) {
+        if let Err(e) = sim.step(target - sim.time()) {
             status = RunStatus::Unstable(e.to_string());
             failure = Some(e);
             break;
         }
-        if sim.time >= target - eps {
+        if sim.time() >= target - eps {
             if let Err(e) = sim.check_health() {
                 status = RunStatus::Unstable(e.to_string());
                 failure = Some(e);
@@ -167,38 +167,38 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
         }
-        if plain_progress && sim.time >= 0.1 * next_tenth as f64 * end - eps {
-            let rate = sim.n_real as f64 * sim.steps as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+        if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
+            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             let elapsed = step_start.elapsed().as_secs_f64();
-            let eta = elapsed * (end - sim.time) / sim.time.max(1e-300);
+            let eta = elapsed * (end - sim.time()) / sim.time().max(1e-300);
             eprintln!(
                 "{}: {:>3}% t = {:.3e} s, step {}, {:.2e} particle-steps/s, ETA {:.1} s",
                 scene.name,
                 10 * next_tenth,
-                sim.time,
-                sim.steps,
+                sim.time(),
+                sim.steps(),
                 rate,
                 eta
             );
             next_tenth += 1;
         }
-        if sim.steps % 16 == 0 {
-            let rate = sim.n_real as f64 * sim.steps as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
-            progress.set_position(((sim.time / end) * 1000.0) as u64);
-            progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time, sim.steps, rate));
+        if sim.steps() % 16 == 0 {
+            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            progress.set_position(((sim.time() / end) * 1000.0) as u64);
+            progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
         }
     }
     progress.finish_and_clear();
     let wall_s = wall.elapsed().as_secs_f64();
     let step_s = step_start.elapsed().as_secs_f64();
     let report = sim.energy_report();
-    let mut summary = Summary::new(scene.name.clone(), D, sim.n_real, sim.steps, wall_s);
-    summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real as f64 * sim.steps as f64 / step_s } else { 0.0 };
-    summary.simulated_time_s = sim.time;
+    let mut summary = Summary::new(scene.name.clone(), D, sim.n_real(), sim.steps(), wall_s);
+    summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real() as f64 * sim.steps() as f64 / step_s } else { 0.0 };
+    summary.simulated_time_s = sim.time();
     summary.final_energy_balance_error = report.balance_error;
     summary.neighbour_mean_count = sim.mean_neighbours();
-    summary.neighbour_rebuilds = sim.rebuilds;
-    summary.resorts = sim.resorts;
+    summary.neighbour_rebuilds = sim.rebuilds();
+    summary.resorts = sim.resorts();
     summary.stage_time_s = sim.stage_times;
     summary.status = status;
     out.write_summary(&summary)?;
@@ -206,8 +206,8 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         eprintln!(
             "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
             scene.name,
-            sim.steps,
-            sim.time,
+            sim.steps(),
+            sim.time(),
             wall_s,
             summary.particle_steps_per_second,
             report.balance_error,
@@ -222,9 +222,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
 
 /// A snapshot, an energy row, the probes and the boundary reactions at the current time.
 fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
-    let n = sim.n_real;
+    let n = sim.n_real();
     let r = sim.energy_report();
-    let p = &sim.particles;
+    let p = &sim.particles();
     let points: Vec<[f64; 3]> = p.position[..n].iter().map(pad).collect();
     let velocity: Vec<[f64; 3]> = p.velocity[..n].iter().map(pad).collect();
     let displacement: Vec<[f64; 3]> = (0..n).map(|i| pad(&(p.position[i] - p.initial_position[i]))).collect();
@@ -236,7 +236,7 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
     let yielding: Vec<f64> = points_plastic.iter().map(|q| if q.yielding { 1.0 } else { 0.0 }).collect();
     let body: Vec<f64> = p.body[..n].iter().map(|&b| b as f64).collect();
     out.write_snapshot(
-        sim.time,
+        sim.time(),
         &points,
         &[
             Field::vector("velocity", &velocity),
@@ -281,9 +281,9 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
             }
         })
         .collect();
-    hist.probes.write(sim.time, &samples)?;
+    hist.probes.write(sim.time(), &samples)?;
     for g in &sim.boundary_groups {
-        let kind = match sim.scene.boundaries[g.boundary].kind {
+        let kind = match sim.scene().boundaries[g.boundary].kind {
             crate::scene::BoundaryKind::Fixed => "fixed",
             crate::scene::BoundaryKind::Velocity { .. } => "velocity",
             crate::scene::BoundaryKind::Traction { .. } => "traction",
@@ -291,7 +291,7 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
         let f = pad(&g.reaction);
         hist.reactions
             .write_record([
-                format!("{:.9e}", sim.time),
+                format!("{:.9e}", sim.time()),
                 g.boundary.to_string(),
                 kind.to_string(),
                 format!("{:.9e}", f[0]),

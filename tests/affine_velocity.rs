@@ -21,16 +21,16 @@ fn check<const D: usize>(correction: bool) -> (f64, f64, f64) {
     scene.sph.gradient_correction = correction;
     let mut sim = Simulation::<D>::new(&scene).unwrap();
     let (a, b) = affine_field::<D>();
-    for i in 0..sim.n_real {
-        let x = sim.particles.position[i];
-        sim.particles.velocity[i] = a * x + b;
+    for i in 0..sim.n_real() {
+        let x = sim.particles().position[i];
+        sim.state.particles.velocity[i] = a * x + b;
     }
     sim.compute_velocity_gradient();
-    let h = sim.kernel.support_radius;
+    let h = sim.kernel().support_radius;
     let (mut worst_all, mut lo, mut hi) = (0.0f64, f64::INFINITY, 0.0f64);
-    for i in 0..sim.n_real {
-        let x = sim.particles.position[i];
-        let err = (sim.particles.velocity_gradient[i] - a).norm() / a.norm();
+    for i in 0..sim.n_real() {
+        let x = sim.particles().position[i];
+        let err = (sim.velocity_gradient()[i] - a).norm() / a.norm();
         worst_all = worst_all.max(err);
         let interior = (0..D).all(|k| x[k] > h && x[k] < max[k] - h);
         if interior {

@@ -25,19 +25,19 @@ fn collide<const D: usize>(contact: ContactModel) -> (f64, f64, f64) {
     let mut sim = Simulation::<D>::new(&scene).unwrap();
     let momentum = |sim: &Simulation<D>| {
         let mut p = sphsolid::math::Vector::<D>::zeros();
-        for i in 0..sim.n_real {
-            p += sim.particles.velocity[i] * sim.particles.mass[i];
+        for i in 0..sim.n_real() {
+            p += sim.particles().velocity[i] * sim.particles().mass[i];
         }
         p
     };
-    let scale: f64 = (0..sim.n_real).map(|i| sim.particles.mass[i] * sim.particles.velocity[i].norm()).sum();
+    let scale: f64 = (0..sim.n_real()).map(|i| sim.particles().mass[i] * sim.particles().velocity[i].norm()).sum();
     let p0 = momentum(&sim);
     let mut worst_balance = 0.0f64;
     let mut peak_contact = 0.0f64;
     // Long enough for approach (gap 2 mm... at 40 m/s closing: 25 µs), contact and separation.
-    while sim.time < 60e-6 {
+    while sim.time() < 60e-6 {
         sim.step(f64::INFINITY).unwrap();
-        if sim.steps % 20 == 0 {
+        if sim.steps() % 20 == 0 {
             let r = sim.energy_report();
             worst_balance = worst_balance.max(r.balance_error.abs());
             peak_contact = peak_contact.max(r.contact_energy + r.strain_energy);

@@ -1,12 +1,16 @@
 //! The vectorised neighbour loops (`sphsolid::simd`) give the same step as the plain
 //! pair-by-pair loops (the reference implementation) to round-off: the same scenes are run for
 //! a number of steps both ways and positions, velocities, stresses and densities compared.
-//! On a CPU without AVX-512 both runs take the plain loops and the test is trivially true.
-//!
-//! One test function only: the switch is process-wide.
+//! The backend is each simulation's own setting, so the cases run as separate tests in
+//! parallel. Every vectorised run asserts that its passes really took the vectorised loops. On a
+//! CPU without AVX-512 there is nothing to compare: each test says so on stderr (SKIPPED) and
+//! returns; `SPHSOLID_REQUIRE_AVX512=1` turns that into a failure (for a machine that should
+//! have it).
 
 use sphsolid::kernel::KernelKind;
 use sphsolid::scene::{self, Formulation, Scene};
+use sphsolid::simd::{Backend, PACKED_X_MAX_PARTICLES};
+use sphsolid::simulation::SimulationOptions;
 use sphsolid::Simulation;
 use std::path::Path;
 
@@ -21,14 +25,21 @@ struct State {
     rho: Vec<f64>,
 }
 
-fn run<const D: usize>(scene: &Scene, steps: usize, fast: bool) -> State {
-    sphsolid::simd::set_enabled(fast);
-    let mut sim = Simulation::<D>::new(scene).unwrap();
+fn run<const D: usize>(scene: &Scene, steps: usize, backend: Backend, packed_x_max_particles: usize) -> State {
+    let mut sim = Simulation::<D>::with_options(scene, SimulationOptions { backend, packed_x_max_particles }).unwrap();
+    assert_eq!(sim.backend(), backend);
     for _ in 0..steps {
         sim.step(f64::INFINITY).unwrap();
     }
-    let n = sim.n_real;
-    let p = &sim.particles;
+    let (vectorised, plain) = sim.passes_by_backend();
+    match backend {
+        // Pass 1 (and pass 2 unless the artificial stress keeps it plain) of every step.
+        Backend::Avx512 => assert!(vectorised >= steps as u64, "the AVX-512 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"),
+        _ => assert_eq!(vectorised, 0, "the plain backend ran vectorised passes"),
+    }
+    let _ = plain;
+    let n = sim.n_real();
+    let p = &sim.particles();
     State {
         x: p.position[..n].iter().flat_map(|x| x.iter().copied().collect::<Vec<_>>()).collect(),
         v: p.velocity[..n].iter().flat_map(|x| x.iter().copied().collect::<Vec<_>>()).collect(),
@@ -44,53 +55,78 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
     if scale == 0.0 { diff } else { diff / scale }
 }
 
+/// Whether this CPU runs the AVX-512 loops; if not, says so loudly (and fails when the machine
+/// is required to have them).
+fn avx512_or_skip(label: &str) -> bool {
+    if Backend::avx512_available() {
+        return true;
+    }
+    let required = std::env::var("SPHSOLID_REQUIRE_AVX512").is_ok_and(|v| v == "1");
+    assert!(!required, "{label}: SPHSOLID_REQUIRE_AVX512=1 but this CPU has no AVX-512F/VL");
+    eprintln!("SKIPPED {label}: this CPU has no AVX-512; the vectorised loops cannot run here, nothing was compared");
+    false
+}
+
 fn compare<const D: usize>(label: &str, scene: &Scene, steps: usize) {
-    let plain = run::<D>(scene, steps, false);
-    let fast = run::<D>(scene, steps, true);
+    compare_packed::<D>(label, scene, steps, PACKED_X_MAX_PARTICLES)
+}
+
+fn compare_packed<const D: usize>(label: &str, scene: &Scene, steps: usize, packed_x_max_particles: usize) {
+    if !avx512_or_skip(label) {
+        return;
+    }
+    let plain = run::<D>(scene, steps, Backend::Plain, packed_x_max_particles);
+    let fast = run::<D>(scene, steps, Backend::Avx512, packed_x_max_particles);
     let errors = [
         ("position", rel(&fast.x, &plain.x)),
         ("velocity", rel(&fast.v, &plain.v)),
         ("stress", rel(&fast.s, &plain.s)),
         ("density", rel(&fast.rho, &plain.rho)),
     ];
-    eprintln!("{label} ({} steps, vectorised loops available: {}): {errors:?}", steps, sphsolid::simd::available());
+    eprintln!("{label} ({steps} steps): {errors:?}");
     for (what, e) in errors {
         assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between the vectorised and the plain step");
     }
 }
 
+// 3D, symmetry ghosts, plasticity, damping, Bonet–Lok correction (1000 particles: pass 1
+// stores the kernel factors for pass 2; the 4000-particle punch below is above
+// `kinematics::KERNEL_FACTOR_CACHE_BYTES` and evaluates them again).
 #[test]
-fn vectorised_step_equals_plain_step_to_round_off() {
-    // 3D, symmetry ghosts, plasticity, damping, Bonet–Lok correction (1000 particles: pass 1
-    // stores the kernel factors for pass 2; the 4000-particle punch below is above
-    // `kinematics::KERNEL_FACTOR_CACHE_BYTES` and evaluates them again).
-    let cube = load("uniaxial_cube_perfect.toml");
-    compare::<3>("uniaxial cube", &cube, 60);
-    // 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch).
+fn uniaxial_cube() {
+    compare::<3>("uniaxial cube", &load("uniaxial_cube_perfect.toml"), 60);
+}
+
+/// 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch); the
+/// same with X gathered instead of packed (the loop of scenes above 2¹⁹ particles); without the
+/// gradient correction (eq. 10 as in the paper), and with Wendland C2.
+#[test]
+fn punch() {
     let mut punch = load("punch_centred.toml");
     compare::<3>("punch", &punch, 30);
-    // The same without the gradient correction (eq. 10 as in the paper), and with Wendland C2.
-    // The same with X gathered instead of packed (the loop of scenes above 2¹⁹ particles).
-    sphsolid::forces::set_packed_x_max_particles(0);
-    compare::<3>("punch, X gathered", &punch, 30);
-    sphsolid::forces::set_packed_x_max_particles(sphsolid::forces::PACKED_X_MAX_PARTICLES);
+    compare_packed::<3>("punch, X gathered", &punch, 30, 0);
     punch.sph.gradient_correction = false;
     compare::<3>("punch, uncorrected", &punch, 30);
     punch.sph.kernel = KernelKind::WendlandC2;
     compare::<3>("punch, uncorrected, Wendland C2", &punch, 30);
-    // 2D, two bodies with penalty contact (the contact loop itself is plain in both).
-    let blocks = load("two_blocks_2d.toml");
-    compare::<2>("two blocks 2D", &blocks, 60);
-    // 2D with artificial stress (the momentum pass is then plain; the gradient pass vectorised).
-    let plate = load("oscillating_plate_updated_lagrangian.toml");
-    compare::<2>("oscillating plate", &plate, 40);
-    // Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
-    // control, viscosity and a prescribed punch, and 3D without either. The hourglass force is
-    // the small difference (F_I + F_J) X_IJ − 2 x_IJ of two lengths of the pair's size, so the
-    // round-off of either loop is amplified by 1/strain there: 1e-11 (velocity) and 3e-10
-    // (stress, max-normed) on the plate after 200 steps, 1e-16 without hourglass control.
-    let plate = load("oscillating_plate.toml");
-    compare::<2>("oscillating plate, total-Lagrangian", &plate, 200);
+}
+
+/// 2D, two bodies with penalty contact (the contact loop itself is plain in both); 2D with
+/// artificial stress (the momentum pass is then plain; the gradient pass vectorised).
+#[test]
+fn two_dimensional() {
+    compare::<2>("two blocks 2D", &load("two_blocks_2d.toml"), 60);
+    compare::<2>("oscillating plate", &load("oscillating_plate_updated_lagrangian.toml"), 40);
+}
+
+/// Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
+/// control, viscosity and a prescribed punch, and 3D without either. The hourglass force is
+/// the small difference (F_I + F_J) X_IJ − 2 x_IJ of two lengths of the pair's size, so the
+/// round-off of either loop is amplified by 1/strain there: 1e-11 (velocity) and 3e-10
+/// (stress, max-normed) on the plate after 200 steps, 1e-16 without hourglass control.
+#[test]
+fn total_lagrangian() {
+    compare::<2>("oscillating plate, total-Lagrangian", &load("oscillating_plate.toml"), 200);
     let mut punch = load("punch_centred.toml");
     punch.sph.formulation = Formulation::TotalLagrangian;
     punch.sph.hourglass_control = 1.0;
@@ -98,4 +134,19 @@ fn vectorised_step_equals_plain_step_to_round_off() {
     punch.sph.hourglass_control = 0.0;
     punch.sph.artificial_viscosity = None;
     compare::<3>("punch, total-Lagrangian, no hourglass or viscosity", &punch, 30);
+}
+
+/// Asking for AVX-512 on a CPU without it is refused at set-up, never a silent fallback.
+#[test]
+fn avx512_is_refused_where_the_cpu_lacks_it() {
+    let scene = load("two_blocks_2d.toml");
+    let r = Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Avx512, ..SimulationOptions::default() });
+    if Backend::avx512_available() {
+        assert_eq!(r.unwrap().backend(), Backend::Avx512);
+    } else {
+        let e = r.err().expect("AVX-512 accepted on a CPU without it").to_string();
+        assert!(e.contains("backend") && e.contains("AVX-512"), "{e}");
+    }
+    let plain = Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() }).unwrap();
+    assert_eq!(plain.backend(), Backend::Plain);
 }

@@ -25,7 +25,7 @@
 //! fails) — the 5 % is met by the total-Lagrangian scene, not by this one.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
-//! shape (`Simulation::first_period_of_initial_mode`): its zero crossings, down then up, are
+//! shape (`common::modal::first_period_of_initial_mode`): its zero crossings, down then up, are
 //! half a period apart.
 
 mod common;
@@ -56,7 +56,7 @@ fn measure_period(scene: Scene) -> f64 {
 
 fn measure(scene: Scene) -> (f64, f64) {
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    let period = sim.first_period_of_initial_mode(0.5).unwrap().expect("the tip did not swing back");
+    let period = common::modal::first_period_of_initial_mode(&mut sim, 0.5).unwrap().expect("the tip did not swing back");
     (period, sim.energy_report().balance_error)
 }
 

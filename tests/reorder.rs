@@ -36,8 +36,8 @@ fn run<const D: usize>(sim: &mut Simulation<D>, steps: usize, every: usize) {
 
 /// A fixed pseudo-random permutation that keeps each body's range.
 fn shuffle_within_bodies<const D: usize>(sim: &Simulation<D>, seed: u64) -> Vec<u32> {
-    let mut order = Vec::with_capacity(sim.n_real);
-    for (k, b) in sim.bodies.iter().enumerate() {
+    let mut order = Vec::with_capacity(sim.n_real());
+    for (k, b) in sim.bodies().iter().enumerate() {
         let local = sphsolid::particles::pseudo_random_permutation(b.range.len(), seed + k as u64);
         order.extend(local.iter().map(|&i| b.range.start as u32 + i));
     }
@@ -47,9 +47,9 @@ fn shuffle_within_bodies<const D: usize>(sim: &Simulation<D>, seed: u64) -> Vec<
 /// Largest per-id difference between two runs of the same scene, relative to the largest
 /// magnitude of each field: (position, velocity, stress, ε̄p).
 fn per_id_difference<const D: usize>(a: &Simulation<D>, b: &Simulation<D>) -> [f64; 4] {
-    assert_eq!(a.n_real, b.n_real);
-    let n = a.n_real;
-    let (pa, pb) = (&a.particles, &b.particles);
+    assert_eq!(a.n_real(), b.n_real());
+    let n = a.n_real();
+    let (pa, pb) = (&a.particles(), &b.particles());
     let mut diff = [0.0f64; 4];
     let mut scale = [0.0f64; 4];
     for id in 0..n as u32 {
@@ -102,13 +102,13 @@ fn assert_round_off<const D: usize>(what: &str, a: &mut Simulation<D>, b: &mut S
 fn off_and_always_agree_per_id_to_round_off() {
     let mut off = Simulation::<3>::new(&collision(Reorder::Off)).unwrap();
     let mut always = Simulation::<3>::new(&collision(Reorder::Always)).unwrap();
-    assert!(always.particles.id.iter().enumerate().any(|(i, &id)| i != id as usize), "the set-up re-sort left the order unchanged");
+    assert!(always.particles().id.iter().enumerate().any(|(i, &id)| i != id as usize), "the set-up re-sort left the order unchanged");
     run(&mut off, 300, 25);
     run(&mut always, 300, 25);
     assert!(off.energy_report().plastic_dissipation > 0.0, "the block never yielded");
-    assert_eq!(off.resorts, 0);
-    assert_eq!(always.resorts, always.rebuilds, "always re-sorts at every rebuild");
-    assert!(always.rebuilds >= 12, "{} rebuilds", always.rebuilds);
+    assert_eq!(off.resorts(), 0);
+    assert_eq!(always.resorts(), always.rebuilds(), "always re-sorts at every rebuild");
+    assert!(always.rebuilds() >= 12, "{} rebuilds", always.rebuilds());
     assert_round_off("off vs always", &mut off, &mut always);
 }
 
@@ -130,8 +130,8 @@ fn a_shuffled_start_gives_the_same_results_and_a_resort_restores_the_order() {
     plain.resort();
     shuffled.resort();
     eprintln!("index spread: shuffled {before:.1} → re-sorted {:.1}; set-up order {set_up:.1} → re-sorted {:.1}", shuffled.index_spread(), plain.index_spread());
-    assert_eq!(shuffled.resorts, 1);
-    assert!(shuffled.particles.id == plain.particles.id, "the re-sorted order depends on the order before");
+    assert_eq!(shuffled.resorts(), 1);
+    assert!(shuffled.particles().id == plain.particles().id, "the re-sorted order depends on the order before");
     assert_eq!(shuffled.index_spread(), plain.index_spread());
     assert!(shuffled.index_spread() < 0.5 * before);
     // And the runs go on agreeing after it.
@@ -156,10 +156,10 @@ fn ghosts_and_2d_agree_per_id_when_shuffled_and_resorted() {
     quarter.sph.reorder = Reorder::Always;
     let mut always = Simulation::<3>::new(&quarter).unwrap();
     always.permute_particles(&shuffle_within_bodies(&always, 99));
-    assert!(always.particles.len() > always.n_real, "no ghosts");
+    assert!(always.particles().len() > always.n_real(), "no ghosts");
     run(&mut off, 200, 20);
     run(&mut always, 200, 20);
-    assert!(always.resorts >= 10);
+    assert!(always.resorts() >= 10);
     assert_round_off("quarter model with ghosts", &mut off, &mut always);
 
     // In 2D the blocks move rigidly until they meet (every sum is exactly zero), so the
@@ -169,14 +169,14 @@ fn ghosts_and_2d_agree_per_id_when_shuffled_and_resorted() {
     let mut always = Simulation::<2>::new(&load("two_blocks_2d.toml", Reorder::Always)).unwrap();
     // To the scene's end: the blocks meet, touch and part.
     let mut touched = 0.0f64;
-    while off.time < 6.0e-5 {
+    while off.time() < 6.0e-5 {
         run(&mut off, 20, 20);
         run(&mut always, 20, 20);
         touched = touched.max(off.energy_report().contact_energy);
         always.energy_report(); // (the balance error is relative to the largest energy reported)
     }
     assert!(touched > 0.0, "the blocks never met");
-    assert!(always.resorts >= 10 && off.resorts == 0);
+    assert!(always.resorts() >= 10 && off.resorts() == 0);
     assert_round_off("2D blocks, penalty contact", &mut off, &mut always);
 }
 
@@ -189,8 +189,8 @@ fn total_lagrangian_never_resorts() {
     let mut sim = Simulation::<2>::new(&s).unwrap();
     sim.resort();
     run(&mut sim, 20, 5);
-    assert_eq!(sim.resorts, 0);
-    assert!(sim.particles.id.iter().enumerate().all(|(i, &id)| i == id as usize));
+    assert_eq!(sim.resorts(), 0);
+    assert!(sim.particles().id.iter().enumerate().all(|(i, &id)| i == id as usize));
 }
 
 /// (c) Re-sorting at every rebuild, 1 and 2 threads give the same bits (the order is a
@@ -203,7 +203,7 @@ fn resorting_runs_are_bit_identical_on_1_and_2_threads() {
             let mut sim = Simulation::<3>::new(&collision(Reorder::Always)).unwrap();
             run(&mut sim, 200, 20);
             let e = sim.energy_report().balance_error;
-            (sim.particles.id.clone(), sim.particles.position.clone(), sim.particles.velocity.clone(), sim.particles.stress.clone(), e.to_bits(), sim.resorts, sim.index_spread().to_bits())
+            (sim.particles().id.clone(), sim.particles().position.clone(), sim.particles().velocity.clone(), sim.particles().stress.clone(), e.to_bits(), sim.resorts(), sim.index_spread().to_bits())
         })
     };
     let one = go(1);
@@ -222,19 +222,19 @@ fn a_probe_follows_its_particle_across_resorts() {
     let mut sim = Simulation::<3>::new(&sc).unwrap();
     let mut reference = Simulation::<3>::new(&collision(Reorder::Off)).unwrap();
     let point = sc.probes[0].point;
-    let id = sim.particles.id[sim.nearest_particle(&point)];
+    let id = sim.particles().id[sim.nearest_particle(&point)];
     assert_eq!(id as usize, reference.nearest_particle(&point), "the probe picks another particle when re-sorted");
-    let x0 = sim.particles.initial_position[sim.index_of_id(id)];
+    let x0 = sim.particles().initial_position[sim.index_of_id(id)];
     let mut indices = std::collections::BTreeSet::new();
     for _ in 0..12 {
         run(&mut sim, 25, 25);
         run(&mut reference, 25, 25);
         let i = sim.index_of_id(id);
         indices.insert(i);
-        assert_eq!(sim.particles.id[i], id);
-        assert_eq!(sim.particles.initial_position[i], x0);
-        let x = sim.particles.position[i];
-        let d = (x - reference.particles.position[id as usize]).norm() / x.norm();
+        assert_eq!(sim.particles().id[i], id);
+        assert_eq!(sim.particles().initial_position[i], x0);
+        let x = sim.particles().position[i];
+        let d = (x - reference.particles().position[id as usize]).norm() / x.norm();
         assert!(d <= 1e-12, "probe position off by {d:e}");
     }
     assert!(indices.len() > 1 || sim.index_of_id(id) != id as usize, "the re-sorts never moved the probe's particle");
@@ -282,10 +282,10 @@ fn cube(reorder: Reorder) -> Simulation<3> {
     let mut s = box_scene(3, [0.0; 3], [0.04; 3], 1e-3, elastic(2700.0, 68.6e9, 0.3));
     s.sph.reorder = reorder;
     let mut sim = Simulation::<3>::new(&s).unwrap();
-    for i in 0..sim.n_real {
-        let x = sim.particles.position[i];
+    for i in 0..sim.n_real() {
+        let x = sim.particles().position[i];
         // 5 m/s translation and a 20/s shear: strains of 1e-5 over the test.
-        sim.particles.velocity[i] = sphsolid::math::Vector::<3>::new(5.0 + 20.0 * (x[1] - 0.02), 0.0, 0.0);
+        sim.state.particles.velocity[i] = sphsolid::math::Vector::<3>::new(5.0 + 20.0 * (x[1] - 0.02), 0.0, 0.0);
     }
     sim
 }
@@ -301,15 +301,15 @@ fn auto_never_resorts_an_ordered_lattice_under_small_deformation() {
         sim.step(f64::INFINITY).unwrap();
         sim.force_neighbour_rebuild();
     }
-    eprintln!("auto: index spread {start:.1} → {:.1} over {} rebuilds, {} re-sorts", sim.index_spread(), sim.rebuilds, sim.resorts);
-    assert!(sim.rebuilds >= 11);
-    assert_eq!(sim.resorts, 0, "auto re-sorted an ordered lattice");
+    eprintln!("auto: index spread {start:.1} → {:.1} over {} rebuilds, {} re-sorts", sim.index_spread(), sim.rebuilds(), sim.resorts());
+    assert!(sim.rebuilds() >= 11);
+    assert_eq!(sim.resorts(), 0, "auto re-sorted an ordered lattice");
     assert!((sim.index_spread() / start - 1.0).abs() < 0.01);
 
     let mut always = cube(Reorder::Always);
     always.step(f64::INFINITY).unwrap();
     always.force_neighbour_rebuild();
-    assert_eq!(always.resorts, always.rebuilds);
+    assert_eq!(always.resorts(), always.rebuilds());
 }
 
 /// `auto` restores a shuffled lattice at the next rebuild (the spread is far above twice its
@@ -324,7 +324,7 @@ fn auto_resorts_a_shuffled_lattice_once() {
     assert!(shuffled > RESORT_SPREAD_GROWTH * ordered);
     sim.step(f64::INFINITY).unwrap();
     sim.force_neighbour_rebuild();
-    assert_eq!(sim.resorts, 1, "auto did not restore the order");
+    assert_eq!(sim.resorts(), 1, "auto did not restore the order");
     let sorted = sim.index_spread();
     eprintln!("index spread: set-up order {ordered:.1}, shuffled {shuffled:.1}, re-sorted {sorted:.1}");
     assert!(sorted < RESORT_SPREAD_GROWTH * ordered);
@@ -332,5 +332,5 @@ fn auto_resorts_a_shuffled_lattice_once() {
         sim.step(f64::INFINITY).unwrap();
         sim.force_neighbour_rebuild();
     }
-    assert_eq!(sim.resorts, 1, "auto keeps re-sorting a sorted lattice");
+    assert_eq!(sim.resorts(), 1, "auto keeps re-sorting a sorted lattice");
 }

@@ -97,10 +97,10 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
         scene.materials[0] = m;
     }
     let mut sim = Simulation::<3>::new(&scene).unwrap();
-    let n = sim.n_real;
+    let n = sim.n_real();
     let s0 = prestress();
     for i in 0..n {
-        sim.particles.stress[i] = s0;
+        sim.state.particles.stress[i] = s0;
     }
     let theta = std::f64::consts::FRAC_PI_2;
     let dtheta = theta / steps as f64;
@@ -111,16 +111,16 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
     let w = skew(&(axis() * omega));
     let advance = (Matrix3::identity() - w * dt).try_inverse().unwrap() * w;
     let p_ref = sim.nearest_particle(&[0.0015, -0.0005, 0.0005]);
-    let x_start = sim.particles.position[p_ref];
+    let x_start = sim.particles().position[p_ref];
     let t0 = std::time::Instant::now();
     for _ in 0..steps {
         for i in 0..n {
-            let x = sim.particles.position[i];
-            sim.particles.velocity[i] = advance * x;
-            sim.particles.acceleration[i] = Vector3::zeros();
+            let x = sim.particles().position[i];
+            sim.state.particles.velocity[i] = advance * x;
+            sim.state.particles.acceleration[i] = Vector3::zeros();
         }
         sim.step(dt).unwrap();
-        assert!((sim.dt - dt).abs() < 1e-20, "the stable limit cut the step: {:e}", sim.dt);
+        assert!((sim.state.dt - dt).abs() < 1e-20, "the stable limit cut the step: {:e}", sim.state.dt);
     }
     let wall = t0.elapsed().as_secs_f64();
     let q = rotation(&axis(), theta);
@@ -128,16 +128,16 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
     let (vm0, tr0, scale) = (s0.von_mises(), s0.trace(), amax(&s0));
     let mut out = Outcome { trace: 0.0, von_mises: 0.0, tensor: 0.0, strain: 0.0, body_angle: 0.0, wall };
     for i in 0..n {
-        let s = sim.particles.stress[i];
+        let s = sim.particles().stress[i];
         out.trace = out.trace.max((s.trace() - tr0).abs() / scale);
         out.von_mises = out.von_mises.max((s.von_mises() - vm0).abs() / vm0);
         out.tensor = out.tensor.max(amax(&(s - expected)) / scale);
-        out.strain = out.strain.max(amax(&sim.particles.strain[i]));
+        out.strain = out.strain.max(amax(&sim.particles().strain[i]));
     }
     // Angle of the reference particle about the axis, from its start and end positions.
     let a = axis();
     let perp = |x: Vector3<f64>| x - a * a.dot(&x);
-    let (u, v) = (perp(x_start), perp(sim.particles.position[p_ref]));
+    let (u, v) = (perp(x_start), perp(sim.particles().position[p_ref]));
     out.body_angle = u.cross(&v).dot(&a).atan2(u.dot(&v));
     out
 }

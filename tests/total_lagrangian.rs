@@ -19,12 +19,12 @@ fn total_lagrangian(mut scene: Scene, alpha: f64) -> Scene {
 /// Worst relative error of L against an imposed affine field v = A x + b over all particles.
 fn affine_error<const D: usize>(sim: &mut Simulation<D>) -> f64 {
     let (a, b) = affine_field::<D>();
-    for i in 0..sim.n_real {
-        let x = sim.particles.position[i];
-        sim.particles.velocity[i] = a * x + b;
+    for i in 0..sim.n_real() {
+        let x = sim.particles().position[i];
+        sim.state.particles.velocity[i] = a * x + b;
     }
     sim.compute_velocity_gradient();
-    (0..sim.n_real).map(|i| (sim.particles.velocity_gradient[i] - a).norm() / a.norm()).fold(0.0, f64::max)
+    (0..sim.n_real()).map(|i| (sim.velocity_gradient()[i] - a).norm() / a.norm()).fold(0.0, f64::max)
 }
 
 /// Ḟ of an affine field is A·F and L = Ḟ F⁻¹ = A exactly, at every particle (surfaces
@@ -36,13 +36,13 @@ fn affine_check<const D: usize>() -> (f64, f64) {
     scene.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 0.2, beta: 0.0 });
     scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.01 };
     let mut sim = Simulation::<D>::new(&scene).unwrap();
-    let initial_velocity = sim.particles.velocity.clone();
+    let initial_velocity = sim.particles().velocity.clone();
     let before = affine_error(&mut sim);
-    sim.particles.velocity = initial_velocity;
+    sim.state.particles.velocity = initial_velocity;
     for _ in 0..200 {
         sim.step(f64::INFINITY).unwrap();
     }
-    let moved = (0..sim.n_real).map(|i| (sim.particles.position[i] - sim.particles.initial_position[i]).norm()).fold(0.0, f64::max);
+    let moved = (0..sim.n_real()).map(|i| (sim.particles().position[i] - sim.particles().initial_position[i]).norm()).fold(0.0, f64::max);
     assert!(moved > 1e-7, "the body did not deform ({moved:e} m)");
     (before, affine_error(&mut sim))
 }
@@ -65,8 +65,8 @@ fn free_body_conserves_linear_momentum() {
     scene.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 0.5, beta: 0.0 });
     scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.01, clamp_x: 0.0, length: 0.1 };
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    let momentum = |s: &Simulation<2>| (0..s.n_real).fold(Vector::<2>::zeros(), |p, i| p + s.particles.velocity[i] * s.particles.mass[i]);
-    let scale: f64 = (0..sim.n_real).map(|i| sim.particles.mass[i] * sim.particles.velocity[i].norm()).sum();
+    let momentum = |s: &Simulation<2>| (0..s.n_real()).fold(Vector::<2>::zeros(), |p, i| p + s.particles().velocity[i] * s.particles().mass[i]);
+    let scale: f64 = (0..sim.n_real()).map(|i| sim.particles().mass[i] * sim.particles().velocity[i].norm()).sum();
     let p0 = momentum(&sim);
     for _ in 0..2000 {
         sim.step(f64::INFINITY).unwrap();
@@ -119,7 +119,7 @@ fn one_and_two_threads_give_identical_results() {
             for _ in 0..300 {
                 sim.step(f64::INFINITY).unwrap();
             }
-            (sim.particles.position.clone(), sim.particles.stress.clone(), sim.energy_report().balance_error)
+            (sim.particles().position.clone(), sim.particles().stress.clone(), sim.energy_report().balance_error)
         })
     };
     let (x1, s1, e1) = run(1);

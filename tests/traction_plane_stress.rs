@@ -28,19 +28,19 @@ fn end_traction_is_carried_by_the_bar_in_equilibrium() {
         ramp: Ramp::Smooth { duration: 2e-5 },
     });
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    while sim.time < 1.2e-4 {
+    while sim.time() < 1.2e-4 {
         sim.step(f64::INFINITY).unwrap();
     }
-    let mid: Vec<usize> = (0..sim.n_real)
+    let mid: Vec<usize> = (0..sim.n_real())
         .filter(|&i| {
-            let x = sim.particles.initial_position[i][0];
+            let x = sim.particles().initial_position[i][0];
             x > l / 3.0 && x < 2.0 * l / 3.0
         })
         .collect();
-    let mean_sxx = mid.iter().map(|&i| sim.particles.stress[i].0[0]).sum::<f64>() / mid.len() as f64;
+    let mean_sxx = mid.iter().map(|&i| sim.particles().stress[i].0[0]).sum::<f64>() / mid.len() as f64;
     let reaction = sim.boundary_groups[0].reaction[0];
     let applied = p * w; // N per metre of thickness
-    let max_szz = (0..sim.n_real).map(|i| sim.particles.stress[i].0[2].abs()).fold(0.0, f64::max);
+    let max_szz = (0..sim.n_real()).map(|i| sim.particles().stress[i].0[2].abs()).fold(0.0, f64::max);
     eprintln!(
         "traction: mean σxx {:.4e} Pa vs {p:.4e} ({:.3} %); reaction {reaction:.4e} N/m vs −{applied:.4e} ({:.3} %); max |σzz| {max_szz:.2e} Pa",
         mean_sxx,
@@ -71,20 +71,20 @@ fn bar_wave_speed_in_plane_stress() {
     let mut arrivals = [f64::NAN; 2];
     let mut last = [0.0; 2];
     let mut last_t = 0.0;
-    while sim.time < 0.095 / c_bar && arrivals.iter().any(|a| a.is_nan()) {
+    while sim.time() < 0.095 / c_bar && arrivals.iter().any(|a| a.is_nan()) {
         sim.step(f64::INFINITY).unwrap();
         for k in 0..2 {
             // Mean over the cross-section's particles at the station would smooth the same way;
             // one particle suffices at this width.
-            let v = -sim.particles.velocity[stations[k]][0];
+            let v = -sim.particles().velocity[stations[k]][0];
             if arrivals[k].is_nan() && last[k] < 0.5 * v0 && v >= 0.5 * v0 {
-                arrivals[k] = last_t + (0.5 * v0 - last[k]) / (v - last[k]) * (sim.time - last_t);
+                arrivals[k] = last_t + (0.5 * v0 - last[k]) / (v - last[k]) * (sim.time() - last_t);
             }
             last[k] = v;
         }
-        last_t = sim.time;
+        last_t = sim.time();
     }
-    let dist = sim.particles.initial_position[stations[1]][0] - sim.particles.initial_position[stations[0]][0];
+    let dist = sim.particles().initial_position[stations[1]][0] - sim.particles().initial_position[stations[0]][0];
     let c = dist / (arrivals[1] - arrivals[0]);
     eprintln!("plane stress bar: measured {c:.1} m/s, sqrt(E/ρ) = {c_bar:.1} m/s, error {:.3} %", 100.0 * relative_error(c, c_bar));
     assert!(relative_error(c, c_bar) < 0.02);

@@ -53,7 +53,7 @@
 //! residual strain at zero stress within 2 % of ε̄p_max = ε_max − σ(ε_max)/E.
 //!
 //! Unloading is done without a new API: the loading run is decelerated smoothly to rest by
-//! walking the ramp clock (`sim.time`, which only the velocity ramps read) back through the
+//! walking the ramp clock (`sim.time()`, which only the velocity ramps read) back through the
 //! smooth ramp, then the state is moved into a second `Simulation` of the same scene whose
 //! prescribed velocities point up (smooth ramp from zero), so the top never jumps in velocity.
 //!
@@ -143,8 +143,8 @@ struct Probe {
 
 impl Probe {
     fn new(sim: &Simulation<3>) -> Self {
-        let p = &sim.particles.initial_position;
-        let sel = |f: &dyn Fn(usize) -> bool| (0..sim.n_real).filter(|&i| f(i)).collect::<Vec<_>>();
+        let p = &sim.particles().initial_position;
+        let sel = |f: &dyn Fn(usize) -> bool| (0..sim.n_real()).filter(|&i| f(i)).collect::<Vec<_>>();
         Probe {
             top: sel(&|i| (p[i][2] - H).abs() < 1e-9),
             outer_x: sel(&|i| (p[i][0] - OUTER).abs() < 1e-9),
@@ -154,19 +154,19 @@ impl Probe {
 
     fn sample(&self, sim: &mut Simulation<3>) -> Sample {
         let e = sim.energy_report();
-        let p = &sim.particles;
+        let p = &sim.particles();
         let mean = |set: &[usize], k: usize| set.iter().map(|&i| p.position[i][k]).sum::<f64>() / set.len() as f64;
         let u_top = mean(&self.top, 2) - H;
         let area = A0 * (mean(&self.outer_x, 0) / OUTER) * (mean(&self.outer_y, 1) / OUTER);
         let force: f64 = sim.boundary_groups.iter().map(|g| g.reaction[2]).sum();
         let (mut sv, mut v) = (0.0, 0.0);
-        for i in 0..sim.n_real {
+        for i in 0..sim.n_real() {
             let vol = p.mass[i] / p.density[i];
             sv += -p.stress[i].0[2] * vol;
             v += vol;
         }
         Sample {
-            time: sim.time,
+            time: sim.time(),
             strain: -(1.0 + u_top / H).ln(),
             stress: -force / area,
             mean_stress: sv / v,
@@ -202,9 +202,9 @@ fn load(scene: &Scene, every: u64) -> Loading {
     assert_eq!(probe.top.len(), 100);
     let end = scene.run.end_time;
     let mut samples = vec![probe.sample(&mut sim)];
-    while sim.time < end * (1.0 - 1e-12) {
-        sim.step(end - sim.time).unwrap();
-        if sim.steps % every == 0 || sim.time >= end * (1.0 - 1e-12) {
+    while sim.time() < end * (1.0 - 1e-12) {
+        sim.step(end - sim.time()).unwrap();
+        if sim.steps() % every == 0 || sim.time() >= end * (1.0 - 1e-12) {
             samples.push(probe.sample(&mut sim));
         }
     }
@@ -270,7 +270,7 @@ fn check_loading(label: &str, scene: &Scene, run: &Loading) -> Checked {
     eprintln!(
         "{label}: {} samples, {} steps, {:.1} s; at ε_ln = {:.4}: σ(reaction/A) = {:.2} MPa, mean σzz = {:.2} MPa, closed form {:.2} MPa",
         s.len(),
-        run.sim.steps,
+        run.sim.steps(),
         run.wall,
         last.strain,
         last.stress / 1e6,
@@ -356,13 +356,13 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
     let mut samples = Vec::new();
     while back < ramp {
         let dt = run.sim.stable_time_step().min(ramp - back);
-        run.sim.time = ramp - back - dt;
+        run.sim.state.time = ramp - back - dt;
         run.sim.step(dt).unwrap();
         back += dt;
         samples.push(run.probe.sample(&mut run.sim));
     }
     let peak = *samples.iter().max_by(|a, b| a.strain.partial_cmp(&b.strain).unwrap()).unwrap();
-    let rest_top_v = run.probe.top.iter().map(|&i| run.sim.particles.velocity[i][2].abs()).fold(0.0, f64::max);
+    let rest_top_v = run.probe.top.iter().map(|&i| run.sim.particles().velocity[i][2].abs()).fold(0.0, f64::max);
 
     // Unload: the same scene with the prescribed velocities reversed (0.5 m/s up, smooth ramp
     // from zero over 10 µs), taking over the state.
@@ -376,16 +376,16 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
         up.boundaries[k].ramp = Ramp::Smooth { duration: 1e-5 };
     }
     let mut sim = Simulation::<3>::new(&up).unwrap();
-    sim.particles = run.sim.particles.clone();
-    sim.bodies = run.sim.bodies.clone();
-    sim.energy = run.sim.energy;
+    sim.state.particles = run.sim.state.particles.clone();
+    sim.state.plastic = run.sim.state.plastic.clone();
+    sim.state.energy = run.sim.state.energy;
     let start_stress = peak.stress;
     let mut unload = vec![run.probe.sample(&mut sim)];
     // The first step rebuilds neighbours and ghosts from the taken-over positions (they moved
     // far more than the Verlet skin since this simulation's construction).
-    while unload.last().unwrap().stress > -0.05 * start_stress && sim.time < 2e-4 {
+    while unload.last().unwrap().stress > -0.05 * start_stress && sim.time() < 2e-4 {
         sim.step(f64::INFINITY).unwrap();
-        if sim.steps % 5 == 0 {
+        if sim.steps() % 5 == 0 {
             unload.push(run.probe.sample(&mut sim));
         }
     }
@@ -424,7 +424,7 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
         }
     }
     let expected_residual = uniaxial::uniaxial_stress_residual_strain(&m, peak.strain);
-    let mean_peq: f64 = (0..sim.n_real).map(|i| sim.plastic_point(i).plastic_strain_eq).sum::<f64>() / sim.n_real as f64;
+    let mean_peq: f64 = (0..sim.n_real()).map(|i| sim.plastic_point(i).plastic_strain_eq).sum::<f64>() / sim.n_real() as f64;
     eprintln!(
         "unloading: peak ε_ln = {:.5} at σ = {:.2} MPa (closed form {:.2}); at rest |v_top| = {rest_top_v:.1e} m/s; {} unloading samples, {} in the fit, {:.1} s",
         peak.strain,

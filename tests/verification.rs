@@ -159,10 +159,10 @@ struct PunchRun {
 fn shepard_szz(sim: &Simulation<3>, point: &[f64; 3]) -> f64 {
     let q = Vector::<3>::new(point[0], point[1], point[2]);
     let (mut num, mut den) = (0.0, 0.0);
-    for i in 0..sim.n_real {
-        let r = (sim.particles.initial_position[i] - q).norm();
-        let w = sim.kernel.w(r) * sim.particles.mass[i] / sim.particles.density[i];
-        num += w * sim.particles.stress[i].0[2];
+    for i in 0..sim.n_real() {
+        let r = (sim.particles().initial_position[i] - q).norm();
+        let w = sim.kernel().w(r) * sim.particles().mass[i] / sim.particles().density[i];
+        num += w * sim.particles().stress[i].0[2];
         den += w;
     }
     num / den
@@ -195,14 +195,14 @@ fn run_punch(scene: &Scene, refs: Option<&PunchRefs>, force_scale: f64) -> Punch
     let mut steps = 0;
     for d in sample_depths {
         let t_target = d / speed;
-        while sim.time < t_target * (1.0 - 1e-12) {
-            sim.step(t_target - sim.time).unwrap();
+        while sim.time() < t_target * (1.0 - 1e-12) {
+            sim.step(t_target - sim.time()).unwrap();
             steps += 1;
         }
         depth.push(d);
         force.push(-force_scale * sim.boundary_groups[group].reaction[2]);
         if zone_depths.iter().any(|z| (z - d).abs() < 1e-12) {
-            zones.push((0..sim.n_real).map(|i| sim.plastic_point(i).plastic_strain_eq > 0.0).collect());
+            zones.push((0..sim.n_real()).map(|i| sim.plastic_point(i).plastic_strain_eq > 0.0).collect());
         }
         if probe_depths.iter().any(|p| (p - d).abs() < 1e-12) {
             for ((_, pt), (_, hist)) in probe_points.iter().zip(probe_stress.iter_mut()) {
@@ -266,16 +266,16 @@ fn compare(label: &str, scene: &Scene, run: &PunchRun, refs: &PunchRefs) -> Punc
     let depths = refs.zone_depths();
     let z = &refs.zone;
     let (zd, zs, zx, zy, zz, zp) = (z.f64s("depth_m"), z.f64s("spacing_m"), z.f64s("x"), z.f64s("y"), z.f64s("z"), z.f64s("plastic_qp"));
-    let index: HashMap<(i64, i64, i64), usize> = (0..sim.n_real)
+    let index: HashMap<(i64, i64, i64), usize> = (0..sim.n_real())
         .map(|i| {
-            let p = sim.particles.initial_position[i];
+            let p = sim.particles().initial_position[i];
             (key(&[p[0], p[1], p[2]], &min, dx), i)
         })
         .collect();
     let inside = |p: &[f64; 3]| (0..3).all(|a| p[a] > min[a] && p[a] < max[a]);
     let mut ious = Vec::new();
     for (k, &d) in depths.iter().enumerate() {
-        let mut fem = vec![false; sim.n_real];
+        let mut fem = vec![false; sim.n_real()];
         let mut matched = 0;
         for r in 0..zd.len() {
             let p = [zx[r], zy[r], zz[r]];
@@ -285,10 +285,10 @@ fn compare(label: &str, scene: &Scene, run: &PunchRun, refs: &PunchRefs) -> Punc
                 matched += 1;
             }
         }
-        assert_eq!(matched, sim.n_real, "{}_plastic_zone.csv has {matched} points at dx = {dx} m for {} particles", refs.name, sim.n_real);
+        assert_eq!(matched, sim.n_real(), "{}_plastic_zone.csv has {matched} points at dx = {dx} m for {} particles", refs.name, sim.n_real());
         let v = iou(&run.zones[k], &fem);
         let (ns, nf) = (run.zones[k].iter().filter(|x| **x).count(), fem.iter().filter(|x| **x).count());
-        eprintln!("{label}: plastic zone at {:.0} µm: IoU {v:.3} (target ≥ 0.8); plastic particles SPH {ns}, FEM {nf} of {}", 1e6 * d, sim.n_real);
+        eprintln!("{label}: plastic zone at {:.0} µm: IoU {v:.3} (target ≥ 0.8); plastic particles SPH {ns}, FEM {nf} of {}", 1e6 * d, sim.n_real());
         ious.push(v);
     }
 
@@ -306,7 +306,7 @@ fn compare(label: &str, scene: &Scene, run: &PunchRun, refs: &PunchRefs) -> Punc
         );
         probes.push((name.clone(), e));
     }
-    eprintln!("{label}: {} particles, {} steps, {:.1} s wall", sim.n_real, run.steps, run.wall_s);
+    eprintln!("{label}: {} particles, {} steps, {:.1} s wall", sim.n_real(), run.steps, run.wall_s);
     PunchErrors { force_l2, ious, probes }
 }
 
@@ -376,17 +376,17 @@ fn centred_punch_quarter_model_matches_full_model() {
     let rel = (f_quarter - f_full).abs() / f_full;
     let dx = full_scene.bodies[0].spacing;
     let (fmin, _) = body_box(&full_scene);
-    let index: HashMap<(i64, i64, i64), usize> = (0..full.sim.n_real)
+    let index: HashMap<(i64, i64, i64), usize> = (0..full.sim.n_real())
         .map(|i| {
-            let p = full.sim.particles.initial_position[i];
+            let p = full.sim.particles().initial_position[i];
             (key(&[p[0], p[1], p[2]], &fmin, dx), i)
         })
         .collect();
     for k in 0..full.zones.len() {
         let mut a = Vec::new();
         let mut b = Vec::new();
-        for i in 0..quarter.sim.n_real {
-            let p = quarter.sim.particles.initial_position[i];
+        for i in 0..quarter.sim.n_real() {
+            let p = quarter.sim.particles().initial_position[i];
             let j = index[&key(&[p[0], p[1], p[2]], &fmin, dx)];
             a.push(quarter.zones[k][i]);
             b.push(full.zones[k][j]);

@@ -48,13 +48,13 @@ fn measured_speed<const D: usize>() -> (f64, f64) {
     }
     let (i1, i2) = (sim.nearest_particle(&p1), sim.nearest_particle(&p2));
     let (mut t, mut v1, mut v2) = (vec![0.0], vec![0.0], vec![0.0]);
-    while sim.time < 0.09 / e.sound_speed() {
+    while sim.time() < 0.09 / e.sound_speed() {
         sim.step(f64::INFINITY).unwrap();
-        t.push(sim.time);
-        v1.push(-sim.particles.velocity[i1][0]);
-        v2.push(-sim.particles.velocity[i2][0]);
+        t.push(sim.time());
+        v1.push(-sim.particles().velocity[i1][0]);
+        v2.push(-sim.particles().velocity[i2][0]);
     }
-    let dist = sim.particles.initial_position[i2][0] - sim.particles.initial_position[i1][0];
+    let dist = sim.particles().initial_position[i2][0] - sim.particles().initial_position[i1][0];
     let c = dist / (arrival(&t, &v2, 0.5 * v0) - arrival(&t, &v1, 0.5 * v0));
     (c, e.sound_speed())
 }

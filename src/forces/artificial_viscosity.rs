@@ -30,3 +30,18 @@ impl MonaghanViscosity {
         (-self.alpha * c_bar * mu + self.beta * mu * mu) / rho_bar
     }
 }
+
+/// The vectorised loops' constants of a viscosity, or zeros without one.
+impl From<Option<MonaghanViscosity>> for crate::simd::ViscConsts {
+    fn from(viscosity: Option<MonaghanViscosity>) -> Self {
+        match viscosity {
+            Some(av) => crate::simd::ViscConsts {
+                alpha: av.alpha,
+                beta: av.beta,
+                l: av.smoothing_length,
+                eps_l2: 0.01 * av.smoothing_length * av.smoothing_length,
+            },
+            None => crate::simd::ViscConsts::default(),
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Stage 3 of a step: accelerations. The momentum equation (eq. 10) with artificial viscosity
+//! Stage 5 of a step under the updated-Lagrangian formulation: accelerations. The momentum equation (eq. 10) with artificial viscosity
 //! and artificial stress over the SPH neighbours of the same body, and the penalty contact
 //! between bodies, in one gather loop per particle.
 //!
@@ -12,8 +12,10 @@
 //! energy balances (eq. 10 with a corrected L misses it by several per cent at free surfaces).
 //! Both are a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ with per-particle X, w, s — one loop.
 //! The vectorised loop (`crate::simd`) packs each particle's x, v, m, ρ and X in two 64-byte
-//! records first (X only up to [`PACKED_X_MAX_PARTICLES`]; larger scenes gather it), and sums only over the neighbours that the velocity-gradient pass found
-//! inside the support (`NeighbourList::active_of`; the same positions).
+//! records first (X only up to `crate::simd::Scratch::packed_x_max_particles`; larger scenes
+//! gather it), and sums only over the neighbours that the velocity-gradient pass found inside
+//! the support (`crate::simd::ActivePairs`; the same positions). The plain pair loop is the
+//! reference, beside the dispatch to the vectorised one (`fast_sums`).
 
 pub mod artificial_stress;
 pub mod artificial_viscosity;
@@ -23,6 +25,8 @@ use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
+use crate::simd::{self, Backend};
+use crate::workspace::StepFields;
 pub use artificial_stress::ArtificialStressTerm;
 pub use artificial_viscosity::MonaghanViscosity;
 pub use contact::PenaltyContact;
@@ -47,34 +51,27 @@ pub struct ForceModel<'a, const D: usize> {
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
     pub contact: Option<PenaltyContact<'a>>,
+    /// The pair loops to run (resolved: `Plain` or `Avx512`).
+    pub backend: Backend,
 }
 
 /// Writes `acceleration` of the first `n_real` particles (momentum eq. 10 + contact) and the
 /// work by-products.
+#[allow(clippy::too_many_arguments)]
 pub fn accelerations<const D: usize>(
     particles: &mut Particles<D>,
+    fields: &StepFields<D>,
     n_real: usize,
     sph_neighbours: &NeighbourList,
     contact_neighbours: &NeighbourList,
     model: &ForceModel<'_, D>,
     work: &mut ForceWork,
+    scratch: &mut simd::Scratch,
 ) {
     work.numerical_power.resize(n_real, 0.0);
     work.contact_energy.resize(n_real, 0.0);
-    let Particles {
-        position,
-        velocity,
-        mass,
-        density,
-        momentum_factor,
-        pair_weight,
-        artificial_stress,
-        acceleration,
-        spacing,
-        pass_records,
-        momentum_records,
-        ..
-    } = particles;
+    let Particles { position, velocity, mass, density, acceleration, spacing, .. } = particles;
+    let StepFields { momentum_factor, pair_weight, artificial_stress, .. } = fields;
     let (position, velocity, mass, density, factor, weight, r_art, spacing) = (
         &position[..],
         &velocity[..],
@@ -89,10 +86,12 @@ pub fn accelerations<const D: usize>(
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
-    let fast = crate::simd::enabled() && model.artificial_stress.is_none() && D <= 3;
-    let consts = crate::simd::KernelConsts::new(kernel);
+    let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3;
+    scratch.count_pass(fast);
+    let consts = simd::KernelConsts::from(kernel);
     // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
-    let pack_x = position.len() <= packed_x_max_particles();
+    let pack_x = position.len() <= scratch.packed_x_max_particles;
+    let simd::Scratch { pass_records, momentum_records, active_pairs, .. } = scratch;
     if fast {
         pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records, pack_x);
     }
@@ -105,9 +104,16 @@ pub fn accelerations<const D: usize>(
         .for_each(|(i, ((acc, num_power), contact_energy))| {
             let xi = position[i];
             let vi = velocity[i];
-            let (a_stress, a_num) = if fast {
-                let cache = sph_neighbours.kernel_factors_of(i);
-                fast_sums(i, sph_neighbours.active_of(i), cache, records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
+            #[cfg(target_arch = "x86_64")]
+            let vectorised = fast.then(|| {
+                let cache = active_pairs.kernel_factors_of(sph_neighbours, i);
+                fast_sums(i, active_pairs.of(sph_neighbours, i), cache, records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
+            });
+            // No other CPU resolves to the vectorised backend (`Backend::resolve`).
+            #[cfg(not(target_arch = "x86_64"))]
+            let vectorised: Option<(Vector<D>, Vector<D>)> = None;
+            let (a_stress, a_num) = if let Some(sums) = vectorised {
+                sums
             } else {
                 let mut a_stress = Vector::<D>::zeros();
                 let mut a_num = Vector::<D>::zeros();
@@ -144,26 +150,8 @@ pub fn accelerations<const D: usize>(
         });
 }
 
-/// Largest particle count (ghosts included) whose momentum factors X are packed in records
-/// for the vectorised loop, by default; above it the loop gathers them (64 bytes per
-/// particle less, for the memory target at 1 M particles).
-pub const PACKED_X_MAX_PARTICLES: usize = 1 << 19;
-
-static PACKED_X_MAX: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(PACKED_X_MAX_PARTICLES);
-
-/// Sets, for the whole process, the largest particle count whose X are packed (0: always
-/// gather, as `tests/optimised_step.rs` does to check that loop too).
-pub fn set_packed_x_max_particles(n: usize) {
-    PACKED_X_MAX.store(n, std::sync::atomic::Ordering::Relaxed);
-}
-
-/// The current limit of [`set_packed_x_max_particles`].
-pub fn packed_x_max_particles() -> usize {
-    PACKED_X_MAX.load(std::sync::atomic::Ordering::Relaxed)
-}
-
 /// Records of every particle (ghosts included) for the vectorised loop: x, v, m, ρ and, with
-/// `pack_x`, X (then w, c where they fit, in 2D); see `crate::simd::Record`.
+/// `pack_x`, X (then w, c where they fit, in 2D); see `simd::Record`.
 #[allow(clippy::too_many_arguments)]
 fn pack_records<const D: usize>(
     position: &[Vector<D>],
@@ -173,12 +161,12 @@ fn pack_records<const D: usize>(
     factor: &[crate::math::Matrix<D>],
     weight: &[f64],
     sound_speed: &[f64],
-    records: &mut Vec<crate::simd::Record>,
-    xrecords: &mut Vec<crate::simd::Record>,
+    records: &mut Vec<simd::Record>,
+    xrecords: &mut Vec<simd::Record>,
     pack_x: bool,
 ) {
     let n = position.len();
-    records.resize(n, crate::simd::Record::default());
+    records.resize(n, simd::Record::default());
     let min_len = crate::particles::LIGHT_LOOP_MIN_LEN;
     records.par_iter_mut().enumerate().with_min_len(min_len).for_each(|(j, r)| {
         for a in 0..D {
@@ -192,7 +180,7 @@ fn pack_records<const D: usize>(
         *xrecords = Vec::new();
         return;
     }
-    xrecords.resize(n, crate::simd::Record::default());
+    xrecords.resize(n, simd::Record::default());
     xrecords.par_iter_mut().enumerate().with_min_len(min_len).for_each(|(j, x)| {
         let f = factor[j].as_slice();
         let k = f.len().min(8);
@@ -206,29 +194,29 @@ fn pack_records<const D: usize>(
 
 /// Σ w_J (X_I + X_J)·∇W and the viscous sum of particle i in blocks of 8 neighbours
 /// (`crate::simd`) over `list`; the same as the plain loop above to round-off.
+#[cfg(target_arch = "x86_64")]
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn fast_sums<const D: usize>(
     i: usize,
     list: &[u32],
     cache: Option<&[f64]>,
-    records: &[crate::simd::Record],
-    xrecords: &[crate::simd::Record],
+    records: &[simd::Record],
+    xrecords: &[simd::Record],
     pack_x: bool,
     sound_speed: &[f64],
     factor: &[crate::math::Matrix<D>],
     weight: &[f64],
     model: &ForceModel<'_, D>,
-    consts: &crate::simd::KernelConsts,
+    consts: &simd::KernelConsts,
 ) -> (Vector<D>, Vector<D>) {
-    #[cfg(target_arch = "x86_64")]
     {
         use crate::kernel::KernelKind;
         use crate::simd::avx512::{momentum_sums_packed as sums, Cubic, Wendland};
-        let v = crate::simd::ViscConsts::of(model.viscosity);
+        let v = simd::ViscConsts::from(model.viscosity);
         let (rec, xrec, f) = (records.as_ptr(), xrecords.as_ptr(), factor.as_ptr() as *const f64);
         let (c, w) = (sound_speed.as_ptr(), weight.as_ptr());
-        // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA present) and
+        // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) and
         // D ≤ 3; both record arrays were packed for every particle; nalgebra matrices are
         // contiguous f64 (column-major); every index in `list` is a particle.
         let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
@@ -256,11 +244,6 @@ fn fast_sums<const D: usize>(
             }
         };
         (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        let _ = (i, list, cache, records, xrecords, pack_x, sound_speed, factor, weight, model, consts);
-        unreachable!("the vectorised loops are x86-64 only")
     }
 }
 

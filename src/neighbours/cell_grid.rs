@@ -18,6 +18,8 @@ pub struct CellGrid<const D: usize> {
     /// Coordinates in cell order, one array per axis (`sorted_coord[a][k]` = x_a of particle
     /// `sorted[k]`): the candidate scan reads them contiguously, 8 at a time where it can.
     sorted_coord: [Vec<f64>; D],
+    /// The candidate scan's loops (resolved; [`CellGrid::with_backend`]).
+    backend: crate::simd::Backend,
 }
 
 /// Squared distance, the one expression every search uses (so brute force and grid agree bit for bit).
@@ -80,6 +82,7 @@ impl<const D: usize> CellGrid<D> {
             cell_start: Vec::new(),
             sorted: Vec::new(),
             sorted_coord: std::array::from_fn(|_| Vec::new()),
+            backend: crate::simd::Backend::Auto.resolve().unwrap_or(crate::simd::Backend::Plain),
         };
         let cell_of: Vec<u32> = positions.par_iter().map(|p| grid.cell_index(p) as u32).collect();
         let mut count = vec![0u32; ncells + 1];
@@ -158,6 +161,13 @@ impl<const D: usize> CellGrid<D> {
         }
     }
 
+    /// The grid scanning candidates with `backend`'s loops (a resolved backend; the default is
+    /// the fastest this CPU has). The lists are the same either way.
+    pub fn with_backend(mut self, backend: crate::simd::Backend) -> Self {
+        self.backend = backend.resolve().unwrap_or(crate::simd::Backend::Plain);
+        self
+    }
+
     /// Writes into `buf[..k]` the neighbours j ≠ i with |x_i − x_j| < radius (in the order of
     /// [`Self::for_each_neighbour`]) and returns k; branch-free in the candidate test (every
     /// candidate is written, the count advances only for a neighbour), since about 85 % of
@@ -167,20 +177,22 @@ impl<const D: usize> CellGrid<D> {
         let xi = &positions[i];
         let r2 = radius * radius;
         let c = self.cell_coords(xi);
-        let fast = crate::simd::enabled();
+        let fast = self.backend.vectorised();
         let mut k = 0usize;
         self.for_each_cell_around(&c, |a, b| {
             if buf.len() < k + (b - a) {
                 buf.resize(k + (b - a) + 256, 0);
             }
             let out = &mut buf[k..k + (b - a)];
+            #[cfg(target_arch = "x86_64")]
             if fast {
                 let coords: [&[f64]; D] = std::array::from_fn(|d| &self.sorted_coord[d][a..b]);
-                // SAFETY: `fast` only where the CPU has AVX-512F/VL (`simd::enabled`); all
-                // slices have b − a entries.
+                // SAFETY: `fast` only for a resolved `Backend::Avx512` (the CPU has
+                // AVX-512F/VL); all slices have b − a entries.
                 k += unsafe { crate::simd::avx512::select_within::<D>(xi, &coords, &self.sorted[a..b], i as u32, r2, out) };
                 return;
             }
+            let _ = fast;
             let mut q = 0usize;
             for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
                 let xj = Vector::<D>::from_fn(|d, _| self.sorted_coord[d][t]);

@@ -12,29 +12,19 @@ use rayon::prelude::*;
 /// `indices[offsets[i]..offsets[i + 1]]`, in a deterministic order (independent of threads).
 /// A particle is not its own neighbour.
 ///
-/// The vectorised velocity-gradient pass (`kinematics`) may reorder each list in place so that
-/// the neighbours inside the kernel support (0 < r < h) come first, and record how many there
-/// are in `active`; [`NeighbourList::active_of`] is then that prefix, valid for the positions
-/// of that pass (the momentum pass of the same step sums over it only).
+/// The vectorised velocity-gradient pass may reorder each list in place (neighbours inside the
+/// kernel support first); what it records of that partition lives in the backend's scratch
+/// (`crate::simd::ActivePairs`), not here.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     pub offsets: Vec<usize>,
     pub indices: Vec<u32>,
-    /// Number of neighbours inside the support at the front of each list, or empty (no
-    /// partition: the whole list).
-    pub active: Vec<u32>,
-    /// ∂W/∂r / r (1/m^(D+2)) of every pair of the active prefixes, at the same positions as
-    /// `indices`, stored by the vectorised velocity-gradient pass so that the momentum pass of
-    /// the same positions does not evaluate the kernel again; empty when not stored (the
-    /// plain loops, or lists too long for the array to stay in cache:
-    /// `kinematics::KERNEL_FACTOR_CACHE_BYTES`).
-    pub kernel_factor: Vec<f64>,
 }
 
 impl NeighbourList {
-    /// Lists from CSR offsets and indices (not partitioned).
+    /// Lists from CSR offsets and indices.
     pub fn new(offsets: Vec<usize>, indices: Vec<u32>) -> Self {
-        NeighbourList { offsets, indices, active: Vec::new(), kernel_factor: Vec::new() }
+        NeighbourList { offsets, indices }
     }
     /// `n` empty lists.
     pub fn empty(n: usize) -> Self {
@@ -43,25 +33,6 @@ impl NeighbourList {
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
         &self.indices[self.offsets[i]..self.offsets[i + 1]]
-    }
-    /// The neighbours of i that were inside the support at the last partition (the whole
-    /// list when the lists are not partitioned).
-    #[inline]
-    pub fn active_of(&self, i: usize) -> &[u32] {
-        let start = self.offsets[i];
-        match self.active.get(i) {
-            Some(&n) => &self.indices[start..start + n as usize],
-            None => &self.indices[start..self.offsets[i + 1]],
-        }
-    }
-    /// The kernel factors stored with [`NeighbourList::active_of`]`(i)`, if pass 1 stored them.
-    #[inline]
-    pub fn kernel_factors_of(&self, i: usize) -> Option<&[f64]> {
-        let start = self.offsets[i];
-        match self.active.get(i) {
-            Some(&n) if !self.kernel_factor.is_empty() => Some(&self.kernel_factor[start..start + n as usize]),
-            _ => None,
-        }
     }
     pub fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)

@@ -65,3 +65,4 @@ pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
 pub mod reference;
+pub mod modal;

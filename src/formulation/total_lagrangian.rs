@@ -1,4 +1,4 @@
-//! The total-Lagrangian formulation (DESIGN §3): the SPH sums of the paper taken in the
+//! The total-Lagrangian formulation (docs/theory.md §7): the SPH sums of the paper taken in the
 //! reference (initial) configuration X instead of the current one. Neighbours, kernel gradients
 //! ∇₀W_IJ = ∇W(X_I − X_J) and the Bonet–Lok correction B₀ are computed once; particles never
 //! change neighbours, so the tensile instability of the updated-Lagrangian sums cannot arise
@@ -25,15 +25,20 @@
 //! The reference configuration suits bodies that do not tear or flow far: the plate, the punch,
 //! the cube; fragmentation and sliding contact need the updated-Lagrangian sums.
 
-use crate::boundary::Ghosts;
-use crate::forces::{ForceWork, MonaghanViscosity};
+use super::Formulation;
+use crate::forces::MonaghanViscosity;
 use crate::kernel::Kernel;
 use crate::math::{in_plane, inverse_and_det, inverse_with_relative_det, Matrix, Vector};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
+use crate::simd;
+use crate::simulation::Model;
+use crate::state::State;
+use crate::workspace::{StepFields, Workspace};
 use rayon::prelude::*;
 
-/// The fixed reference configuration and the deformation state of a total-Lagrangian run.
+/// The fixed reference configuration of a total-Lagrangian run (its deformation gradient F is
+/// state: `State::deformation_gradient`). All of it is computed from the initial positions.
 #[derive(Clone, Debug)]
 pub struct TotalLagrangian<const D: usize> {
     /// Pairs within h in the reference configuration (same body, ghosts included), per real particle.
@@ -47,8 +52,6 @@ pub struct TotalLagrangian<const D: usize> {
     volume: Vec<f64>,
     /// Reference density ρ₀ of every particle (kg/m³).
     reference_density: Vec<f64>,
-    /// Deformation gradient F of every particle (ghosts mirrored from their sources).
-    pub deformation_gradient: Vec<Matrix<D>>,
     /// α E of each real particle's material (Pa).
     hourglass_modulus: Vec<f64>,
 }
@@ -57,10 +60,19 @@ impl<const D: usize> TotalLagrangian<D> {
     /// Takes the current state as the reference: `neighbours` are the SPH neighbours of the
     /// first `n_real` particles in it (pairs beyond h are dropped), `youngs_modulus` is E of each
     /// real particle and `alpha` the dimensionless hourglass coefficient. Writes B₀ into
-    /// `particles.correction` and V₀ into `particles.pair_weight`, where they stay (nothing else
+    /// `fields.correction` and V₀ into `fields.pair_weight`, where they stay (nothing else
     /// writes them in this formulation).
-    pub fn new(particles: &mut Particles<D>, n_real: usize, neighbours: &NeighbourList, kernel: &Kernel<D>, youngs_modulus: &[f64], alpha: f64) -> Self {
-        let Particles { initial_position: x0, mass, density, correction, pair_weight, .. } = particles;
+    pub fn new(
+        particles: &Particles<D>,
+        fields: &mut StepFields<D>,
+        n_real: usize,
+        neighbours: &NeighbourList,
+        kernel: &Kernel<D>,
+        youngs_modulus: &[f64],
+        alpha: f64,
+    ) -> Self {
+        let Particles { initial_position: x0, mass, density, .. } = particles;
+        let StepFields { correction, pair_weight, .. } = fields;
         let volume: Vec<f64> = mass.iter().zip(density.iter()).map(|(m, rho)| m / rho).collect();
         // w_J = V₀_J of the momentum sum, constant in this formulation (ghosts copy theirs).
         pair_weight.copy_from_slice(&volume);
@@ -102,38 +114,35 @@ impl<const D: usize> TotalLagrangian<D> {
             kernel_gradient,
             hourglass_weight,
             reference_density: density.clone(),
-            deformation_gradient: vec![Matrix::<D>::identity(); volume.len()],
             volume,
             hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
         }
     }
 
-    /// Mean number of reference neighbours of a real particle.
-    pub fn mean_neighbours(&self) -> f64 {
-        self.neighbours.mean_count()
-    }
-
-    /// Number of reference neighbours of real particle i.
-    pub fn neighbour_count(&self, i: usize) -> usize {
-        self.neighbours.of(i).len()
-    }
-
     /// Ḟ from the current velocities; with `dt > 0` advances F by Δt and writes
     /// L = Ḟ F_mid⁻¹ and the density rate that lands ρ on ρ₀/det Fⁿ⁺¹; with `dt = 0` (diagnostics)
     /// writes L = Ḟ F⁻¹ and −ρ tr L, leaving F alone.
-    pub fn velocity_gradient(&mut self, particles: &mut Particles<D>, ghosts: &Ghosts<D>, n_real: usize, dt: f64) {
-        let Particles { velocity, velocity_gradient, density, density_rate, correction, .. } = particles;
+    fn deformation_rate(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, dt: f64) {
+        let n_real = state.n_real;
+        let Particles { velocity, density, .. } = &state.particles;
+        let StepFields { velocity_gradient, density_rate, correction, .. } = &mut ws.fields;
         let (velocity, density, b0) = (&velocity[..], &density[..], &correction[..]);
         let (nl, grad, vol, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.reference_density);
-        let fast = crate::simd::enabled() && D <= 3;
-        self.deformation_gradient[..n_real]
+        let fast = model.backend.vectorised() && D <= 3;
+        ws.simd.count_pass(fast);
+        state.deformation_gradient[..n_real]
             .par_iter_mut()
             .zip(velocity_gradient[..n_real].par_iter_mut())
             .zip(density_rate[..n_real].par_iter_mut())
             .enumerate()
             .for_each(|(i, ((f, l), rho_rate))| {
-                let mut f_dot = if fast {
-                    fast_deformation_rate(i, nl, grad, velocity, vol)
+                #[cfg(target_arch = "x86_64")]
+                let vectorised = fast.then(|| fast_deformation_rate(i, nl, grad, velocity, vol));
+                // No other CPU resolves to the vectorised backend (`Backend::resolve`).
+                #[cfg(not(target_arch = "x86_64"))]
+                let vectorised: Option<Matrix<D>> = None;
+                let mut f_dot = if let Some(f_dot) = vectorised {
+                    f_dot
                 } else {
                     let vi = velocity[i];
                     let mut f_dot = Matrix::<D>::zeros();
@@ -156,27 +165,47 @@ impl<const D: usize> TotalLagrangian<D> {
                     *rho_rate = -density[i] * l.trace();
                 }
             });
-        self.mirror_to_ghosts(ghosts, n_real);
-    }
-
-    /// F of the ghosts from their sources: F' = S F S with S the mirror's sign matrix.
-    fn mirror_to_ghosts(&mut self, ghosts: &Ghosts<D>, n_real: usize) {
+        // F of the ghosts from their sources: F' = S F S with S the mirror's sign matrix.
+        let ghosts = &ws.ghosts;
         for k in 0..ghosts.len() {
             let s = ghosts.source[k] as usize;
-            self.deformation_gradient[n_real + k] = ghosts.mirror_matrix(k, &self.deformation_gradient[s]);
+            state.deformation_gradient[n_real + k] = ghosts.mirror_matrix(k, &state.deformation_gradient[s]);
         }
     }
+}
 
-    /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ of every real particle (the
-    /// ghosts' copies are made by `Ghosts::update_state`; the pair weight V₀ is set once in `new`).
-    pub fn stress_factors(&self, particles: &mut Particles<D>, n_real: usize) {
-        let Particles { stress, momentum_factor, correction, .. } = particles;
-        let (f, b0) = (&self.deformation_gradient, &correction[..]);
+impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
+    fn neighbours_follow_particles(&self) -> bool {
+        false
+    }
+
+    /// Mean number of reference neighbours of a real particle.
+    fn mean_neighbours(&self, _workspace: &Workspace<D>) -> f64 {
+        self.neighbours.mean_count()
+    }
+
+    /// Number of reference neighbours of real particle i.
+    fn neighbour_count(&self, _workspace: &Workspace<D>, i: usize) -> usize {
+        self.neighbours.of(i).len()
+    }
+
+    fn velocity_gradient(&self, state: &mut State<D>, workspace: &mut Workspace<D>, model: &Model<D>, dt: f64) {
+        self.deformation_rate(state, workspace, model, dt);
+    }
+
+    /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ of every real particle, then the
+    /// ghosts' copies (the pair weight V₀ is set once in `new`).
+    fn stress_factors(&self, state: &mut State<D>, ws: &mut Workspace<D>, _model: &Model<D>) {
+        let n_real = state.n_real;
+        let stress = &state.particles.stress;
+        let StepFields { momentum_factor, correction, .. } = &mut ws.fields;
+        let (f, b0) = (&state.deformation_gradient, &correction[..]);
         momentum_factor[..n_real].par_iter_mut().zip(stress[..n_real].par_iter()).enumerate().for_each(|(i, (x, sigma))| {
             // A singular F (an inverted particle) gives NaN here, which the health check reports.
             let (f_inv, det) = inverse_and_det(&f[i]).unwrap_or((Matrix::<D>::repeat(f64::NAN), f64::NAN));
             *x = (in_plane::<D>(sigma) * f_inv.transpose()) * (det * b0[i].transpose());
         });
+        ws.ghosts.update_state(&mut state.particles, &mut ws.fields, n_real);
     }
 
     /// Accelerations of the real particles: stress, hourglass and (optional) viscous terms.
@@ -184,31 +213,25 @@ impl<const D: usize> TotalLagrangian<D> {
     /// v + ½Δt a: the leapfrog applies a over the interval centred there, and the velocity
     /// before the kick would book the hourglass work with a bias of ½Δt m a_num·a per step.
     /// Particles with a prescribed velocity (`free[i]` false) keep theirs.
-    #[allow(clippy::too_many_arguments)]
-    pub fn accelerations(
-        &self,
-        particles: &mut Particles<D>,
-        n_real: usize,
-        viscosity: Option<MonaghanViscosity>,
-        sound_speed: &[f64],
-        half_kick: f64,
-        free: &[bool],
-        work: &mut ForceWork,
-    ) {
+    fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
+        let n_real = state.n_real;
+        let (viscosity, sound_speed, half_kick, free) = (model.viscosity, &ws.sound_speed[..], 0.5 * kick_dt, &model.damped[..]);
+        let work = &mut ws.force_work;
         work.numerical_power.resize(n_real, 0.0);
         work.contact_energy.resize(n_real, 0.0);
-        let Particles { position, velocity, mass, density, momentum_factor, acceleration, .. } = particles;
-        let (x, v, m, rho, factor) = (&position[..], &velocity[..], &mass[..], &density[..], &momentum_factor[..]);
+        let Particles { position, velocity, mass, density, acceleration, initial_position, .. } = &mut state.particles;
+        let (x, v, m, rho, factor) = (&position[..], &velocity[..], &mass[..], &density[..], &ws.fields.momentum_factor[..]);
         let (nl, grad, hg, vol, rho0, f) =
-            (&self.neighbours, &self.kernel_gradient, &self.hourglass_weight, &self.volume, &self.reference_density, &self.deformation_gradient);
-        let x0 = &particles.initial_position;
+            (&self.neighbours, &self.kernel_gradient, &self.hourglass_weight, &self.volume, &self.reference_density, &state.deformation_gradient);
+        let x0 = &initial_position[..];
         let hg_modulus = &self.hourglass_modulus;
         // The current pair geometry is needed only by the hourglass and viscous terms.
         let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
         let with_pair_geometry = hourglass || viscosity.is_some();
-        let fast = crate::simd::enabled() && D <= 3;
+        let fast = model.backend.vectorised() && D <= 3;
+        ws.simd.count_pass(fast);
         #[cfg(target_arch = "x86_64")]
-        let arrays = crate::simd::avx512::TlArrays {
+        let arrays = simd::avx512::TlArrays {
             factor: factor.as_ptr() as *const f64,
             volume: vol.as_ptr(),
             position: x.as_ptr() as *const f64,
@@ -225,13 +248,13 @@ impl<const D: usize> TotalLagrangian<D> {
             .zip(work.contact_energy.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((acc, num_power), contact_energy))| {
-                let (a_stress, f_num, a_visc) = if fast {
-                    #[cfg(target_arch = "x86_64")]
-                    {
-                        fast_force_sums(i, nl, grad, hg, hg_modulus[i], hourglass, viscosity, &arrays)
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    unreachable!("the vectorised loops are x86-64 only")
+                #[cfg(target_arch = "x86_64")]
+                let vectorised = fast.then(|| fast_force_sums(i, nl, grad, hg, hg_modulus[i], hourglass, viscosity, &arrays));
+                // No other CPU resolves to the vectorised backend (`Backend::resolve`).
+                #[cfg(not(target_arch = "x86_64"))]
+                let vectorised: Option<(Vector<D>, Vector<D>, Vector<D>)> = None;
+                let (a_stress, f_num, a_visc) = if let Some(sums) = vectorised {
+                    sums
                 } else {
                     let mut a_stress = Vector::<D>::zeros();
                     let mut f_num = Vector::<D>::zeros();
@@ -273,6 +296,7 @@ fn pair_gradient<const D: usize>(grad: &[Vec<f64>; D], k: usize) -> Vector<D> {
 }
 
 /// The components' arrays from particle i's first pair on.
+#[cfg(target_arch = "x86_64")]
 #[inline]
 fn gradient_pointers<const D: usize>(nl: &NeighbourList, grad: &[Vec<f64>; D], i: usize) -> [*const f64; D] {
     let start = nl.offsets[i];
@@ -281,23 +305,16 @@ fn gradient_pointers<const D: usize>(nl: &NeighbourList, grad: &[Vec<f64>; D], i
 
 /// Ḟ before B₀ of particle i in blocks of 8 pairs (`crate::simd`); the plain loop above to
 /// round-off.
+#[cfg(target_arch = "x86_64")]
 #[inline]
 fn fast_deformation_rate<const D: usize>(i: usize, nl: &NeighbourList, grad: &[Vec<f64>; D], velocity: &[Vector<D>], vol: &[f64]) -> Matrix<D> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: only called when `simd::enabled()` (AVX-512F/VL, AVX2, FMA) and D ≤ 3; the
-        // gradient arrays hold one value per pair of i's list; every index in the list is a
-        // particle; nalgebra vectors are contiguous f64.
-        let s = unsafe {
-            crate::simd::avx512::tl_deformation_rate_sums::<D>(i, nl.of(i), gradient_pointers(nl, grad, i), velocity.as_ptr() as *const f64, vol.as_ptr())
-        };
-        Matrix::<D>::from_fn(|a, b| s[a][b])
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        let _ = (i, nl, grad, velocity, vol);
-        unreachable!("the vectorised loops are x86-64 only")
-    }
+    // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) and
+    // D ≤ 3; the gradient arrays hold one value per pair of i's list; every index in the list
+    // is a particle; nalgebra vectors are contiguous f64.
+    let s = unsafe {
+        simd::avx512::tl_deformation_rate_sums::<D>(i, nl.of(i), gradient_pointers(nl, grad, i), velocity.as_ptr() as *const f64, vol.as_ptr())
+    };
+    Matrix::<D>::from_fn(|a, b| s[a][b])
 }
 
 /// The three force sums of particle i in blocks of 8 pairs (`crate::simd`); the plain loop
@@ -313,10 +330,10 @@ fn fast_force_sums<const D: usize>(
     hg_modulus: f64,
     hourglass: bool,
     viscosity: Option<MonaghanViscosity>,
-    arrays: &crate::simd::avx512::TlArrays,
+    arrays: &simd::avx512::TlArrays,
 ) -> (Vector<D>, Vector<D>, Vector<D>) {
     use crate::simd::avx512::tl_force_sums as sums;
-    let v = crate::simd::ViscConsts::of(viscosity);
+    let v = simd::ViscConsts::from(viscosity);
     let (list, g, w) = (nl.of(i), gradient_pointers(nl, grad, i), hg_weight[nl.offsets[i]..].as_ptr());
     // SAFETY: as in `fast_deformation_rate`; `arrays` points at the particles' arrays (ghosts
     // included) and the hourglass weights hold one value per pair.

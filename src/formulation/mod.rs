@@ -1,0 +1,45 @@
+//! What differs between the SPH formulations: which neighbours the sums run over, how the
+//! velocity gradient is formed, the per-particle stress factors of the momentum sum, and the
+//! accelerations — one [`Formulation`] implementation each, so `Simulation::step` has no
+//! formulation tests and a third formulation is one new file here.
+//!
+//! - [`UpdatedLagrangian`]: the paper's sums in the current configuration (docs/theory.md §3),
+//!   neighbours rebuilt as the particles move.
+//! - [`TotalLagrangian`]: the same in the reference configuration (docs/theory.md §7), with F.
+
+pub mod total_lagrangian;
+pub mod updated_lagrangian;
+
+use crate::simulation::Model;
+use crate::state::State;
+use crate::workspace::Workspace;
+pub use total_lagrangian::TotalLagrangian;
+pub use updated_lagrangian::UpdatedLagrangian;
+
+/// The stages of a step that depend on the formulation. Each reads the state and the model
+/// and writes the workspace's fields (and, where the formulation carries some, its state).
+pub trait Formulation<const D: usize>: Send + Sync {
+    /// Whether the SPH neighbours follow the particles (Verlet-skin rebuilds and re-sorts), or
+    /// are fixed at set-up (held by index: no rebuild, no re-sort).
+    fn neighbours_follow_particles(&self) -> bool;
+
+    /// Mean number of SPH neighbours of a real particle.
+    fn mean_neighbours(&self, workspace: &Workspace<D>) -> f64;
+
+    /// Number of SPH neighbours of real particle i (ghosts included).
+    fn neighbour_count(&self, workspace: &Workspace<D>, i: usize) -> usize;
+
+    /// Stage 3: the velocity gradient L and the density rate of the real particles from the
+    /// current positions and velocities (ghosts' kinematics already mirrored). `dt` is the step
+    /// being taken (s), or 0 for a diagnostic evaluation that leaves the state alone.
+    fn velocity_gradient(&self, state: &mut State<D>, workspace: &mut Workspace<D>, model: &Model<D>, dt: f64);
+
+    /// The per-particle factors of the momentum sum (X, w and the artificial stress) from the
+    /// updated stress, then the ghosts' copies.
+    fn stress_factors(&self, state: &mut State<D>, workspace: &mut Workspace<D>, model: &Model<D>);
+
+    /// Stage 5: the accelerations of the real particles from the SPH sums (and contact), with
+    /// the numerical power and contact energy in `workspace.force_work`. `kick_dt` is the step
+    /// of the kicks that will apply them (s; 0 at set-up).
+    fn accelerations(&self, state: &mut State<D>, workspace: &mut Workspace<D>, model: &Model<D>, kick_dt: f64);
+}

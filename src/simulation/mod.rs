@@ -1,0 +1,202 @@
+//! A simulation: the [`State`] (what a restart needs), the [`Workspace`] (rebuilt from it), the
+//! [`Model`] (what set-up derives from the scene) and the [`Formulation`] of the SPH sums.
+//! [`Simulation::step`] reads like the paper's flow chart (Fig. 2; `step.rs`).
+//!
+//! - `setup.rs` — the builder from a validated `Scene`;
+//! - `step.rs` — one time step and the stable step;
+//! - `stress.rs` — stage 4, the stress update (strain rate, spin, Jaumann, plasticity, plane stress);
+//! - `resort.rs` — neighbour rebuilds and the re-sort policy;
+//! - `energy.rs` — stored energies, the energy report and the health checks.
+
+mod energy;
+mod resort;
+mod setup;
+mod step;
+mod stress;
+
+pub use resort::{spatial_keys, RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};
+pub use setup::SimulationOptions;
+
+use crate::boundary::{SurfaceForce, VelocityConstraint};
+use crate::formulation::Formulation;
+use crate::forces::{ArtificialStressTerm, MonaghanViscosity};
+use crate::kernel::Kernel;
+use crate::material::{Material, PlasticPoint};
+use crate::math::{Matrix, Vector};
+use crate::output::StageTimes;
+use crate::particles::Particles;
+use crate::scene::Scene;
+use crate::simd::Backend;
+use crate::state::State;
+use crate::workspace::Workspace;
+use std::ops::Range;
+
+/// One body of the scene as the solver sees it.
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub name: String,
+    /// Index into the scene's materials.
+    pub material: usize,
+    /// Its real particles.
+    pub range: Range<usize>,
+    pub rigid: bool,
+}
+
+/// A boundary condition's particles and its latest reaction.
+#[derive(Clone, Debug)]
+pub struct BoundaryGroup<const D: usize> {
+    /// Index into the scene's boundaries.
+    pub boundary: usize,
+    /// Range in `Model::constraints` (velocity-type boundaries only).
+    pub constraints: Range<usize>,
+    /// Force the boundary exerts on the body, averaged over the last step (N; N/m in 2D).
+    pub reaction: Vector<D>,
+}
+
+/// What set-up derives from the scene and the steps read: settings, the kernel, bodies,
+/// boundary conditions. A re-sort renumbers the particle indices it holds; nothing else
+/// changes it.
+#[derive(Clone, Debug)]
+pub struct Model<const D: usize> {
+    pub scene: Scene,
+    pub kernel: Kernel<D>,
+    pub bodies: Vec<Body>,
+    /// Prescribed velocities (boundaries, then rigid bodies), by particle index.
+    pub constraints: Vec<VelocityConstraint<D>>,
+    pub surface_forces: Vec<SurfaceForce<D>>,
+    /// True for real particles that move freely (not constrained, not rigid): damping acts on
+    /// them.
+    pub damped: Vec<bool>,
+    pub viscosity: Option<MonaghanViscosity>,
+    pub artificial_stress: Option<ArtificialStressTerm>,
+    /// Search radius h·(1 + skin) (m).
+    pub search_radius: f64,
+    /// The pair loops (resolved: `Plain` or `Avx512`).
+    pub backend: Backend,
+}
+
+impl<const D: usize> Model<D> {
+    pub fn material_of(&self, body: usize) -> &Material {
+        &self.scene.materials[self.bodies[body].material]
+    }
+}
+
+pub struct Simulation<const D: usize> {
+    pub model: Model<D>,
+    pub state: State<D>,
+    pub workspace: Workspace<D>,
+    /// The SPH sums (updated- or total-Lagrangian).
+    formulation: Box<dyn Formulation<D>>,
+    pub boundary_groups: Vec<BoundaryGroup<D>>,
+    pub stage_times: StageTimes,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// The scene the simulation was built from.
+    pub fn scene(&self) -> &Scene {
+        &self.model.scene
+    }
+
+    /// The particles (real ones first, then ghosts).
+    pub fn particles(&self) -> &Particles<D> {
+        &self.state.particles
+    }
+
+    /// Number of real particles.
+    pub fn n_real(&self) -> usize {
+        self.state.n_real
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.steps
+    }
+
+    pub fn kernel(&self) -> &Kernel<D> {
+        &self.model.kernel
+    }
+
+    pub fn bodies(&self) -> &[Body] {
+        &self.model.bodies
+    }
+
+    pub fn material_of(&self, body: usize) -> &Material {
+        self.model.material_of(body)
+    }
+
+    /// The pair loops this simulation runs (resolved at set-up).
+    pub fn backend(&self) -> Backend {
+        self.model.backend
+    }
+
+    /// (vectorised, plain) passes run so far: a test that expects the fast path checks it ran.
+    pub fn passes_by_backend(&self) -> (u64, u64) {
+        (self.workspace.simd.vectorised_passes, self.workspace.simd.plain_passes)
+    }
+
+    /// Velocity gradient L of every particle from the last step (1/s).
+    pub fn velocity_gradient(&self) -> &[Matrix<D>] {
+        &self.workspace.fields.velocity_gradient
+    }
+
+    /// Neighbour rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.state.order.rebuilds
+    }
+
+    /// Re-sorts into spatial order so far.
+    pub fn resorts(&self) -> u64 {
+        self.state.order.resorts
+    }
+
+    /// Current index of the real particle with creation index `id` (`particles.id`): the way
+    /// to follow a particle (a probe, a test) across re-sorts.
+    pub fn index_of_id(&self, id: u32) -> usize {
+        self.state.index_of_id(id)
+    }
+
+    /// Mean number of SPH neighbours of a real particle.
+    pub fn mean_neighbours(&self) -> f64 {
+        self.formulation.mean_neighbours(&self.workspace)
+    }
+
+    /// Number of SPH neighbours of real particle i (ghosts included).
+    pub fn neighbour_count(&self, i: usize) -> usize {
+        self.formulation.neighbour_count(&self.workspace, i)
+    }
+
+    /// Recomputes the velocity gradient and density rate from the current velocities (as the
+    /// step does after its drift), leaving the state alone; for tests and diagnostics.
+    pub fn compute_velocity_gradient(&mut self) {
+        let n = self.state.n_real;
+        self.workspace.ghosts.update_kinematics(&mut self.state.particles, n);
+        self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, 0.0);
+    }
+
+    /// Index of the real particle nearest to a point in the initial configuration (now: a
+    /// re-sort may move it; `particles.id` of it names it for good).
+    pub fn nearest_particle(&self, point: &[f64; 3]) -> usize {
+        let q = Vector::<D>::from_fn(|k, _| point[k]);
+        // Ties (a point midway between lattice sites) go to the lowest id, whatever the order.
+        let p = &self.state.particles;
+        (0..self.state.n_real)
+            .min_by(|&a, &b| {
+                let da = (p.initial_position[a] - q).norm_squared();
+                let db = (p.initial_position[b] - q).norm_squared();
+                da.total_cmp(&db).then(p.id[a].cmp(&p.id[b]))
+            })
+            .unwrap_or(0)
+    }
+
+    /// ε̄p and the plastic flag of a real particle (0, false for elastic bodies).
+    pub fn plastic_point(&self, i: usize) -> PlasticPoint {
+        let b = self.state.particles.body[i] as usize;
+        let plastic = &self.state.plastic[b];
+        if plastic.is_empty() { PlasticPoint::default() } else { plastic[i - self.model.bodies[b].range.start] }
+    }
+}

@@ -1,0 +1,218 @@
+//! Set-up: a [`Simulation`] built from a validated scene — particles on each body's lattice,
+//! boundary sets, the kernel and the numerical terms, the first neighbour lists, the
+//! formulation, and the accelerations of the initial state.
+
+use super::{Body, BoundaryGroup, Model, Simulation};
+use crate::boundary::{self, SurfaceForce, VelocityConstraint};
+use crate::formulation::{TotalLagrangian, UpdatedLagrangian};
+use crate::forces::{ArtificialStressTerm, MonaghanViscosity};
+use crate::kernel::Kernel;
+use crate::material::PlasticPoint;
+use crate::math::{Matrix, Vector};
+use crate::output::StageTimes;
+use crate::particles::Particles;
+use crate::scene::{self, geometry, BoundaryKind, InitialVelocity, Scene};
+use crate::simd::Backend;
+use crate::state::State;
+use crate::workspace::Workspace;
+use crate::{Error, Result};
+
+/// How to build a simulation beyond what the scene says.
+#[derive(Clone, Copy, Debug)]
+pub struct SimulationOptions {
+    /// The pair loops ([`Backend::Auto`]: the fastest this CPU has).
+    pub backend: Backend,
+    /// Largest particle count whose momentum factors the vectorised momentum loop packs in
+    /// records (default [`crate::simd::PACKED_X_MAX_PARTICLES`]; 0: always gather them).
+    pub packed_x_max_particles: usize,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions { backend: Backend::Auto, packed_x_max_particles: crate::simd::PACKED_X_MAX_PARTICLES }
+    }
+}
+
+fn vec_d<const D: usize>(a: &[f64; 3]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| a[k])
+}
+
+/// The initial velocity of a particle at `p` (m/s).
+fn initial_velocity<const D: usize>(initial: &InitialVelocity, p: &[f64; 3], material: &crate::material::Material) -> Vector<D> {
+    match initial {
+        InitialVelocity::Uniform(v) => vec_d::<D>(v),
+        InitialVelocity::CantileverMode { amplitude, clamp_x, length } => {
+            let mut v = Vector::<D>::zeros();
+            v[1] = crate::analytical::cantilever::first_mode_velocity(p[0] - clamp_x, *length, *amplitude, material.elastic());
+            v
+        }
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Builds particles, boundary sets and neighbour lists from a validated scene; refuses a
+    /// fixed time step above the stable limit unless the scene allows it.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        Self::with_options(scene, SimulationOptions::default())
+    }
+
+    /// As [`Simulation::new`], with the options; refuses a backend this CPU cannot run.
+    pub fn with_options(scene: &Scene, options: SimulationOptions) -> Result<Self> {
+        assert_eq!(scene.dimension, D, "scene dimension and solver dimension differ");
+        let backend = options.backend.resolve().ok_or_else(|| Error::Unsupported {
+            setting: "backend".into(),
+            message: format!("`{}` needs a CPU with AVX-512F/VL, AVX2 and FMA; this one has not (use `auto` or `plain`)", options.backend.name()),
+        })?;
+        let mut particles = Particles::<D>::default();
+        let mut bodies = Vec::new();
+        let mut plastic = Vec::new();
+        let mut point_lists = Vec::new();
+        let deformable_spacing = scene.bodies.iter().filter(|b| !b.rigid).map(|b| b.spacing).fold(f64::NEG_INFINITY, f64::max);
+        let max_spacing = if deformable_spacing.is_finite() {
+            deformable_spacing
+        } else {
+            scene.bodies.iter().map(|b| b.spacing).fold(0.0, f64::max)
+        };
+        for (b, body) in scene.bodies.iter().enumerate() {
+            let mat = &scene.materials[body.material];
+            let rho = mat.elastic().density;
+            let pts = geometry::fill(&body.shape, body.spacing, D);
+            if pts.is_empty() {
+                return Err(Error::scene(&scene.file, format!("bodies[{b}].shape"), "the shape holds no particle at this spacing"));
+            }
+            let mass = rho * body.spacing.powi(D as i32);
+            let start = particles.len();
+            for p in &pts {
+                particles.push(vec_d::<D>(p), initial_velocity::<D>(&body.initial_velocity, p, mat), mass, rho, body.spacing, b as u32);
+            }
+            plastic.push(if mat.is_plastic() && !body.rigid { vec![PlasticPoint::default(); pts.len()] } else { Vec::new() });
+            bodies.push(Body { name: body.name.clone(), material: body.material, range: start..particles.len(), rigid: body.rigid });
+            point_lists.push(pts);
+        }
+        let n_real = particles.len();
+        let (constraints, surface_forces, boundary_groups) = boundary_sets(scene, &bodies, &point_lists, &particles)?;
+        let mut damped = vec![true; n_real];
+        for c in &constraints {
+            damped[c.particle] = false;
+        }
+
+        let h = scene.sph.support_ratio * max_spacing;
+        let kernel = Kernel::<D>::new(scene.sph.kernel, h);
+        let search_radius = h * (1.0 + scene.sph.skin);
+        let viscosity =
+            scene.sph.artificial_viscosity.map(|av| MonaghanViscosity { alpha: av.alpha, beta: av.beta, smoothing_length: 0.5 * h });
+        let artificial_stress = scene.sph.artificial_stress.map(|a| ArtificialStressTerm::new(a.epsilon, a.exponent, &kernel, max_spacing));
+        let mut workspace = Workspace::<D>::default();
+        if artificial_stress.is_some() {
+            workspace.fields.artificial_stress = vec![Matrix::<D>::zeros(); n_real];
+        }
+        workspace.constraint_impulse = vec![Vector::<D>::zeros(); constraints.len()];
+        workspace.simd.packed_x_max_particles = options.packed_x_max_particles;
+
+        let model = Model {
+            scene: scene.clone(),
+            kernel,
+            bodies,
+            constraints,
+            surface_forces,
+            damped,
+            viscosity,
+            artificial_stress,
+            search_radius,
+            backend,
+        };
+        let state = State { particles, n_real, plastic, ..State::default() };
+        let mut sim = Simulation {
+            model,
+            state,
+            workspace,
+            formulation: Box::new(UpdatedLagrangian),
+            boundary_groups,
+            stage_times: StageTimes::default(),
+        };
+        // Prescribed velocities hold from t = 0 (ramps start at zero).
+        let mut scratch = vec![Vector::<D>::zeros(); sim.model.constraints.len()];
+        boundary::apply_velocity_constraints(&mut sim.state.particles, &sim.model.constraints, 0.0, &mut scratch);
+        sim.rebuild_neighbours();
+        if scene.sph.formulation == scene::Formulation::TotalLagrangian {
+            sim.formulation = Box::new(sim.total_lagrangian());
+            sim.state.deformation_gradient = vec![Matrix::<D>::identity(); sim.state.particles.len()];
+        }
+        let limit = sim.stable_time_step();
+        if let Some(dt) = scene.run.dt {
+            if dt > limit && !scene.run.allow_unstable_dt {
+                return Err(Error::UnstableTimeStep { file: scene.file.clone(), dt, limit });
+            }
+        }
+        sim.formulation.stress_factors(&mut sim.state, &mut sim.workspace, &sim.model);
+        sim.compute_accelerations(0.0);
+        let energy = sim.energy_state();
+        sim.state.energy.start(&energy);
+        Ok(sim)
+    }
+
+    /// The total-Lagrangian reference of the current (initial) configuration and lists.
+    fn total_lagrangian(&mut self) -> TotalLagrangian<D> {
+        let n_real = self.state.n_real;
+        let youngs: Vec<f64> =
+            (0..n_real).map(|i| self.model.material_of(self.state.particles.body[i] as usize).elastic().youngs_modulus).collect();
+        TotalLagrangian::new(
+            &self.state.particles,
+            &mut self.workspace.fields,
+            n_real,
+            &self.workspace.sph_neighbours,
+            &self.model.kernel,
+            &youngs,
+            self.model.scene.sph.hourglass_control,
+        )
+    }
+}
+
+/// Boundary conditions in scene order (a later one overrides an earlier on shared components),
+/// then the rigid bodies (every particle's whole velocity prescribed).
+#[allow(clippy::type_complexity)]
+fn boundary_sets<const D: usize>(
+    scene: &Scene,
+    bodies: &[Body],
+    point_lists: &[Vec<[f64; 3]>],
+    particles: &Particles<D>,
+) -> Result<(Vec<VelocityConstraint<D>>, Vec<SurfaceForce<D>>, Vec<BoundaryGroup<D>>)> {
+    let mut constraints = Vec::new();
+    let mut surface_forces = Vec::new();
+    let mut boundary_groups = Vec::new();
+    for (k, bc) in scene.boundaries.iter().enumerate() {
+        let body = &bodies[bc.body];
+        let sel = geometry::select(&point_lists[bc.body], &bc.region, D);
+        if sel.is_empty() {
+            return Err(Error::scene(&scene.file, format!("boundaries[{k}].region"), "selects no particle of its body"));
+        }
+        let start = constraints.len();
+        for &local in &sel {
+            let i = body.range.start + local;
+            match &bc.kind {
+                BoundaryKind::Fixed => {
+                    constraints.push(VelocityConstraint { particle: i, mask: [true; D], velocity: Vector::<D>::zeros(), ramp: bc.ramp })
+                }
+                BoundaryKind::Velocity { velocity, components } => {
+                    let mut mask = [false; D];
+                    for a in 0..D {
+                        mask[a] = components[a];
+                    }
+                    constraints.push(VelocityConstraint { particle: i, mask, velocity: vec_d::<D>(velocity), ramp: bc.ramp });
+                }
+                BoundaryKind::Traction { traction } => {
+                    let area = scene.bodies[bc.body].spacing.powi(D as i32 - 1);
+                    surface_forces.push(SurfaceForce { particle: i, force: vec_d::<D>(traction) * area, ramp: bc.ramp });
+                }
+            }
+        }
+        boundary_groups.push(BoundaryGroup { boundary: k, constraints: start..constraints.len(), reaction: Vector::<D>::zeros() });
+    }
+    for body in bodies.iter().filter(|b| b.rigid) {
+        for i in body.range.clone() {
+            let v = particles.velocity[i];
+            constraints.push(VelocityConstraint { particle: i, mask: [true; D], velocity: v, ramp: scene::Ramp::None });
+        }
+    }
+    Ok((constraints, surface_forces, boundary_groups))
+}

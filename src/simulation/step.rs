@@ -1,0 +1,133 @@
+//! One time step, the paper's flow chart (Fig. 2) with a leapfrog (kick–drift–kick,
+//! docs/theory.md §9): kick and drift, neighbours, velocity gradient, stress update,
+//! accelerations, kick; and the stable step that sizes it.
+
+use super::Simulation;
+use crate::boundary;
+use crate::integrator;
+use crate::math::Vector;
+use crate::state::State;
+use crate::Result;
+use rayon::prelude::*;
+use std::time::Instant;
+
+impl<const D: usize> Simulation<D> {
+    /// The stable step C_cfl · min dx/(c + |v|) over real particles (s).
+    pub fn stable_time_step(&self) -> f64 {
+        let n = self.state.n_real;
+        integrator::stable_time_step(
+            self.model.scene.run.cfl,
+            &self.state.particles.spacing[..n],
+            &self.workspace.sound_speed[..n],
+            &self.state.particles.velocity[..n],
+        )
+    }
+
+    /// Whether a particle has moved more than half the Verlet skin since the last rebuild.
+    fn needs_rebuild(&self) -> bool {
+        if !self.formulation.neighbours_follow_particles() {
+            return false;
+        }
+        let half_skin = 0.5 * self.model.scene.sph.skin * self.model.kernel.support_radius;
+        let limit2 = half_skin * half_skin;
+        self.state.particles.position[..self.state.n_real]
+            .par_iter()
+            .zip(self.state.rebuild_position.par_iter())
+            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
+            .any(|(x, x0)| (x - x0).norm_squared() > limit2)
+    }
+
+    /// Advances one step; `max_dt` caps the step (to land on output times).
+    pub fn step(&mut self, max_dt: f64) -> Result<()> {
+        let stable = self.stable_time_step();
+        if !stable.is_finite() || stable <= 0.0 {
+            return Err(self.unstable("non-finite velocity (the time step limit is not finite)"));
+        }
+        if self.state.initial_stable_dt == 0.0 {
+            self.state.initial_stable_dt = stable;
+        }
+        if stable < 1e-3 * self.state.initial_stable_dt {
+            return Err(self.collapsed_time_step(stable));
+        }
+        let dt = self.model.scene.run.dt.unwrap_or(stable).min(max_dt);
+        let n = self.state.n_real;
+        let t_half = self.state.time + 0.5 * dt;
+        let t_new = self.state.time + dt;
+        for imp in self.workspace.constraint_impulse.iter_mut() {
+            *imp = Vector::<D>::zeros();
+        }
+
+        // Kick to t + dt/2, prescribe velocities, drift to t + dt.
+        let t0 = Instant::now();
+        let p = &mut self.state.particles;
+        integrator::kick(&mut p.velocity[..n], &p.acceleration[..n], 0.5 * dt);
+        let w1 = boundary::apply_velocity_constraints(p, &self.model.constraints, t_half, &mut self.workspace.constraint_impulse);
+        integrator::drift(&mut p.position[..n], &p.velocity[..n], dt);
+        self.stage_times.integration += t0.elapsed().as_secs_f64();
+
+        // Neighbours (Verlet skin) and ghosts.
+        if self.needs_rebuild() {
+            self.rebuild_neighbours();
+        } else {
+            self.workspace.ghosts.update_kinematics(&mut self.state.particles, n);
+        }
+
+        // Velocity gradient (eq. 11) and continuity.
+        let t0 = Instant::now();
+        self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, dt);
+        self.stage_times.velocity_gradient += t0.elapsed().as_secs_f64();
+
+        // Stress update (eq. 12 with the Jaumann rate; plasticity inside the material).
+        let t0 = Instant::now();
+        self.update_stress(dt);
+        self.formulation.stress_factors(&mut self.state, &mut self.workspace, &self.model);
+        self.stage_times.constitutive_update += t0.elapsed().as_secs_f64();
+
+        // Accelerations at t + dt (eq. 10), tractions and damping.
+        self.state.time = t_new;
+        let t0 = Instant::now();
+        let (traction_power, damping_power) = self.compute_accelerations(dt);
+        self.stage_times.forces += t0.elapsed().as_secs_f64();
+
+        // Second kick to t + dt.
+        let t0 = Instant::now();
+        let p = &mut self.state.particles;
+        integrator::kick(&mut p.velocity[..n], &p.acceleration[..n], 0.5 * dt);
+        let w2 = boundary::apply_velocity_constraints(p, &self.model.constraints, t_new, &mut self.workspace.constraint_impulse);
+        for g in self.boundary_groups.iter_mut() {
+            let mut sum = Vector::<D>::zeros();
+            for c in g.constraints.clone() {
+                sum += self.workspace.constraint_impulse[c];
+            }
+            g.reaction = sum / dt;
+        }
+        self.stage_times.integration += t0.elapsed().as_secs_f64();
+
+        let numerical_power: f64 = super::energy::deterministic_sum(&self.workspace.force_work.numerical_power);
+        self.state.energy.add_step(w1 + w2 + traction_power * dt, -numerical_power * dt, damping_power * dt);
+        self.state.dt = dt;
+        self.state.steps += 1;
+        Ok(())
+    }
+
+    /// Accelerations from the current state: the formulation's SPH sums, then tractions and
+    /// damping; returns (traction power, damping power) in W. `kick_dt` is the step of the
+    /// kicks that will apply them (s; 0 at set-up).
+    pub(super) fn compute_accelerations(&mut self, kick_dt: f64) -> (f64, f64) {
+        self.formulation.accelerations(&mut self.state, &mut self.workspace, &self.model, kick_dt);
+        let State { particles, n_real, time, .. } = &mut self.state;
+        let traction_power = boundary::apply_surface_forces(particles, &self.model.surface_forces, *time);
+        let zeta = self.model.scene.run.damping;
+        let mut damping_power = 0.0;
+        if zeta > 0.0 {
+            let damped = &self.model.damped;
+            for i in 0..*n_real {
+                if damped[i] {
+                    particles.acceleration[i] -= particles.velocity[i] * zeta;
+                    damping_power += zeta * particles.mass[i] * particles.velocity[i].norm_squared();
+                }
+            }
+        }
+        (traction_power, damping_power)
+    }
+}

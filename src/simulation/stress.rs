@@ -1,0 +1,67 @@
+//! Stage 4 of a step, the stress update (docs/theory.md §4–§6): strain rate and spin from the
+//! velocity gradient, the Jaumann rotation integrated as an exact rotation, the material's
+//! increment (Hooke, or von Mises by the Dp matrix or radial return), the plane-stress σzz = 0
+//! solve in 2D, the stress work, and the density by continuity.
+
+use super::Simulation;
+use crate::material::PlasticPoint;
+use crate::math::{cayley_rotation, embed_matrix, Matrix, SymTensor};
+use crate::particles::Particles;
+use crate::scene::PlaneMode;
+use rayon::prelude::*;
+
+impl<const D: usize> Simulation<D> {
+    /// Jaumann rotation, then the material's update with Δε = ε̇ Δt, per body (one branch on
+    /// the material per body); accumulates strain and stress work; updates the density.
+    pub(super) fn update_stress(&mut self, dt: f64) {
+        let plane_stress = D == 2 && self.model.scene.plane == PlaneMode::Stress;
+        let Particles { stress, strain, density, internal_energy, .. } = &mut self.state.particles;
+        let (velocity_gradient, density_rate) = (&self.workspace.fields.velocity_gradient, &self.workspace.fields.density_rate);
+        for (body, plastic) in self.model.bodies.iter().zip(self.state.plastic.iter_mut()) {
+            if body.rigid {
+                continue;
+            }
+            let material = &self.model.scene.materials[body.material];
+            let r = body.range.clone();
+            let update_one = |sigma: &mut SymTensor,
+                              eps: &mut SymTensor,
+                              l: &Matrix<D>,
+                              rho: &mut f64,
+                              rho_rate: f64,
+                              e: &mut f64,
+                              point: Option<&mut PlasticPoint>| {
+                *rho += dt * rho_rate;
+                let l3 = embed_matrix(l);
+                // Strain rate and spin, docs/theory.md (4.1).
+                let rate = SymTensor::sym_part(&l3);
+                let spin = 0.5 * (l3 - l3.transpose());
+                let before = *sigma;
+                // Jaumann rate, integrated as an exact rotation (objective at any ωΔt), (4.2).
+                *sigma = sigma.rotated(&cayley_rotation(&spin, dt));
+                let mut de = rate * dt;
+                if plane_stress {
+                    de.0[2] = material.update_plane_stress(sigma, &de, point);
+                } else {
+                    material.update(sigma, &de, point);
+                }
+                *eps += de;
+                // Stress power with the mid-step stress (trapezoidal in σ).
+                *e += 0.5 * (before + *sigma).ddot(&de) / *rho;
+            };
+            let zipped = stress[r.clone()]
+                .par_iter_mut()
+                .zip(strain[r.clone()].par_iter_mut())
+                .zip(velocity_gradient[r.clone()].par_iter())
+                .zip(density[r.clone()].par_iter_mut())
+                .zip(density_rate[r.clone()].par_iter())
+                .zip(internal_energy[r.clone()].par_iter_mut());
+            if plastic.is_empty() {
+                zipped.for_each(|(((((s, eps), l), rho), rr), e)| update_one(s, eps, l, rho, *rr, e, None));
+            } else {
+                zipped
+                    .zip(plastic.par_iter_mut())
+                    .for_each(|((((((s, eps), l), rho), rr), e), p)| update_one(s, eps, l, rho, *rr, e, Some(p)));
+            }
+        }
+    }
+}

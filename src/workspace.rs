@@ -1,0 +1,84 @@
+//! The workspace of a step: neighbour lists, mirror-ghost maps, the per-step by-products of
+//! the passes and the backend's scratch — everything that can be rebuilt from the
+//! [`crate::state::State`] (ARCHITECTURE.md, "State and workspace").
+
+use crate::boundary::Ghosts;
+use crate::forces::ForceWork;
+use crate::math::{Matrix, Vector};
+use crate::neighbours::NeighbourList;
+use crate::simd;
+
+/// Per-particle fields that each step computes from the state before it reads them (ghosts
+/// included where the pair loops read them).
+#[derive(Clone, Debug, Default)]
+pub struct StepFields<const D: usize> {
+    /// Velocity gradient L = ∇v (1/s), docs/theory.md (3.3).
+    pub velocity_gradient: Vec<Matrix<D>>,
+    /// dρ/dt by continuity (kg/m³/s).
+    pub density_rate: Vec<f64>,
+    /// Bonet–Lok correction matrix B (identity when switched off); B₀ under the
+    /// total-Lagrangian formulation (set once).
+    pub correction: Vec<Matrix<D>>,
+    /// X_I, the per-particle factor of the momentum sum a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ
+    /// (see `forces`): σ/ρ² for the paper's eq. 10, σ Bᵀ with the gradient correction.
+    pub momentum_factor: Vec<Matrix<D>>,
+    /// w_J of the momentum sum: m for eq. 10, m/ρ with the gradient correction, V₀ under the
+    /// total-Lagrangian formulation.
+    pub pair_weight: Vec<f64>,
+    /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.
+    pub artificial_stress: Vec<Matrix<D>>,
+}
+
+impl<const D: usize> StepFields<D> {
+    /// Drops the entries from particle `n` on (the ghosts).
+    pub fn truncate(&mut self, n: usize) {
+        self.velocity_gradient.truncate(n);
+        self.density_rate.truncate(n);
+        self.correction.truncate(n);
+        self.momentum_factor.truncate(n);
+        self.pair_weight.truncate(n);
+        self.artificial_stress.truncate(n);
+    }
+
+    /// Sizes every field for `mass.len()` particles; new entries start neutral (L = 0, B = 1, X = 0, w
+    /// = the particle's mass), and the artificial stress only with `artificial_stress`.
+    pub fn resize(&mut self, mass: &[f64], artificial_stress: bool) {
+        let n = mass.len();
+        self.velocity_gradient.resize(n, Matrix::<D>::zeros());
+        self.density_rate.resize(n, 0.0);
+        self.correction.resize(n, Matrix::<D>::identity());
+        self.momentum_factor.resize(n, Matrix::<D>::zeros());
+        let old = self.pair_weight.len().min(n);
+        self.pair_weight.truncate(n);
+        self.pair_weight.extend_from_slice(&mass[old..]);
+        if artificial_stress {
+            self.artificial_stress.resize(n, Matrix::<D>::zeros());
+        }
+    }
+}
+
+/// Everything a step uses besides the state and the model; rebuilt from them at set-up, at
+/// every neighbour rebuild and (its fields) at every step.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace<const D: usize> {
+    /// Mirror-ghost maps of the symmetry planes (the ghosts' data sit in the state's tail).
+    pub ghosts: Ghosts<D>,
+    /// SPH neighbours (same body, or any body under the paper's contact model).
+    pub sph_neighbours: NeighbourList,
+    /// Contact neighbours (other bodies, penalty model).
+    pub contact_neighbours: NeighbourList,
+    /// The passes' per-particle by-products.
+    pub fields: StepFields<D>,
+    /// Sound speed c of each particle's material (m/s), ghosts included.
+    pub sound_speed: Vec<f64>,
+    /// Penalty modulus of each particle (Pa), ghosts included.
+    pub contact_modulus: Vec<f64>,
+    /// Per-particle power and contact energy of the last force pass.
+    pub force_work: ForceWork,
+    /// Per-step impulse of each velocity constraint (N·s), for the reactions.
+    pub constraint_impulse: Vec<Vector<D>>,
+    /// The backend's records, list partition and kernel-factor cache.
+    pub simd: simd::Scratch,
+    /// Cycles of the last re-sort's permutation (kept so a re-sort allocates nothing).
+    pub permute_cycles: Vec<u32>,
+}
