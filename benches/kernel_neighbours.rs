@@ -31,9 +31,7 @@ fn kernel_evaluation(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n as u64));
     for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
         let k = Kernel::<3>::new(kind, h);
-        group.bench_function(format!("{kind:?}/w"), |b| {
-            b.iter(|| pairs.iter().map(|(_, r)| k.w(*r)).sum::<f64>())
-        });
+        group.bench_function(format!("{kind:?}/w"), |b| b.iter(|| pairs.iter().map(|(_, r)| k.w(*r)).sum::<f64>()));
         group.bench_function(format!("{kind:?}/gradient"), |b| {
             b.iter(|| pairs.iter().fold(Vector::<3>::zeros(), |acc, (x, r)| acc + k.gradient(x, *r)))
         });
@@ -71,9 +69,7 @@ fn neighbour_search(c: &mut Criterion) {
     group.bench_function("grid_build", |b| b.iter(|| CellGrid::build(black_box(&pts), radius)));
     let grid = CellGrid::build(&pts, radius);
     group.bench_function("neighbour_list", |b| b.iter(|| grid.neighbour_list(black_box(&pts), radius)));
-    group.bench_function("build_and_list", |b| {
-        b.iter(|| CellGrid::build(black_box(&pts), radius).neighbour_list(&pts, radius))
-    });
+    group.bench_function("build_and_list", |b| b.iter(|| CellGrid::build(black_box(&pts), radius).neighbour_list(&pts, radius)));
     group.finish();
 }
 

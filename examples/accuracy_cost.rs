@@ -36,8 +36,10 @@ fn cpu_seconds() -> f64 {
 /// A `# key: value` header line of a reference CSV, first number of the value.
 fn header_number(file: &str, key: &str) -> f64 {
     let path = root().join("reference").join(file);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}; regenerate with bash verification/regenerate.sh", path.display()));
-    let line = text.lines().find(|l| l.starts_with(&format!("# {key}:"))).unwrap_or_else(|| panic!("{}: no header `{key}`", path.display()));
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}; regenerate with bash verification/regenerate.sh", path.display()));
+    let line =
+        text.lines().find(|l| l.starts_with(&format!("# {key}:"))).unwrap_or_else(|| panic!("{}: no header `{key}`", path.display()));
     let value = line[key.len() + 3..].trim();
     value.split_whitespace().next().unwrap().parse().unwrap()
 }
@@ -82,18 +84,36 @@ fn main() {
     let mut rows = Vec::new();
 
     let plate_reference = header_number("cantilever_modal.csv", "richardson_period_s");
-    for (file, method) in [("oscillating_plate.toml", "SPH total-Lagrangian"), ("oscillating_plate_updated_lagrangian.toml", "SPH updated-Lagrangian + artificial stress")] {
+    for (file, method) in [
+        ("oscillating_plate.toml", "SPH total-Lagrangian"),
+        ("oscillating_plate_updated_lagrangian.toml", "SPH updated-Lagrangian + artificial stress"),
+    ] {
         for dx in [0.004, 0.002, 0.001] {
             let mut s = load(file);
             s.bodies[0].spacing = dx;
             let (value, particles, steps, cpu_s, wall_s) = timed(|| plate_period(&s));
-            eprintln!("plate, {method}, dx = {dx} m: T = {value:.5} s ({:+.2} %), {cpu_s:.1} s CPU", 100.0 * (value / plate_reference - 1.0));
-            rows.push(Row { problem: "oscillating plate: first period", method: method.into(), spacing: dx, particles, steps, cpu_s, wall_s, value, reference: plate_reference });
+            eprintln!(
+                "plate, {method}, dx = {dx} m: T = {value:.5} s ({:+.2} %), {cpu_s:.1} s CPU",
+                100.0 * (value / plate_reference - 1.0)
+            );
+            rows.push(Row {
+                problem: "oscillating plate: first period",
+                method: method.into(),
+                spacing: dx,
+                particles,
+                steps,
+                cpu_s,
+                wall_s,
+                value,
+                reference: plate_reference,
+            });
         }
     }
 
     let punch_reference = header_number("punch_centred_quarter_convergence.csv", "richardson_force_at_final_depth_N");
-    for (formulation, method) in [(Formulation::UpdatedLagrangian, "SPH updated-Lagrangian"), (Formulation::TotalLagrangian, "SPH total-Lagrangian")] {
+    for (formulation, method) in
+        [(Formulation::UpdatedLagrangian, "SPH updated-Lagrangian"), (Formulation::TotalLagrangian, "SPH total-Lagrangian")]
+    {
         for dx in [1.0e-3, 0.5e-3, 0.25e-3] {
             let mut s = load("punch_centred_quarter.toml");
             s.sph.formulation = formulation;
@@ -102,8 +122,21 @@ fn main() {
             s.boundaries[0].region.max[2] = dx;
             s.boundaries[1].region.min[2] = 0.005 - dx;
             let (value, particles, steps, cpu_s, wall_s) = timed(|| punch_force(&s));
-            eprintln!("punch, {method}, dx = {dx} m: F = {value:.1} N ({:+.2} %), {cpu_s:.1} s CPU", 100.0 * (value / punch_reference - 1.0));
-            rows.push(Row { problem: "centred punch (quarter): force at 0.1 mm", method: method.into(), spacing: dx, particles, steps, cpu_s, wall_s, value, reference: punch_reference });
+            eprintln!(
+                "punch, {method}, dx = {dx} m: F = {value:.1} N ({:+.2} %), {cpu_s:.1} s CPU",
+                100.0 * (value / punch_reference - 1.0)
+            );
+            rows.push(Row {
+                problem: "centred punch (quarter): force at 0.1 mm",
+                method: method.into(),
+                spacing: dx,
+                particles,
+                steps,
+                cpu_s,
+                wall_s,
+                value,
+                reference: punch_reference,
+            });
         }
     }
 

@@ -82,7 +82,13 @@ impl<const D: usize> Ghosts<D> {
     /// (corner and edge images), so each real particle near a plane sees a full neighbourhood.
     /// `fields` is sized to the new particle count (the ghosts' entries neutral, then their
     /// momentum factors and weights mirrored).
-    pub fn generate(particles: &mut Particles<D>, fields: &mut StepFields<D>, n_real: usize, planes: &[SymmetryPlane], radius: f64) -> Self {
+    pub fn generate(
+        particles: &mut Particles<D>,
+        fields: &mut StepFields<D>,
+        n_real: usize,
+        planes: &[SymmetryPlane],
+        radius: f64,
+    ) -> Self {
         particles.truncate(n_real);
         fields.truncate(n_real);
         let mut g = Ghosts { source: Vec::new(), sign: Vec::new(), offset: Vec::new() };
@@ -169,14 +175,7 @@ impl<const D: usize> Ghosts<D> {
                 s3[a] = sign[a];
             }
             let st = p.stress[s].0;
-            p.stress[g] = SymTensor([
-                st[0],
-                st[1],
-                st[2],
-                st[3] * s3[1] * s3[2],
-                st[4] * s3[2] * s3[0],
-                st[5] * s3[0] * s3[1],
-            ]);
+            p.stress[g] = SymTensor([st[0], st[1], st[2], st[3] * s3[1] * s3[2], st[4] * s3[2] * s3[0], st[5] * s3[0] * s3[1]]);
             p.density[g] = p.density[s];
             f.momentum_factor[g] = self.mirror_matrix(k, &f.momentum_factor[s]);
             f.pair_weight[g] = f.pair_weight[s];

@@ -24,7 +24,11 @@ pub enum Error {
     Unsupported { setting: String, message: String },
 
     #[error("{path}: {source}")]
-    Io { path: PathBuf, #[source] source: std::io::Error },
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
 
     #[error("{0}")]
     Output(String),

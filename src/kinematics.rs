@@ -240,7 +240,11 @@ impl<T> DisjointPtr<T> {
     /// The entries from `offset` (a list start) on, or null.
     #[inline]
     fn at(&self, offset: usize) -> *mut T {
-        if self.0.is_null() { self.0 } else { self.0.wrapping_add(offset) }
+        if self.0.is_null() {
+            self.0
+        } else {
+            self.0.wrapping_add(offset)
+        }
     }
 }
 

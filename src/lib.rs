@@ -22,10 +22,10 @@ pub mod monitor;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
-pub mod scene;
 pub mod run;
-pub mod simulation;
+pub mod scene;
 pub mod simd;
+pub mod simulation;
 pub mod state;
 pub mod workspace;
 

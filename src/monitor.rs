@@ -67,12 +67,7 @@ impl EnergyAccount {
 
     pub fn report(&mut self, time: f64, s: &EnergyState) -> EnergyReport {
         let total = s.stored() + self.numerical_dissipation + self.damping_dissipation - self.external_work;
-        self.scale = self
-            .scale
-            .max(s.kinetic.abs())
-            .max((s.strain + s.plastic).abs())
-            .max(self.external_work.abs())
-            .max(s.stored().abs());
+        self.scale = self.scale.max(s.kinetic.abs()).max((s.strain + s.plastic).abs()).max(self.external_work.abs()).max(s.stored().abs());
         let balance_error = if self.scale > 0.0 { (total - self.initial) / self.scale } else { 0.0 };
         EnergyReport {
             time,

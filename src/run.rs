@@ -96,9 +96,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
     let reactions_path = out.path().join("reactions.csv");
     let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;
-    reactions
-        .write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"])
-        .map_err(|e| Error::Output(e.to_string()))?;
+    reactions.write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"]).map_err(|e| Error::Output(e.to_string()))?;
     let mut hist = Histories {
         energy: out.energy_writer()?,
         probes: out.probe_writer()?,
@@ -116,11 +114,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         ProgressBar::hidden()
     } else {
         let pb = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4));
-        pb.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% t = {msg} ETA {eta}")
-                .unwrap()
-                .progress_chars("=> "),
-        );
+        pb.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% t = {msg} ETA {eta}").unwrap().progress_chars("=> "));
         pb.set_prefix(scene.name.clone());
         pb
     };

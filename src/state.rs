@@ -64,6 +64,10 @@ impl<const D: usize> State<D> {
     /// Current index of the real particle with creation index `id`.
     pub fn index_of_id(&self, id: u32) -> usize {
         let map = &self.order.index_of_id;
-        if map.is_empty() { id as usize } else { map[id as usize] as usize }
+        if map.is_empty() {
+            id as usize
+        } else {
+            map[id as usize] as usize
+        }
     }
 }

@@ -26,12 +26,7 @@ const DP_STEPS: [f64; 7] = [10.0, 3.0, 1.0, 0.3, 0.1, 0.03, 0.01];
 const RR_STEPS: [f64; 4] = [0.01, 0.1, 1.0, 10.0];
 
 fn vm(hardening: Hardening, integrator: PlasticIntegrator) -> VonMises {
-    VonMises {
-        elastic: Elastic { density: 2700.0, youngs_modulus: E, poisson_ratio: 0.3 },
-        yield_stress: SY,
-        hardening,
-        integrator,
-    }
+    VonMises { elastic: Elastic { density: 2700.0, youngs_modulus: E, poisson_ratio: 0.3 }, yield_stress: SY, hardening, integrator }
 }
 
 fn amax(t: &SymTensor) -> f64 {
@@ -368,7 +363,11 @@ fn plane_stress_reproduces_uniaxial_stress() {
                             let err = amax(&(p.stress - SymTensor::new(u.stress, 0.0, 0.0, 0.0, 0.0, 0.0)));
                             assert!(err < 1e-8 * u.stress.abs(), "{name}: plane-stress error {err}");
                             for lat in [p.strain.0[1], p.strain.0[2]] {
-                                assert!((lat - u.lateral_strain).abs() < 1e-8 * u.lateral_strain.abs(), "{name}: lateral strain {lat} vs {}", u.lateral_strain);
+                                assert!(
+                                    (lat - u.lateral_strain).abs() < 1e-8 * u.lateral_strain.abs(),
+                                    "{name}: lateral strain {lat} vs {}",
+                                    u.lateral_strain
+                                );
                             }
                         } else {
                             let err = amax(&(p.stress - q.stress));

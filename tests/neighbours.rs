@@ -135,7 +135,11 @@ fn radius_pairs<const D: usize>(pts: &[Vector<D>]) -> (usize, usize, usize) {
             if d2 == r2 {
                 at += 1;
             } else if (d2 - r2).abs() < 1e-12 * r2 {
-                if d2 < r2 { inside += 1 } else { outside += 1 }
+                if d2 < r2 {
+                    inside += 1
+                } else {
+                    outside += 1
+                }
             }
         }
     }

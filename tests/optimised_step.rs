@@ -34,7 +34,10 @@ fn run<const D: usize>(scene: &Scene, steps: usize, backend: Backend, packed_x_m
     let (vectorised, plain) = sim.passes_by_backend();
     match backend {
         // Pass 1 (and pass 2 unless the artificial stress keeps it plain) of every step.
-        Backend::Avx512 => assert!(vectorised >= steps as u64, "the AVX-512 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"),
+        Backend::Avx512 => assert!(
+            vectorised >= steps as u64,
+            "the AVX-512 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"
+        ),
         _ => assert_eq!(vectorised, 0, "the plain backend ran vectorised passes"),
     }
     let _ = plain;
@@ -52,7 +55,11 @@ fn run<const D: usize>(scene: &Scene, steps: usize, backend: Backend, packed_x_m
 fn rel(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    if scale == 0.0 { diff } else { diff / scale }
+    if scale == 0.0 {
+        diff
+    } else {
+        diff / scale
+    }
 }
 
 /// Whether this CPU runs the AVX-512 loops; if not, says so loudly (and fails when the machine
@@ -147,6 +154,7 @@ fn avx512_is_refused_where_the_cpu_lacks_it() {
         let e = r.err().expect("AVX-512 accepted on a CPU without it").to_string();
         assert!(e.contains("backend") && e.contains("AVX-512"), "{e}");
     }
-    let plain = Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() }).unwrap();
+    let plain =
+        Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() }).unwrap();
     assert_eq!(plain.backend(), Backend::Plain);
 }

@@ -81,7 +81,8 @@ fn assert_round_off<const D: usize>(what: &str, a: &mut Simulation<D>, b: &mut S
     let (ea, eb) = (a.energy_report(), b.energy_report());
     let balance = (ea.balance_error - eb.balance_error).abs();
     let strain = relative_error(eb.strain_energy, ea.strain_energy);
-    let plastic = relative_error(eb.plastic_dissipation, ea.plastic_dissipation).min((eb.plastic_dissipation - ea.plastic_dissipation).abs());
+    let plastic =
+        relative_error(eb.plastic_dissipation, ea.plastic_dissipation).min((eb.plastic_dissipation - ea.plastic_dissipation).abs());
     let contact = relative_error(eb.contact_energy, ea.contact_energy).min((eb.contact_energy - ea.contact_energy).abs());
     eprintln!(
         "{what}: per-id differences x {:.1e}, v {:.1e}, σ {:.1e}, ε̄p {:.1e}; strain energy {strain:.1e}, plastic {plastic:.1e}, contact {contact:.1e}, balance error {:.6e} vs {:.6e}",
@@ -129,7 +130,11 @@ fn a_shuffled_start_gives_the_same_results_and_a_resort_restores_the_order() {
     let (before, set_up) = (shuffled.index_spread(), plain.index_spread());
     plain.resort();
     shuffled.resort();
-    eprintln!("index spread: shuffled {before:.1} → re-sorted {:.1}; set-up order {set_up:.1} → re-sorted {:.1}", shuffled.index_spread(), plain.index_spread());
+    eprintln!(
+        "index spread: shuffled {before:.1} → re-sorted {:.1}; set-up order {set_up:.1} → re-sorted {:.1}",
+        shuffled.index_spread(),
+        plain.index_spread()
+    );
     assert_eq!(shuffled.resorts(), 1);
     assert!(shuffled.particles().id == plain.particles().id, "the re-sorted order depends on the order before");
     assert_eq!(shuffled.index_spread(), plain.index_spread());
@@ -203,7 +208,15 @@ fn resorting_runs_are_bit_identical_on_1_and_2_threads() {
             let mut sim = Simulation::<3>::new(&collision(Reorder::Always)).unwrap();
             run(&mut sim, 200, 20);
             let e = sim.energy_report().balance_error;
-            (sim.particles().id.clone(), sim.particles().position.clone(), sim.particles().velocity.clone(), sim.particles().stress.clone(), e.to_bits(), sim.resorts(), sim.index_spread().to_bits())
+            (
+                sim.particles().id.clone(),
+                sim.particles().position.clone(),
+                sim.particles().velocity.clone(),
+                sim.particles().stress.clone(),
+                e.to_bits(),
+                sim.resorts(),
+                sim.index_spread().to_bits(),
+            )
         })
     };
     let one = go(1);

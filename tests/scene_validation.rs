@@ -8,9 +8,7 @@
 use sphsolid::error::Error;
 use sphsolid::kernel::KernelKind;
 use sphsolid::material::{Hardening, Material, PlasticIntegrator};
-use sphsolid::scene::{
-    self, geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Ramp, Shape,
-};
+use sphsolid::scene::{self, geometry, BoundaryKind, ContactModel, InitialVelocity, PlaneMode, Ramp, Shape};
 use std::path::{Path, PathBuf};
 
 /// A valid 3D scene using most of the format. Trailing comments make edit targets unique.
@@ -206,11 +204,7 @@ point = [0.199, 0.01]
 
 /// `base` with the single occurrence of `from` replaced by `to`.
 fn edit(base: &str, from: &str, to: &str) -> String {
-    assert_eq!(
-        base.matches(from).count(),
-        1,
-        "edit target {from:?} must occur exactly once"
-    );
+    assert_eq!(base.matches(from).count(), 1, "edit target {from:?} must occur exactly once");
     base.replacen(from, to, 1)
 }
 
@@ -230,10 +224,7 @@ fn every_shipped_scene_loads() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
-    assert!(
-        files.len() >= 7,
-        "expected the shipped scenes, found {files:?}"
-    );
+    assert!(files.len() >= 7, "expected the shipped scenes, found {files:?}");
     let mut names = std::collections::HashMap::new();
     for f in &files {
         let s = scene::load(f).unwrap_or_else(|e| panic!("{} does not validate: {e}", f.display()));
@@ -268,14 +259,8 @@ fn shipped_scenes_have_the_documented_content() {
     assert_eq!(punch.boundaries.len(), 2);
     assert_eq!(punch.boundaries[0].kind, BoundaryKind::Fixed);
     // Bottom layer fixed; the 4 × 4 mm footprint is 8 × 8 particles of the top layer.
-    assert_eq!(
-        geometry::select(&particles, &punch.boundaries[0].region, 3).len(),
-        400
-    );
-    assert_eq!(
-        geometry::select(&particles, &punch.boundaries[1].region, 3).len(),
-        64
-    );
+    assert_eq!(geometry::select(&particles, &punch.boundaries[0].region, 3).len(), 400);
+    assert_eq!(geometry::select(&particles, &punch.boundaries[1].region, 3).len(), 64);
     assert_eq!(punch.boundaries[1].ramp, Ramp::None);
     assert_eq!(punch.contact.model, ContactModel::None);
     assert_eq!(punch.sph.artificial_viscosity.unwrap().alpha, 0.5);
@@ -287,13 +272,7 @@ fn shipped_scenes_have_the_documented_content() {
     assert_eq!(punch.run.damping, 0.0);
 
     let cube = scene::load(&scenes_dir().join("uniaxial_cube_linear.toml")).unwrap();
-    assert_eq!(
-        cube.boundaries[0].kind,
-        BoundaryKind::Velocity {
-            velocity: [0.0, 0.0, -0.8],
-            components: [false, false, true]
-        }
-    );
+    assert_eq!(cube.boundaries[0].kind, BoundaryKind::Velocity { velocity: [0.0, 0.0, -0.8], components: [false, false, true] });
     assert_eq!(cube.boundaries[0].ramp, Ramp::Smooth { duration: 5.0e-5 });
     assert_eq!(cube.symmetry.len(), 3);
     assert_eq!(cube.run.damping, 2.0e4);
@@ -302,55 +281,31 @@ fn shipped_scenes_have_the_documented_content() {
         m => panic!("{m:?}"),
     }
     let cube_particles = geometry::fill(&cube.bodies[0].shape, cube.bodies[0].spacing, 3);
-    assert_eq!(
-        geometry::select(&cube_particles, &cube.boundaries[0].region, 3).len(),
-        100
-    );
+    assert_eq!(geometry::select(&cube_particles, &cube.boundaries[0].region, 3).len(), 100);
 
     let plate = scene::load(&scenes_dir().join("oscillating_plate.toml")).unwrap();
     assert_eq!(plate.dimension, 2);
     assert_eq!(plate.plane, PlaneMode::Strain);
     assert!(matches!(plate.materials[0], Material::Elastic(_)));
-    assert_eq!(
-        plate.bodies[0].initial_velocity,
-        InitialVelocity::CantileverMode {
-            amplitude: 0.001,
-            clamp_x: 0.0,
-            length: 0.2
-        }
-    );
+    assert_eq!(plate.bodies[0].initial_velocity, InitialVelocity::CantileverMode { amplitude: 0.001, clamp_x: 0.0, length: 0.2 });
     assert_eq!(plate.contact.model, ContactModel::None);
     assert_eq!(plate.sph.kernel, KernelKind::CubicSpline);
     let plate_particles = geometry::fill(&plate.bodies[0].shape, plate.bodies[0].spacing, 2);
     assert_eq!(plate_particles.len(), 120 * 10);
     // The clamp x ∈ [−0.04, 0]: 20 columns of 10.
-    assert_eq!(
-        geometry::select(&plate_particles, &plate.boundaries[0].region, 2).len(),
-        200
-    );
+    assert_eq!(geometry::select(&plate_particles, &plate.boundaries[0].region, 2).len(), 200);
 }
 
 #[test]
 fn the_bases_are_valid() {
     let s = parse(BASE_3D, "base3d.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.bodies.len(), 4);
-    assert_eq!(
-        s.material_names,
-        vec!["aluminium".to_string(), "steel".to_string()]
-    );
+    assert_eq!(s.material_names, vec!["aluminium".to_string(), "steel".to_string()]);
     assert_eq!(s.bodies[1].material, 1);
-    assert_eq!(
-        s.bodies[1].initial_velocity,
-        InitialVelocity::Uniform([0.0, 0.0, -0.1])
-    );
+    assert_eq!(s.bodies[1].initial_velocity, InitialVelocity::Uniform([0.0, 0.0, -0.1]));
     assert!(s.bodies[3].rigid);
     assert!(matches!(s.bodies[2].shape, Shape::Tube { axis: 1, .. }));
-    assert_eq!(
-        s.boundaries[2].kind,
-        BoundaryKind::Traction {
-            traction: [0.0, 0.0, -1.0e6]
-        }
-    );
+    assert_eq!(s.boundaries[2].kind, BoundaryKind::Traction { traction: [0.0, 0.0, -1.0e6] });
     assert_eq!(s.boundaries[2].ramp, Ramp::Linear { duration: 1.0e-5 });
     assert_eq!(s.contact.model, ContactModel::Penalty);
     assert_eq!(s.plane, PlaneMode::Strain);
@@ -362,33 +317,10 @@ fn the_bases_are_valid() {
     let s = parse(BASE_2D, "base2d.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.dimension, 2);
     assert_eq!(s.plane, PlaneMode::Stress);
-    assert_eq!(
-        s.bodies[0].shape,
-        Shape::Box {
-            min: [0.0; 3],
-            max: [0.2, 0.02, 0.0]
-        }
-    );
-    assert_eq!(
-        s.bodies[1].shape,
-        Shape::Cylinder {
-            centre: [0.1, 0.05, 0.0],
-            axis: 2,
-            radius: 0.01,
-            length: 0.0
-        }
-    );
-    assert_eq!(
-        s.bodies[1].initial_velocity,
-        InitialVelocity::Uniform([0.0, -1.0, 0.0])
-    );
-    assert_eq!(
-        s.boundaries[1].kind,
-        BoundaryKind::Velocity {
-            velocity: [0.0, 0.5, 0.0],
-            components: [false, true, false]
-        }
-    );
+    assert_eq!(s.bodies[0].shape, Shape::Box { min: [0.0; 3], max: [0.2, 0.02, 0.0] });
+    assert_eq!(s.bodies[1].shape, Shape::Cylinder { centre: [0.1, 0.05, 0.0], axis: 2, radius: 0.01, length: 0.0 });
+    assert_eq!(s.bodies[1].initial_velocity, InitialVelocity::Uniform([0.0, -1.0, 0.0]));
+    assert_eq!(s.boundaries[1].kind, BoundaryKind::Velocity { velocity: [0.0, 0.5, 0.0], components: [false, true, false] });
     // Defaults of the omitted tables.
     assert_eq!(s.sph.kernel, KernelKind::CubicSpline);
     assert_eq!(s.sph.support_ratio, 2.4);
@@ -403,36 +335,14 @@ fn the_bases_are_valid() {
 fn defaults_and_lenient_forms() {
     // Integers where numbers are expected; a velocity boundary without `components` prescribes
     // all; an omitted ramp is none; an omitted integrator is radial return; aliases accepted.
-    let text = edit(
-        BASE_3D,
-        "youngs_modulus = 68.6e9",
-        "youngs_modulus = 68600000000",
-    );
-    let text = edit(
-        &text,
-        "components = [\"z\"]            # bc1.components",
-        "",
-    );
-    let text = edit(
-        &text,
-        "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp",
-        "",
-    );
+    let text = edit(BASE_3D, "youngs_modulus = 68.6e9", "youngs_modulus = 68600000000");
+    let text = edit(&text, "components = [\"z\"]            # bc1.components", "");
+    let text = edit(&text, "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp", "");
     let text = edit(&text, "integrator = \"radial-return\"", "");
-    let text = edit(
-        &text,
-        "integrator = \"dp-matrix\"",
-        "integrator = \"dp_matrix\"",
-    );
+    let text = edit(&text, "integrator = \"dp-matrix\"", "integrator = \"dp_matrix\"");
     let s = parse(&text, "lenient.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.materials[0].elastic().youngs_modulus, 68.6e9);
-    assert_eq!(
-        s.boundaries[1].kind,
-        BoundaryKind::Velocity {
-            velocity: [0.0, 0.0, -1.0],
-            components: [true, true, true]
-        }
-    );
+    assert_eq!(s.boundaries[1].kind, BoundaryKind::Velocity { velocity: [0.0, 0.0, -1.0], components: [true, true, true] });
     assert_eq!(s.boundaries[1].ramp, Ramp::None);
     match (&s.materials[0], &s.materials[1]) {
         (Material::VonMises(a), Material::VonMises(b)) => {
@@ -442,11 +352,7 @@ fn defaults_and_lenient_forms() {
         m => panic!("{m:?}"),
     }
     // Rigid bodies may overlap each other.
-    let text = edit(
-        BASE_3D,
-        "rigid = true",
-        "rigid = true\nvelocity = [1.0, 0.0, 0.0]",
-    );
+    let text = edit(BASE_3D, "rigid = true", "rigid = true\nvelocity = [1.0, 0.0, 0.0]");
     let text = edit(&text, "[[boundaries]]\ntype = \"fixed\"", "[[bodies]]\nname = \"ball2\"\nmaterial = \"steel\"\nspacing = 1.0e-3\nrigid = true\nshape = { type = \"sphere\", centre = [0.101, 0.005, 0.005], radius = 0.004 }\n\n[[boundaries]]\ntype = \"fixed\"");
     parse(&text, "rigid_overlap.toml").unwrap_or_else(|e| panic!("{e}"));
 }
@@ -469,18 +375,8 @@ struct Case {
     expect: &'static [&'static str],
 }
 
-fn case(
-    file: &'static str,
-    text: String,
-    field: &'static str,
-    expect: &'static [&'static str],
-) -> Case {
-    Case {
-        file,
-        text,
-        field,
-        expect,
-    }
+fn case(file: &'static str, text: String, field: &'static str, expect: &'static [&'static str]) -> Case {
+    Case { file, text, field, expect }
 }
 
 fn cases() -> Vec<Case> {
@@ -495,7 +391,12 @@ fn cases() -> Vec<Case> {
             "(TOML syntax)",
             &["duplicate", "aluminium"],
         ),
-        case("missing_spacing.toml", edit(b3, "spacing = 1.0e-3      # block.spacing", ""), "bodies[0].spacing", &["required key is missing", "in the table at line 47"]),
+        case(
+            "missing_spacing.toml",
+            edit(b3, "spacing = 1.0e-3      # block.spacing", ""),
+            "bodies[0].spacing",
+            &["required key is missing", "in the table at line 47"],
+        ),
         case(
             "missing_run.toml",
             edit(b3, "[run]\nend_time = 1.0e-4\noutput_interval = 1.0e-5\ncfl = 0.3          # run.cfl\nmax_steps = 1000000\n", ""),
@@ -514,7 +415,12 @@ fn cases() -> Vec<Case> {
             "bodies[2].spacng",
             &["unknown key `spacng`", "allowed keys", "`spacing`", "`material`", "line"],
         ),
-        case("unknown_top_key.toml", edit(b3, "dimension = 3", "dimension = 3\ndimensions = 3"), "dimensions", &["unknown key", "`dimension`"]),
+        case(
+            "unknown_top_key.toml",
+            edit(b3, "dimension = 3", "dimension = 3\ndimensions = 3"),
+            "dimensions",
+            &["unknown key", "`dimension`"],
+        ),
         case(
             "unknown_material_key.toml",
             edit(b3, "poisson_ratio = 0.3   # al.nu", "poison_ratio = 0.3"),
@@ -540,7 +446,12 @@ fn cases() -> Vec<Case> {
             &["unknown key", "`radius`", "`inner_radius`"],
         ),
         case("dimension_type.toml", edit(b3, "dimension = 3", "dimension = \"3\""), "dimension", &["invalid type", "integer"]),
-        case("spacing_type.toml", edit(b3, "spacing = 1.0e-3      # ball.spacing", "spacing = \"1 mm\""), "bodies[3].spacing", &["invalid type", "number"]),
+        case(
+            "spacing_type.toml",
+            edit(b3, "spacing = 1.0e-3      # ball.spacing", "spacing = \"1 mm\""),
+            "bodies[3].spacing",
+            &["invalid type", "number"],
+        ),
         case(
             "vector_element_type.toml",
             edit(b3, "min = [0.003, 0.003, 0.005]", "min = [0.003, \"a\", 0.005]"),
@@ -552,10 +463,20 @@ fn cases() -> Vec<Case> {
         case("dimension.toml", edit(b3, "dimension = 3", "dimension = 4"), "dimension", &["got 4", "must be 2 or 3"]),
         case("name_empty.toml", edit(b3, "name = \"base3d\"", "name = \"\""), "name", &["non-empty"]),
         case("plane_3d.toml", edit(b3, "dimension = 3", "dimension = 3\nplane = \"strain\""), "plane", &["2D scenes only"]),
-        case("plane_name.toml", edit(b2, "plane = \"stress\"      # plane", "plane = \"stres\""), "plane", &["\"stres\"", "\"strain\", \"stress\""]),
+        case(
+            "plane_name.toml",
+            edit(b2, "plane = \"stress\"      # plane", "plane = \"stres\""),
+            "plane",
+            &["\"stres\"", "\"strain\", \"stress\""],
+        ),
         // Run control.
         case("end_time.toml", edit(b3, "end_time = 1.0e-4", "end_time = 0.0"), "run.end_time", &["got 0", "> 0"]),
-        case("output_interval.toml", edit(b3, "output_interval = 1.0e-5", "output_interval = -1.0e-5"), "run.output_interval", &["got -1e-5", "> 0"]),
+        case(
+            "output_interval.toml",
+            edit(b3, "output_interval = 1.0e-5", "output_interval = -1.0e-5"),
+            "run.output_interval",
+            &["got -1e-5", "> 0"],
+        ),
         case("cfl_high.toml", edit(b3, "cfl = 0.3          # run.cfl", "cfl = 1.5"), "run.cfl", &["got 1.5", "(0, 1]"]),
         case("cfl_zero.toml", edit(b3, "cfl = 0.3          # run.cfl", "cfl = 0.0"), "run.cfl", &["got 0", "(0, 1]"]),
         case("cfl_nan.toml", edit(b3, "cfl = 0.3          # run.cfl", "cfl = nan"), "run.cfl", &["got NaN", "(0, 1]"]),
@@ -588,7 +509,12 @@ fn cases() -> Vec<Case> {
             "sph.hourglass_control",
             &["got 1", "total_lagrangian"],
         ),
-        case("hourglass_range.toml", edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"), "sph.hourglass_control", &["got -1", "[0, 100]"]),
+        case(
+            "hourglass_range.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"),
+            "sph.hourglass_control",
+            &["got -1", "[0, 100]"],
+        ),
         case(
             "tl_artificial_stress.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\""),
@@ -603,7 +529,11 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "tl_rigid.toml",
-            edit(&edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""), "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\""),
+            edit(
+                &edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""),
+                "skin = 0.1",
+                "skin = 0.1\nformulation = \"total_lagrangian\"",
+            ),
             "bodies[3].rigid",
             &["rigid body", "updated_lagrangian"],
         ),
@@ -615,7 +545,11 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "tl_reorder_always.toml",
-            edit(&edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""), "skin = 0.1", "skin = 0.1\nformulation = \"total_lagrangian\"\nreorder = \"always\""),
+            edit(
+                &edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""),
+                "skin = 0.1",
+                "skin = 0.1\nformulation = \"total_lagrangian\"\nreorder = \"always\"",
+            ),
             "sph.reorder",
             &["got \"always\"", "never re-sorts", "\"auto\" or \"off\""],
         ),
@@ -626,16 +560,51 @@ fn cases() -> Vec<Case> {
             &["must be \"none\"", "total_lagrangian"],
         ),
         // Contact.
-        case("contact_model.toml", edit(b3, "model = \"penalty\"", "model = \"glue\""), "contact.model", &["\"glue\"", "\"penalty\", \"sph\", \"none\""]),
+        case(
+            "contact_model.toml",
+            edit(b3, "model = \"penalty\"", "model = \"glue\""),
+            "contact.model",
+            &["\"glue\"", "\"penalty\", \"sph\", \"none\""],
+        ),
         case("contact_stiffness.toml", edit(b3, "stiffness = 1.0", "stiffness = 0.0"), "contact.stiffness", &["got 0", "> 0"]),
         // Materials.
-        case("nu_half.toml", edit(b3, "poisson_ratio = 0.3   # al.nu", "poisson_ratio = 0.5"), "materials.aluminium.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
-        case("nu_minus_one.toml", edit(b3, "poisson_ratio = 0.3   # steel.nu", "poisson_ratio = -1.0"), "materials.steel.poisson_ratio", &["got -1", "(-1, 0.5)"]),
-        case("youngs.toml", edit(b3, "youngs_modulus = 68.6e9", "youngs_modulus = 0.0"), "materials.aluminium.youngs_modulus", &["got 0", "> 0"]),
+        case(
+            "nu_half.toml",
+            edit(b3, "poisson_ratio = 0.3   # al.nu", "poisson_ratio = 0.5"),
+            "materials.aluminium.poisson_ratio",
+            &["got 0.5", "(-1, 0.5)"],
+        ),
+        case(
+            "nu_minus_one.toml",
+            edit(b3, "poisson_ratio = 0.3   # steel.nu", "poisson_ratio = -1.0"),
+            "materials.steel.poisson_ratio",
+            &["got -1", "(-1, 0.5)"],
+        ),
+        case(
+            "youngs.toml",
+            edit(b3, "youngs_modulus = 68.6e9", "youngs_modulus = 0.0"),
+            "materials.aluminium.youngs_modulus",
+            &["got 0", "> 0"],
+        ),
         case("density.toml", edit(b3, "density = 7850.0", "density = -7850.0"), "materials.steel.density", &["got -7850", "> 0"]),
-        case("yield.toml", edit(b3, "yield_stress = 100.0e6", "yield_stress = 0.0"), "materials.aluminium.plasticity.yield_stress", &["got 0", "> 0"]),
-        case("hardening_c.toml", edit(b3, "hardening_c = 0.002", "hardening_c = 0.0"), "materials.aluminium.plasticity.hardening_c", &["got 0", "> 0"]),
-        case("hardening_n.toml", edit(b3, "hardening_n = 10.0", "hardening_n = 0.5"), "materials.aluminium.plasticity.hardening_n", &["got 0.5", ">= 1"]),
+        case(
+            "yield.toml",
+            edit(b3, "yield_stress = 100.0e6", "yield_stress = 0.0"),
+            "materials.aluminium.plasticity.yield_stress",
+            &["got 0", "> 0"],
+        ),
+        case(
+            "hardening_c.toml",
+            edit(b3, "hardening_c = 0.002", "hardening_c = 0.0"),
+            "materials.aluminium.plasticity.hardening_c",
+            &["got 0", "> 0"],
+        ),
+        case(
+            "hardening_n.toml",
+            edit(b3, "hardening_n = 10.0", "hardening_n = 0.5"),
+            "materials.aluminium.plasticity.hardening_n",
+            &["got 0.5", ">= 1"],
+        ),
         case(
             "softening.toml",
             edit(b3, "hardening_modulus = 1.0e9", "hardening_modulus = -1.0e9"),
@@ -692,7 +661,12 @@ fn cases() -> Vec<Case> {
             &["duplicate body name \"block\"", "bodies[0]"],
         ),
         case("no_bodies.toml", no_bodies(), "bodies", &["no body"]),
-        case("spacing_zero.toml", edit(b3, "spacing = 1.0e-3      # block.spacing", "spacing = 0.0"), "bodies[0].spacing", &["got 0", "> 0"]),
+        case(
+            "spacing_zero.toml",
+            edit(b3, "spacing = 1.0e-3      # block.spacing", "spacing = 0.0"),
+            "bodies[0].spacing",
+            &["got 0", "> 0"],
+        ),
         case(
             "spacing_tiny.toml",
             edit(b3, "spacing = 1.0e-3      # block.spacing", "spacing = 1.0e-7"),
@@ -705,15 +679,30 @@ fn cases() -> Vec<Case> {
             "bodies[0].shape.type",
             &["\"cone\"", "\"box\", \"cylinder\", \"tube\", \"sphere\""],
         ),
-        case("box_min_max.toml", edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, -0.005]"), "bodies[0].shape.max", &["max[2]", "min < max"]),
+        case(
+            "box_min_max.toml",
+            edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, -0.005]"),
+            "bodies[0].shape.max",
+            &["max[2]", "min < max"],
+        ),
         case(
             "box_not_whole.toml",
             edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.0105, 0.01, 0.005]"),
             "bodies[0].shape.max",
             &["along x", "10.5 spacings", "whole number of spacings"],
         ),
-        case("box_2_components_3d.toml", edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01]"), "bodies[0].shape.max", &["2 components", "3D", "3 components"]),
-        case("box_missing_max.toml", edit(b3, "max = [0.01, 0.01, 0.005]", ""), "bodies[0].shape.max", &["required key is missing", "type = \"box\" needs min, max"]),
+        case(
+            "box_2_components_3d.toml",
+            edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01]"),
+            "bodies[0].shape.max",
+            &["2 components", "3D", "3 components"],
+        ),
+        case(
+            "box_missing_max.toml",
+            edit(b3, "max = [0.01, 0.01, 0.005]", ""),
+            "bodies[0].shape.max",
+            &["required key is missing", "type = \"box\" needs min, max"],
+        ),
         case(
             "box_with_radius.toml",
             edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, 0.005]\nradius = 0.01"),
@@ -721,7 +710,12 @@ fn cases() -> Vec<Case> {
             &["not used by type = \"box\"", "allowed keys: type, min, max"],
         ),
         case("sphere_radius.toml", edit(b3, "radius = 0.004", "radius = 0.0"), "bodies[3].shape.radius", &["got 0", "> 0"]),
-        case("tube_inner_outer.toml", edit(b3, "inner_radius = 0.003", "inner_radius = 0.006"), "bodies[2].shape.outer_radius", &["inner < outer", "0.006"]),
+        case(
+            "tube_inner_outer.toml",
+            edit(b3, "inner_radius = 0.003", "inner_radius = 0.006"),
+            "bodies[2].shape.outer_radius",
+            &["inner < outer", "0.006"],
+        ),
         case("tube_axis.toml", edit(b3, "axis = \"y\"", "axis = \"w\""), "bodies[2].shape.axis", &["\"w\"", "\"x\", \"y\", \"z\""]),
         case("tube_length.toml", edit(b3, "length = 0.01", "length = 0.0105"), "bodies[2].shape.length", &["whole number of spacings"]),
         case(
@@ -738,15 +732,44 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "velocity_and_initial.toml",
-            edit(b2, "velocity = [0.0, -1.0]      # disc.velocity", "velocity = [0.0, -1.0]\ninitial_velocity = { type = \"cantilever_mode\", amplitude = 1.0, clamp_x = 0.0, length = 0.1 }"),
+            edit(
+                b2,
+                "velocity = [0.0, -1.0]      # disc.velocity",
+                "velocity = [0.0, -1.0]\ninitial_velocity = { type = \"cantilever_mode\", amplitude = 1.0, clamp_x = 0.0, length = 0.1 }",
+            ),
             "bodies[1].initial_velocity",
             &["not both"],
         ),
-        case("initial_velocity_type.toml", edit(b2, "type = \"cantilever_mode\"    # iv.type", "type = \"mode1\""), "bodies[0].initial_velocity.type", &["\"mode1\"", "\"cantilever_mode\""]),
-        case("initial_velocity_length.toml", edit(b2, "length = 0.16", "length = -0.16"), "bodies[0].initial_velocity.length", &["got -0.16", "> 0"]),
-        case("velocity_z_2d.toml", edit(b2, "velocity = [0.0, -1.0]      # disc.velocity", "velocity = [0.0, -1.0, 3.0]"), "bodies[1].velocity", &["z component", "2D", "must be 0"]),
-        case("vector_4_2d.toml", edit(b2, "max = [0.2, 0.02, 0.0]", "max = [0.2, 0.02, 0.0, 1.0]"), "bodies[0].shape.max", &["4 components", "2D", "2 components"]),
-        case("cylinder_axis_2d.toml", edit(b2, "radius = 0.01               # disc.radius", "radius = 0.01\naxis = \"z\""), "bodies[1].shape.axis", &["not used", "2D", "disc", "allowed keys: type, centre, radius"]),
+        case(
+            "initial_velocity_type.toml",
+            edit(b2, "type = \"cantilever_mode\"    # iv.type", "type = \"mode1\""),
+            "bodies[0].initial_velocity.type",
+            &["\"mode1\"", "\"cantilever_mode\""],
+        ),
+        case(
+            "initial_velocity_length.toml",
+            edit(b2, "length = 0.16", "length = -0.16"),
+            "bodies[0].initial_velocity.length",
+            &["got -0.16", "> 0"],
+        ),
+        case(
+            "velocity_z_2d.toml",
+            edit(b2, "velocity = [0.0, -1.0]      # disc.velocity", "velocity = [0.0, -1.0, 3.0]"),
+            "bodies[1].velocity",
+            &["z component", "2D", "must be 0"],
+        ),
+        case(
+            "vector_4_2d.toml",
+            edit(b2, "max = [0.2, 0.02, 0.0]", "max = [0.2, 0.02, 0.0, 1.0]"),
+            "bodies[0].shape.max",
+            &["4 components", "2D", "2 components"],
+        ),
+        case(
+            "cylinder_axis_2d.toml",
+            edit(b2, "radius = 0.01               # disc.radius", "radius = 0.01\naxis = \"z\""),
+            "bodies[1].shape.axis",
+            &["not used", "2D", "disc", "allowed keys: type, centre, radius"],
+        ),
         // Overlaps.
         case(
             "overlap_deformable.toml",
@@ -762,13 +785,9 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "overlap_buried.toml",
-            edit(
-                b3,
-                "spacing = 1.0e-3      # ball.spacing\nrigid = true",
-                "spacing = 1.0e-4",
-            )
-            .replace("centre = [0.1, 0.005, 0.005]    # ball.centre", "centre = [0.0045, 0.0045, 0.0025]")
-            .replace("radius = 0.004", "radius = 0.001"),
+            edit(b3, "spacing = 1.0e-3      # ball.spacing\nrigid = true", "spacing = 1.0e-4")
+                .replace("centre = [0.1, 0.005, 0.005]    # ball.centre", "centre = [0.0045, 0.0045, 0.0025]")
+                .replace("radius = 0.004", "radius = 0.001"),
             "bodies[3].shape",
             &["\"ball\" overlaps body \"block\"", "inside the coarser one's cell"],
         ),
@@ -804,7 +823,12 @@ fn cases() -> Vec<Case> {
             "boundaries[1].ramp.duration",
             &["required key is missing"],
         ),
-        case("velocity_missing.toml", edit(b3, "velocity = [0.0, 0.0, -1.0]   # bc1.velocity", ""), "boundaries[1].velocity", &["required key is missing"]),
+        case(
+            "velocity_missing.toml",
+            edit(b3, "velocity = [0.0, 0.0, -1.0]   # bc1.velocity", ""),
+            "boundaries[1].velocity",
+            &["required key is missing"],
+        ),
         case(
             "fixed_with_velocity.toml",
             edit(b3, "body = \"block\"        # bc0.body", "body = \"block\"\nvelocity = [0.0, 0.0, 1.0]"),
@@ -870,15 +894,38 @@ fn cases() -> Vec<Case> {
                 .replace("velocity = [0.0, 0.0, -1.0]   # bc1.velocity\n", "")
                 .replace("components = [\"z\"]            # bc1.components\n", "")
                 .replace("ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp\n", "")
-                .replace("region = { min = [0.04, 0.0, 0.009], max = [0.06, 0.01, 0.01] }", "region = { min = [0.0, 0.0, 0.0], max = [0.002, 0.002, 0.002] }"),
+                .replace(
+                    "region = { min = [0.04, 0.0, 0.009], max = [0.06, 0.01, 0.01] }",
+                    "region = { min = [0.0, 0.0, 0.0], max = [0.002, 0.002, 0.002] }",
+                ),
             "boundaries[1].region",
             &["boundaries[0] prescribes already"],
         ),
         // Symmetry.
-        case("symmetry_axis.toml", edit(b3, "axis = \"x\"            # sym0.axis", "axis = \"r\""), "symmetry[0].axis", &["\"r\"", "\"x\", \"y\", \"z\""]),
-        case("symmetry_z_2d.toml", edit(b2, "axis = \"y\"                  # sym0.axis", "axis = \"z\""), "symmetry[0].axis", &["\"z\"", "must be one of \"x\", \"y\""]),
-        case("symmetry_cuts.toml", edit(b3, "position = 0.0        # sym0.position", "position = 0.005"), "symmetry[0].position", &["cuts the model", "\"block\""]),
-        case("symmetry_far.toml", edit(b3, "position = 0.0        # sym0.position", "position = -0.5"), "symmetry[0].position", &["no effect", "kernel support"]),
+        case(
+            "symmetry_axis.toml",
+            edit(b3, "axis = \"x\"            # sym0.axis", "axis = \"r\""),
+            "symmetry[0].axis",
+            &["\"r\"", "\"x\", \"y\", \"z\""],
+        ),
+        case(
+            "symmetry_z_2d.toml",
+            edit(b2, "axis = \"y\"                  # sym0.axis", "axis = \"z\""),
+            "symmetry[0].axis",
+            &["\"z\"", "must be one of \"x\", \"y\""],
+        ),
+        case(
+            "symmetry_cuts.toml",
+            edit(b3, "position = 0.0        # sym0.position", "position = 0.005"),
+            "symmetry[0].position",
+            &["cuts the model", "\"block\""],
+        ),
+        case(
+            "symmetry_far.toml",
+            edit(b3, "position = 0.0        # sym0.position", "position = -0.5"),
+            "symmetry[0].position",
+            &["no effect", "kernel support"],
+        ),
         case(
             "symmetry_duplicate.toml",
             edit(b3, "[[probes]]\nname = \"P\"", "[[symmetry]]\naxis = \"x\"\nposition = 0.0\n\n[[probes]]\nname = \"P\""),
@@ -886,9 +933,24 @@ fn cases() -> Vec<Case> {
             &["same plane", "symmetry[0]"],
         ),
         // Probes.
-        case("probe_outside.toml", edit(b3, "point = [0.0045, 0.007, 0.0045]   # probe0.point", "point = [1.0, 1.0, 1.0]"), "probes[0].point", &["outside every body", "\"block\""]),
-        case("probe_duplicate.toml", edit(b3, "name = \"Q\"            # probe1.name", "name = \"P\""), "probes[1].name", &["duplicate probe name \"P\"", "probes[0]"]),
-        case("probe_2_components_3d.toml", edit(b3, "point = [0.0045, 0.007, 0.0045]   # probe0.point", "point = [0.0045, 0.007]"), "probes[0].point", &["3 components"]),
+        case(
+            "probe_outside.toml",
+            edit(b3, "point = [0.0045, 0.007, 0.0045]   # probe0.point", "point = [1.0, 1.0, 1.0]"),
+            "probes[0].point",
+            &["outside every body", "\"block\""],
+        ),
+        case(
+            "probe_duplicate.toml",
+            edit(b3, "name = \"Q\"            # probe1.name", "name = \"P\""),
+            "probes[1].name",
+            &["duplicate probe name \"P\"", "probes[0]"],
+        ),
+        case(
+            "probe_2_components_3d.toml",
+            edit(b3, "point = [0.0045, 0.007, 0.0045]   # probe0.point", "point = [0.0045, 0.007]"),
+            "probes[0].point",
+            &["3 components"],
+        ),
     ]
 }
 
@@ -917,19 +979,9 @@ fn bad_inputs_are_refused_with_field_named_messages() {
         let dir = "scenes_bad";
         let path = format!("{dir}/{}", c.file);
         match parse(&c.text, &path) {
-            Ok(_) => failures.push(format!(
-                "{}: accepted, expected an error on `{}`",
-                c.file, c.field
-            )),
+            Ok(_) => failures.push(format!("{}: accepted, expected an error on `{}`", c.file, c.field)),
             Err(e @ Error::Scene { .. }) => {
-                let Error::Scene {
-                    file,
-                    field,
-                    message,
-                } = &e
-                else {
-                    unreachable!()
-                };
+                let Error::Scene { file, field, message } = &e else { unreachable!() };
                 let shown = e.to_string();
                 let mut problems = Vec::new();
                 if file != Path::new(&path) {
@@ -950,23 +1002,13 @@ fn bad_inputs_are_refused_with_field_named_messages() {
                     }
                 }
                 if !problems.is_empty() {
-                    failures.push(format!(
-                        "{}: {}\n    got: {shown}",
-                        c.file,
-                        problems.join("; ")
-                    ));
+                    failures.push(format!("{}: {}\n    got: {shown}", c.file, problems.join("; ")));
                 }
             }
             Err(e) => failures.push(format!("{}: not a scene error: {e:?}", c.file)),
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} of {} cases failed:\n{}",
-        failures.len(),
-        cases.len(),
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
 }
 
 /// Prints every bad-input message (run with `--nocapture` to review the wording).
@@ -988,13 +1030,7 @@ fn readme_example_validates() {
     let s = parse(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.name, "punch_offset");
     assert_eq!(s.contact.model, ContactModel::Penalty);
-    assert_eq!(
-        s.bodies[0].shape,
-        Shape::Box {
-            min: [0.0; 3],
-            max: [0.01, 0.01, 0.005]
-        }
-    );
+    assert_eq!(s.bodies[0].shape, Shape::Box { min: [0.0; 3], max: [0.01, 0.01, 0.005] });
 }
 
 /// Bad fixtures on disk: `load` names the path it was given.

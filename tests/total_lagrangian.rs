@@ -65,7 +65,8 @@ fn free_body_conserves_linear_momentum() {
     scene.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 0.5, beta: 0.0 });
     scene.bodies[0].initial_velocity = InitialVelocity::CantileverMode { amplitude: 0.01, clamp_x: 0.0, length: 0.1 };
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    let momentum = |s: &Simulation<2>| (0..s.n_real()).fold(Vector::<2>::zeros(), |p, i| p + s.particles().velocity[i] * s.particles().mass[i]);
+    let momentum =
+        |s: &Simulation<2>| (0..s.n_real()).fold(Vector::<2>::zeros(), |p, i| p + s.particles().velocity[i] * s.particles().mass[i]);
     let scale: f64 = (0..sim.n_real()).map(|i| sim.particles().mass[i] * sim.particles().velocity[i].norm()).sum();
     let p0 = momentum(&sim);
     for _ in 0..2000 {

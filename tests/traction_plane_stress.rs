@@ -20,7 +20,12 @@ fn end_traction_is_carried_by_the_bar_in_equilibrium() {
     scene.plane = PlaneMode::Stress;
     scene.run.damping = 1.5e5;
     let p = 10e6;
-    scene.boundaries.push(Boundary { kind: BoundaryKind::Fixed, body: 0, region: Region { min: [-1.0; 3], max: [dx, 1.0, 1.0] }, ramp: Ramp::None });
+    scene.boundaries.push(Boundary {
+        kind: BoundaryKind::Fixed,
+        body: 0,
+        region: Region { min: [-1.0; 3], max: [dx, 1.0, 1.0] },
+        ramp: Ramp::None,
+    });
     scene.boundaries.push(Boundary {
         kind: BoundaryKind::Traction { traction: [p, 0.0, 0.0] },
         body: 0,

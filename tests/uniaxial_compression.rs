@@ -102,12 +102,17 @@ fn load_scene(law: &str, integrator: PlasticIntegrator) -> Scene {
     // The scenes carry the three set-up choices (grip, 0.8 m/s, weak viscosity); check the
     // ones the numbers below depend on, so an edit of the scene cannot pass silently.
     let ramp = ramp_duration(&scene);
-    let BoundaryKind::Velocity { velocity, .. } = scene.boundaries[0].kind else { panic!("{file}: boundaries[0] must be the top velocity") };
+    let BoundaryKind::Velocity { velocity, .. } = scene.boundaries[0].kind else {
+        panic!("{file}: boundaries[0] must be the top velocity")
+    };
     assert_eq!(velocity[2], -0.8, "{file}: top velocity");
     assert!((scene.run.end_time - (0.05 * H / 0.8 + 0.5 * ramp)).abs() < 1e-12, "{file}: end time for 5 % strain");
     let grip = &scene.boundaries[1];
     let (lo, hi) = (grip.region.min[2], grip.region.max[2]);
-    assert!(lo > GRIP_Z - 0.001 && lo <= GRIP_Z && hi >= GRIP_Z && hi < GRIP_Z + 0.001, "{file}: boundaries[1] must select the grip layer only");
+    assert!(
+        lo > GRIP_Z - 0.001 && lo <= GRIP_Z && hi >= GRIP_Z && hi < GRIP_Z + 0.001,
+        "{file}: boundaries[1] must select the grip layer only"
+    );
     if let BoundaryKind::Velocity { velocity, .. } = grip.kind {
         assert!((velocity[2] - (-0.8 * GRIP_Z / H)).abs() < 1e-12, "{file}: grip velocity");
     }
@@ -393,8 +398,7 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
     let wall = t0.elapsed().as_secs_f64();
 
     // Slope between 80 % and 20 % of the peak stress.
-    let part: Vec<&Sample> =
-        unload.iter().filter(|x| x.stress <= 0.8 * start_stress && x.stress >= 0.2 * start_stress).collect();
+    let part: Vec<&Sample> = unload.iter().filter(|x| x.stress <= 0.8 * start_stress && x.stress >= 0.2 * start_stress).collect();
     let n = part.len() as f64;
     let (mx, my) = (part.iter().map(|x| x.strain).sum::<f64>() / n, part.iter().map(|x| x.stress).sum::<f64>() / n);
     let (mut sxy, mut sxx) = (0.0, 0.0);
@@ -404,10 +408,7 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
     }
     let slope = sxy / sxx;
     let mean_part: Vec<(f64, f64)> = part.iter().map(|x| (x.strain, x.mean_stress)).collect();
-    let (mmx, mmy) = (
-        mean_part.iter().map(|x| x.0).sum::<f64>() / n,
-        mean_part.iter().map(|x| x.1).sum::<f64>() / n,
-    );
+    let (mmx, mmy) = (mean_part.iter().map(|x| x.0).sum::<f64>() / n, mean_part.iter().map(|x| x.1).sum::<f64>() / n);
     let (mut msxy, mut msxx) = (0.0, 0.0);
     for x in &mean_part {
         msxy += (x.0 - mmx) * (x.1 - mmy);

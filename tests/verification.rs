@@ -280,15 +280,27 @@ fn compare(label: &str, scene: &Scene, run: &PunchRun, refs: &PunchRefs) -> Punc
         for r in 0..zd.len() {
             let p = [zx[r], zy[r], zz[r]];
             if (zd[r] - d).abs() < 1e-12 && (zs[r] - dx).abs() < 1e-9 * dx && inside(&p) {
-                let i = *index.get(&key(&p, &min, dx)).unwrap_or_else(|| panic!("{}: reference point {p:?} is no particle at dx = {dx}", refs.name));
+                let i = *index
+                    .get(&key(&p, &min, dx))
+                    .unwrap_or_else(|| panic!("{}: reference point {p:?} is no particle at dx = {dx}", refs.name));
                 fem[i] = zp[r] > 0.5;
                 matched += 1;
             }
         }
-        assert_eq!(matched, sim.n_real(), "{}_plastic_zone.csv has {matched} points at dx = {dx} m for {} particles", refs.name, sim.n_real());
+        assert_eq!(
+            matched,
+            sim.n_real(),
+            "{}_plastic_zone.csv has {matched} points at dx = {dx} m for {} particles",
+            refs.name,
+            sim.n_real()
+        );
         let v = iou(&run.zones[k], &fem);
         let (ns, nf) = (run.zones[k].iter().filter(|x| **x).count(), fem.iter().filter(|x| **x).count());
-        eprintln!("{label}: plastic zone at {:.0} µm: IoU {v:.3} (target ≥ 0.8); plastic particles SPH {ns}, FEM {nf} of {}", 1e6 * d, sim.n_real());
+        eprintln!(
+            "{label}: plastic zone at {:.0} µm: IoU {v:.3} (target ≥ 0.8); plastic particles SPH {ns}, FEM {nf} of {}",
+            1e6 * d,
+            sim.n_real()
+        );
         ious.push(v);
     }
 
@@ -395,7 +407,11 @@ fn centred_punch_quarter_model_matches_full_model() {
         eprintln!("centred punch, zone {k}: quarter vs full IoU {v:.4} (target ≥ 0.95)");
         assert!(v >= 0.95);
     }
-    eprintln!("centred punch at {:.0} µm: full {f_full:.2} N, 4 × quarter {f_quarter:.2} N, difference {:.4} % (target ≤ 1 %)", 1e6 * full.depth.last().unwrap(), 100.0 * rel);
+    eprintln!(
+        "centred punch at {:.0} µm: full {f_full:.2} N, 4 × quarter {f_quarter:.2} N, difference {:.4} % (target ≤ 1 %)",
+        1e6 * full.depth.last().unwrap(),
+        100.0 * rel
+    );
     assert!(rel <= 0.01);
 }
 
@@ -424,7 +440,11 @@ fn centred_punch_convergence() {
     let fd = refs.force.f64s("depth_m");
     assert_eq!(rd.len(), fd.len(), "{} and the force–depth file have different depth samples", levels.path.display());
     for k in 0..rd.len() {
-        assert!((rd[k] - fd[k]).abs() < 1e-15 && rf[k].is_finite(), "{}: row {k} depth or {RICHARDSON_COLUMN} unusable", levels.path.display());
+        assert!(
+            (rd[k] - fd[k]).abs() < 1e-15 && rf[k].is_finite(),
+            "{}: row {k} depth or {RICHARDSON_COLUMN} unusable",
+            levels.path.display()
+        );
     }
     let rich_end = *rf.last().unwrap();
     assert!((rich_end / refs.force.header_f64("richardson_force_at_final_depth_N") - 1.0).abs() < 1e-6);
@@ -452,7 +472,11 @@ fn centred_punch_convergence() {
     let pct = |v: &[f64]| v.iter().map(|x| format!("{:.2} %", 100.0 * x)).collect::<Vec<_>>().join(", ");
     eprintln!("convergence (dx = 1, 0.5, 0.25 mm):");
     eprintln!("  force–depth L2 vs FEM Richardson: {}; fitted order {order:.2} (target: monotone, ≥ 0.8)", pct(&force_rich));
-    eprintln!("  force–depth L2 vs FEM finest:     {}; fitted order {:.2} (for information)", pct(&force_fine), fitted_order(&spacings, &force_fine));
+    eprintln!(
+        "  force–depth L2 vs FEM finest:     {}; fitted order {:.2} (for information)",
+        pct(&force_fine),
+        fitted_order(&spacings, &force_fine)
+    );
     let zone_depths = refs.zone_depths();
     let mut zone_err = Vec::new();
     for (k, d) in zone_depths.iter().enumerate() {

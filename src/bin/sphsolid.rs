@@ -29,9 +29,7 @@ enum Command {
         quiet: bool,
     },
     /// Validate a scene file and print what it would simulate.
-    Check {
-        scene: PathBuf,
-    },
+    Check { scene: PathBuf },
 }
 
 fn main() -> ExitCode {
@@ -68,7 +66,14 @@ fn main() -> ExitCode {
         Command::Check { scene } => match sphsolid::scene::load(&scene) {
             Ok(s) => {
                 let n: usize = s.bodies.iter().map(|b| sphsolid::scene::geometry::fill(&b.shape, b.spacing, s.dimension).len()).sum();
-                println!("{}: valid, {}D, {} bodies, {} particles, end time {:e} s", scene.display(), s.dimension, s.bodies.len(), n, s.run.end_time);
+                println!(
+                    "{}: valid, {}D, {} bodies, {} particles, end time {:e} s",
+                    scene.display(),
+                    s.dimension,
+                    s.bodies.len(),
+                    n,
+                    s.run.end_time
+                );
                 ExitCode::SUCCESS
             }
             Err(e) => {

@@ -107,7 +107,19 @@ pub fn accelerations<const D: usize>(
             #[cfg(target_arch = "x86_64")]
             let vectorised = fast.then(|| {
                 let cache = active_pairs.kernel_factors_of(sph_neighbours, i);
-                fast_sums(i, active_pairs.of(sph_neighbours, i), cache, records, xrecords, pack_x, sound_speed, factor, weight, model, &consts)
+                fast_sums(
+                    i,
+                    active_pairs.of(sph_neighbours, i),
+                    cache,
+                    records,
+                    xrecords,
+                    pack_x,
+                    sound_speed,
+                    factor,
+                    weight,
+                    model,
+                    &consts,
+                )
             });
             // No other CPU resolves to the vectorised backend (`Backend::resolve`).
             #[cfg(not(target_arch = "x86_64"))]

@@ -221,8 +221,14 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         work.contact_energy.resize(n_real, 0.0);
         let Particles { position, velocity, mass, density, acceleration, initial_position, .. } = &mut state.particles;
         let (x, v, m, rho, factor) = (&position[..], &velocity[..], &mass[..], &density[..], &ws.fields.momentum_factor[..]);
-        let (nl, grad, hg, vol, rho0, f) =
-            (&self.neighbours, &self.kernel_gradient, &self.hourglass_weight, &self.volume, &self.reference_density, &state.deformation_gradient);
+        let (nl, grad, hg, vol, rho0, f) = (
+            &self.neighbours,
+            &self.kernel_gradient,
+            &self.hourglass_weight,
+            &self.volume,
+            &self.reference_density,
+            &state.deformation_gradient,
+        );
         let x0 = &initial_position[..];
         let hg_modulus = &self.hourglass_modulus;
         // The current pair geometry is needed only by the hourglass and viscous terms.
@@ -307,12 +313,24 @@ fn gradient_pointers<const D: usize>(nl: &NeighbourList, grad: &[Vec<f64>; D], i
 /// round-off.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn fast_deformation_rate<const D: usize>(i: usize, nl: &NeighbourList, grad: &[Vec<f64>; D], velocity: &[Vector<D>], vol: &[f64]) -> Matrix<D> {
+fn fast_deformation_rate<const D: usize>(
+    i: usize,
+    nl: &NeighbourList,
+    grad: &[Vec<f64>; D],
+    velocity: &[Vector<D>],
+    vol: &[f64],
+) -> Matrix<D> {
     // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) and
     // D ≤ 3; the gradient arrays hold one value per pair of i's list; every index in the list
     // is a particle; nalgebra vectors are contiguous f64.
     let s = unsafe {
-        simd::avx512::tl_deformation_rate_sums::<D>(i, nl.of(i), gradient_pointers(nl, grad, i), velocity.as_ptr() as *const f64, vol.as_ptr())
+        simd::avx512::tl_deformation_rate_sums::<D>(
+            i,
+            nl.of(i),
+            gradient_pointers(nl, grad, i),
+            velocity.as_ptr() as *const f64,
+            vol.as_ptr(),
+        )
     };
     Matrix::<D>::from_fn(|a, b| s[a][b])
 }

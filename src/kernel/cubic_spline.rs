@@ -21,7 +21,11 @@ pub fn shape(s: f64) -> f64 {
     let t = (1.0 - s).max(0.0);
     let inner = (2.0 / 3.0) * (1.0 - 6.0 * s * s + 6.0 * s * s * s);
     let outer = (4.0 / 3.0) * t * t * t;
-    if s <= 0.5 { inner } else { outer }
+    if s <= 0.5 {
+        inner
+    } else {
+        outer
+    }
 }
 
 /// d(W/C)/dS.
@@ -30,5 +34,9 @@ pub fn shape_derivative(s: f64) -> f64 {
     let t = (1.0 - s).max(0.0);
     let inner = -8.0 * s + 12.0 * s * s;
     let outer = -4.0 * t * t;
-    if s <= 0.5 { inner } else { outer }
+    if s <= 0.5 {
+        inner
+    } else {
+        outer
+    }
 }

@@ -42,14 +42,7 @@ impl Elastic {
         let (l, g) = (self.lame_lambda(), self.shear_modulus());
         let ltr = l * de.trace();
         let d = de.0;
-        SymTensor([
-            ltr + 2.0 * g * d[0],
-            ltr + 2.0 * g * d[1],
-            ltr + 2.0 * g * d[2],
-            2.0 * g * d[3],
-            2.0 * g * d[4],
-            2.0 * g * d[5],
-        ])
+        SymTensor([ltr + 2.0 * g * d[0], ltr + 2.0 * g * d[1], ltr + 2.0 * g * d[2], 2.0 * g * d[3], 2.0 * g * d[4], 2.0 * g * d[5]])
     }
 
     /// Inverse of Hooke's law: the elastic strain of a stress.

@@ -58,9 +58,7 @@ impl Hardening {
     /// (the drift of the Dp-matrix integrator) the two differ.
     pub fn hardening_modulus_of_stress(&self, yield_stress: f64, equivalent_stress: f64) -> f64 {
         match *self {
-            Hardening::Power { c, n } => {
-                yield_stress / (c * n) * (equivalent_stress / yield_stress).powf(1.0 - n)
-            }
+            Hardening::Power { c, n } => yield_stress / (c * n) * (equivalent_stress / yield_stress).powf(1.0 - n),
             Hardening::Linear { modulus } => modulus,
             Hardening::Perfect => 0.0,
         }
@@ -72,8 +70,7 @@ mod tests {
     use super::*;
 
     const SY: f64 = 100e6;
-    const LAWS: [Hardening; 3] =
-        [Hardening::Power { c: 0.002, n: 10.0 }, Hardening::Linear { modulus: 6.86e9 }, Hardening::Perfect];
+    const LAWS: [Hardening; 3] = [Hardening::Power { c: 0.002, n: 10.0 }, Hardening::Linear { modulus: 6.86e9 }, Hardening::Perfect];
 
     /// Finite, monotone, H' ≥ 0 and H' = dσ_Y/dε̄p (central difference, relative 1e-6: the
     /// truncation error of the difference is (h²/6)·σ_Y''' ≪ 1e-6 σ_Y' for h = 1e-4 max(ε̄p, 1e-3)).

@@ -72,12 +72,7 @@ impl Material {
     ///
     /// # Panics
     /// If the material is plastic and `point` is `None` (a programming error, as in `update`).
-    pub fn update_plane_stress(
-        &self,
-        stress: &mut SymTensor,
-        strain_increment: &SymTensor,
-        point: Option<&mut PlasticPoint>,
-    ) -> f64 {
+    pub fn update_plane_stress(&self, stress: &mut SymTensor, strain_increment: &SymTensor, point: Option<&mut PlasticPoint>) -> f64 {
         let e = self.elastic();
         let (lambda, m) = (e.lame_lambda(), e.p_wave_modulus());
         let mut inc = *strain_increment;

@@ -111,13 +111,7 @@ pub fn drive_with(material: &Material, path: &StrainPath, options: &DriveOptions
         Control::Stress3D => &FREE_3D,
         Control::PlaneStress => &FREE_PLANE,
     };
-    let mut state = PathPoint {
-        strain: SymTensor::ZERO,
-        stress: SymTensor::ZERO,
-        plastic_strain_eq: 0.0,
-        yielding: false,
-        residual: 0.0,
-    };
+    let mut state = PathPoint { strain: SymTensor::ZERO, stress: SymTensor::ZERO, plastic_strain_eq: 0.0, yielding: false, residual: 0.0 };
     let mut point = PlasticPoint::default();
     let mut out = vec![state];
     // Prescribed part of the total strain reached so far (free components ignored).
@@ -140,8 +134,7 @@ pub fn drive_with(material: &Material, path: &StrainPath, options: &DriveOptions
                 state.strain += de;
                 state.residual = 0.0;
             } else {
-                let (stress, p, de_full, residual) =
-                    mixed_step(material, &state.stress, &point, &de, free, control, &mut ratio, options);
+                let (stress, p, de_full, residual) = mixed_step(material, &state.stress, &point, &de, free, control, &mut ratio, options);
                 state.stress = stress;
                 point = p;
                 state.strain += de_full;

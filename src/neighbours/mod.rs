@@ -42,7 +42,11 @@ impl NeighbourList {
     }
     /// Mean number of neighbours per particle.
     pub fn mean_count(&self) -> f64 {
-        if self.is_empty() { 0.0 } else { self.indices.len() as f64 / self.len() as f64 }
+        if self.is_empty() {
+            0.0
+        } else {
+            self.indices.len() as f64 / self.len() as f64
+        }
     }
 }
 
@@ -60,7 +64,11 @@ impl NeighbourList {
         let mut b = NeighbourList::new(vec![0], Vec::new());
         for i in 0..self.len() {
             for &j in self.of(i) {
-                if keep(i, j as usize) { a.indices.push(j) } else { b.indices.push(j) }
+                if keep(i, j as usize) {
+                    a.indices.push(j)
+                } else {
+                    b.indices.push(j)
+                }
             }
             a.offsets.push(a.indices.len());
             b.offsets.push(b.indices.len());

@@ -28,8 +28,34 @@ pub const ENERGY_COLUMNS: [&str; 8] = [
 
 /// Header of `probes.csv`.
 pub const PROBE_COLUMNS: [&str; 28] = [
-    "time_s", "probe", "particle", "x_m", "y_m", "z_m", "ux_m", "uy_m", "uz_m", "vx", "vy", "vz", "sxx_Pa", "syy_Pa",
-    "szz_Pa", "syz_Pa", "szx_Pa", "sxy_Pa", "exx", "eyy", "ezz", "eyz", "ezx", "exy", "eqps", "von_mises_Pa", "plastic", "yielding",
+    "time_s",
+    "probe",
+    "particle",
+    "x_m",
+    "y_m",
+    "z_m",
+    "ux_m",
+    "uy_m",
+    "uz_m",
+    "vx",
+    "vy",
+    "vz",
+    "sxx_Pa",
+    "syy_Pa",
+    "szz_Pa",
+    "syz_Pa",
+    "szx_Pa",
+    "sxy_Pa",
+    "exx",
+    "eyy",
+    "ezz",
+    "eyz",
+    "ezx",
+    "exy",
+    "eqps",
+    "von_mises_Pa",
+    "plastic",
+    "yielding",
 ];
 
 /// One row of the energy history (J, or J/m in 2D).

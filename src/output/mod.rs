@@ -138,12 +138,8 @@ impl OutputDir {
     /// `out/cube/cube.pvd`.
     pub fn create(dir: impl AsRef<Path>) -> Result<Self> {
         let dir = dir.as_ref();
-        let name = dir
-            .file_name()
-            .and_then(|n| n.to_str())
-            .filter(|n| !n.is_empty() && *n != "." && *n != "..")
-            .unwrap_or("particles")
-            .to_owned();
+        let name =
+            dir.file_name().and_then(|n| n.to_str()).filter(|n| !n.is_empty() && *n != "." && *n != "..").unwrap_or("particles").to_owned();
         Self::create_named(dir, &name)
     }
 
@@ -247,7 +243,11 @@ mod tests {
         let v = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]];
         let s = [SymTensor::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0), SymTensor::ZERO, SymTensor::IDENTITY];
         let path = out
-            .write_snapshot(0.0, &pts, &[Field::scalar("pressure <Pa>", &p), Field::vector("velocity", &v), Field::sym_tensor("stress", &s)])
+            .write_snapshot(
+                0.0,
+                &pts,
+                &[Field::scalar("pressure <Pa>", &p), Field::vector("velocity", &v), Field::sym_tensor("stress", &s)],
+            )
             .unwrap();
         assert_eq!(path, dir.join("snapshot_00000.vtu"));
         let xml = std::fs::read_to_string(&path).unwrap();
@@ -341,7 +341,16 @@ mod tests {
         let mut w = out.energy_writer().unwrap();
         let rows = [
             EnergyRecord { time: 0.0, ..Default::default() },
-            EnergyRecord { time: 1e-6, kinetic: 0.5, strain_energy: 1.0 / 3.0, plastic_dissipation: 2.5e-9, viscous_dissipation: 1e-12, contact_energy: 0.0, external_work: 0.8333333333333334, balance_error: -1.2e-5 },
+            EnergyRecord {
+                time: 1e-6,
+                kinetic: 0.5,
+                strain_energy: 1.0 / 3.0,
+                plastic_dissipation: 2.5e-9,
+                viscous_dissipation: 1e-12,
+                contact_energy: 0.0,
+                external_work: 0.8333333333333334,
+                balance_error: -1.2e-5,
+            },
         ];
         for r in &rows {
             w.write(r).unwrap();
@@ -352,7 +361,19 @@ mod tests {
         let got: Vec<Vec<f64>> = rd.records().map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect()).collect();
         assert_eq!(got.len(), 2);
         let r = &rows[1];
-        assert_eq!(got[1], [r.time, r.kinetic, r.strain_energy, r.plastic_dissipation, r.viscous_dissipation, r.contact_energy, r.external_work, r.balance_error]);
+        assert_eq!(
+            got[1],
+            [
+                r.time,
+                r.kinetic,
+                r.strain_energy,
+                r.plastic_dissipation,
+                r.viscous_dissipation,
+                r.contact_energy,
+                r.external_work,
+                r.balance_error
+            ]
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -75,13 +75,7 @@ pub fn write_vtu(path: &Path, points: &[[f64; 3]], fields: &[Field<'_>], format:
     let n = points.len();
     for f in fields {
         if f.data.len() != n {
-            return Err(Error::Output(format!(
-                "{}: field `{}` has {} values for {} particles",
-                path.display(),
-                f.name,
-                f.data.len(),
-                n
-            )));
+            return Err(Error::Output(format!("{}: field `{}` has {} values for {} particles", path.display(), f.name, f.data.len(), n)));
         }
     }
     let tmp = path.with_extension("vtu.tmp");
@@ -127,12 +121,7 @@ fn write_body<W: Write>(w: &mut W, points: &[[f64; 3]], fields: &[Field<'_>], fo
             },
             FieldData::Scalar(v) => write_f64s(w, format, n, v.iter().copied())?,
             FieldData::Vector(v) => write_f64s(w, format, 3 * n, v.iter().flatten().copied())?,
-            FieldData::SymTensor(v) => write_f64s(
-                w,
-                format,
-                9 * n,
-                v.iter().flat_map(|t| (0..9).map(move |k| t.get(k / 3, k % 3))),
-            )?,
+            FieldData::SymTensor(v) => write_f64s(w, format, 9 * n, v.iter().flat_map(|t| (0..9).map(move |k| t.get(k / 3, k % 3))))?,
         }
         close_array(w)?;
     }
@@ -354,7 +343,9 @@ mod tests {
 
     #[test]
     fn base64_matches_rfc4648_vectors() {
-        for (plain, coded) in [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("fooba", "Zm9vYmE="), ("foobar", "Zm9vYmFy")] {
+        for (plain, coded) in
+            [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("fooba", "Zm9vYmE="), ("foobar", "Zm9vYmFy")]
+        {
             let mut out = Vec::new();
             let mut b = Base64::new(&mut out);
             b.push(plain.as_bytes()).unwrap();

@@ -53,35 +53,16 @@ pub fn bounding_box(shape: &Shape, dim: usize) -> ([f64; 3], [f64; 3]) {
             lo = min;
             hi = max;
         }
-        Shape::Cylinder {
-            centre,
-            axis,
-            radius,
-            length,
-        } => {
+        Shape::Cylinder { centre, axis, radius, length } => {
             for k in 0..dim {
-                let half = if dim == 3 && k == axis {
-                    0.5 * length
-                } else {
-                    radius
-                };
+                let half = if dim == 3 && k == axis { 0.5 * length } else { radius };
                 lo[k] = centre[k] - half;
                 hi[k] = centre[k] + half;
             }
         }
-        Shape::Tube {
-            centre,
-            axis,
-            outer_radius,
-            length,
-            ..
-        } => {
+        Shape::Tube { centre, axis, outer_radius, length, .. } => {
             for k in 0..dim {
-                let half = if dim == 3 && k == axis {
-                    0.5 * length
-                } else {
-                    outer_radius
-                };
+                let half = if dim == 3 && k == axis { 0.5 * length } else { outer_radius };
                 lo[k] = centre[k] - half;
                 hi[k] = centre[k] + half;
             }
@@ -114,12 +95,7 @@ pub fn estimated_count(shape: &Shape, spacing: f64, dim: usize) -> f64 {
                 PI * radius * radius * length
             }
         }
-        Shape::Tube {
-            inner_radius,
-            outer_radius,
-            length,
-            ..
-        } => {
+        Shape::Tube { inner_radius, outer_radius, length, .. } => {
             let ring = PI * (outer_radius * outer_radius - inner_radius * inner_radius).abs();
             if dim == 2 {
                 ring
@@ -154,9 +130,7 @@ fn flat_axis(lo: f64, hi: f64, spacing: f64) -> Vec<f64> {
 
 /// Sites across a round section of radius `radius` centred on `centre`, symmetric about it.
 fn round_axis(centre: f64, radius: f64, spacing: f64) -> Vec<f64> {
-    let n = ((2.0 * radius / spacing) - WHOLE_SPACINGS_TOLERANCE)
-        .ceil()
-        .max(1.0) as usize;
+    let n = ((2.0 * radius / spacing) - WHOLE_SPACINGS_TOLERANCE).ceil().max(1.0) as usize;
     axis_sites(centre - 0.5 * n as f64 * spacing, n, spacing)
 }
 
@@ -179,12 +153,7 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             }
             Box::new(|_| true)
         }
-        Shape::Cylinder {
-            centre,
-            axis,
-            radius,
-            length,
-        } => {
+        Shape::Cylinder { centre, axis, radius, length } => {
             let axis = if dim == 2 { 2 } else { axis };
             for k in 0..dim {
                 axes[k] = if k == axis {
@@ -196,13 +165,7 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             let r_max = radius + tol;
             Box::new(move |p| radial_distance_squared(p, &centre, axis, dim) <= r_max * r_max)
         }
-        Shape::Tube {
-            centre,
-            axis,
-            inner_radius,
-            outer_radius,
-            length,
-        } => {
+        Shape::Tube { centre, axis, inner_radius, outer_radius, length } => {
             let axis = if dim == 2 { 2 } else { axis };
             for k in 0..dim {
                 axes[k] = if k == axis {
@@ -244,21 +207,13 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
 /// Squared distance of `p` from the line through `centre` along `axis` (0, 1, 2), or from
 /// the point `centre` if `axis` ≥ `dim`, in the first `dim` components.
 fn radial_distance_squared(p: &[f64; 3], centre: &[f64; 3], axis: usize, dim: usize) -> f64 {
-    (0..dim)
-        .filter(|&k| k != axis)
-        .map(|k| (p[k] - centre[k]).powi(2))
-        .sum()
+    (0..dim).filter(|&k| k != axis).map(|k| (p[k] - centre[k]).powi(2)).sum()
 }
 
 /// Indices of the `points` inside `region` (inclusive, with the tolerance
 /// [`REGION_TOLERANCE`]), in increasing order.
 pub fn select(points: &[[f64; 3]], region: &Region, dim: usize) -> Vec<usize> {
-    points
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| region.contains(&p[..], dim))
-        .map(|(i, _)| i)
-        .collect()
+    points.iter().enumerate().filter(|(_, p)| region.contains(&p[..], dim)).map(|(i, _)| i).collect()
 }
 
 /// Bounding box `(min, max)` of a non-empty point set (first `dim` components; the rest 0).
@@ -296,10 +251,7 @@ mod tests {
         assert!((p[10][1] - 1.5e-3).abs() < 1e-15);
         assert!((p[499][2] - 4.5e-3).abs() < 1e-15);
         // The paper's block A: 4 × 4 × 5 mm at 1 mm.
-        assert_eq!(
-            fill(&cube([0.0; 3], [0.004, 0.004, 0.005]), 1e-3, 3).len(),
-            80
-        );
+        assert_eq!(fill(&cube([0.0; 3], [0.004, 0.004, 0.005]), 1e-3, 3).len(), 80);
         // 2D: third component ignored and zero.
         let p2 = fill(&cube([-0.04, -0.01, 7.0], [0.2, 0.01, 9.0]), 0.002, 2);
         assert_eq!(p2.len(), 120 * 10);
@@ -325,90 +277,21 @@ mod tests {
         let r = 20.0 * dx;
         let c = [0.1, -0.2, 0.3];
         let tol = 0.02;
-        let rel =
-            |count: usize, volume: f64, d: i32| (count as f64 * dx.powi(d) - volume).abs() / volume;
+        let rel = |count: usize, volume: f64, d: i32| (count as f64 * dx.powi(d) - volume).abs() / volume;
 
-        let disc = fill(
-            &Shape::Cylinder {
-                centre: c,
-                axis: 2,
-                radius: r,
-                length: 0.0,
-            },
-            dx,
-            2,
-        );
+        let disc = fill(&Shape::Cylinder { centre: c, axis: 2, radius: r, length: 0.0 }, dx, 2);
         assert!(rel(disc.len(), PI * r * r, 2) < tol, "disc {}", disc.len());
-        let cyl = fill(
-            &Shape::Cylinder {
-                centre: c,
-                axis: 0,
-                radius: r,
-                length: 0.03,
-            },
-            dx,
-            3,
-        );
-        assert!(
-            rel(cyl.len(), PI * r * r * 0.03, 3) < tol,
-            "cylinder {}",
-            cyl.len()
-        );
+        let cyl = fill(&Shape::Cylinder { centre: c, axis: 0, radius: r, length: 0.03 }, dx, 3);
+        assert!(rel(cyl.len(), PI * r * r * 0.03, 3) < tol, "cylinder {}", cyl.len());
         // Along the axis the count is exact: 30 layers of the same disc.
         assert_eq!(cyl.len() % 30, 0);
-        let ring = fill(
-            &Shape::Tube {
-                centre: c,
-                axis: 2,
-                inner_radius: 12.0 * dx,
-                outer_radius: r,
-                length: 0.0,
-            },
-            dx,
-            2,
-        );
-        assert!(
-            rel(ring.len(), PI * (r * r - 144.0 * dx * dx), 2) < tol,
-            "ring {}",
-            ring.len()
-        );
-        let tube = fill(
-            &Shape::Tube {
-                centre: c,
-                axis: 1,
-                inner_radius: 12.0 * dx,
-                outer_radius: r,
-                length: 0.01,
-            },
-            dx,
-            3,
-        );
-        assert!(
-            rel(tube.len(), PI * (r * r - 144.0 * dx * dx) * 0.01, 3) < tol,
-            "tube {}",
-            tube.len()
-        );
-        let ball = fill(
-            &Shape::Sphere {
-                centre: c,
-                radius: r,
-            },
-            dx,
-            3,
-        );
-        assert!(
-            rel(ball.len(), 4.0 / 3.0 * PI * r.powi(3), 3) < tol,
-            "sphere {}",
-            ball.len()
-        );
-        let disc2 = fill(
-            &Shape::Sphere {
-                centre: c,
-                radius: r,
-            },
-            dx,
-            2,
-        );
+        let ring = fill(&Shape::Tube { centre: c, axis: 2, inner_radius: 12.0 * dx, outer_radius: r, length: 0.0 }, dx, 2);
+        assert!(rel(ring.len(), PI * (r * r - 144.0 * dx * dx), 2) < tol, "ring {}", ring.len());
+        let tube = fill(&Shape::Tube { centre: c, axis: 1, inner_radius: 12.0 * dx, outer_radius: r, length: 0.01 }, dx, 3);
+        assert!(rel(tube.len(), PI * (r * r - 144.0 * dx * dx) * 0.01, 3) < tol, "tube {}", tube.len());
+        let ball = fill(&Shape::Sphere { centre: c, radius: r }, dx, 3);
+        assert!(rel(ball.len(), 4.0 / 3.0 * PI * r.powi(3), 3) < tol, "sphere {}", ball.len());
+        let disc2 = fill(&Shape::Sphere { centre: c, radius: r }, dx, 2);
         assert_eq!(disc2, disc);
     }
 
@@ -418,39 +301,10 @@ mod tests {
         let dx: f64 = 1e-3;
         for m in [5.0, 10.0, 20.0, 40.0] {
             let r = m * dx;
-            let disc = fill(
-                &Shape::Sphere {
-                    centre: [0.0; 3],
-                    radius: r,
-                },
-                dx,
-                2,
-            )
-            .len() as f64
-                * dx
-                * dx;
-            let ball = fill(
-                &Shape::Sphere {
-                    centre: [0.0; 3],
-                    radius: r,
-                },
-                dx,
-                3,
-            )
-            .len() as f64
-                * dx.powi(3);
-            let ring = fill(
-                &Shape::Tube {
-                    centre: [0.0; 3],
-                    axis: 2,
-                    inner_radius: 0.6 * r,
-                    outer_radius: r,
-                    length: 0.0,
-                },
-                dx,
-                2,
-            )
-            .len() as f64
+            let disc = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 2).len() as f64 * dx * dx;
+            let ball = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 3).len() as f64 * dx.powi(3);
+            let ring = fill(&Shape::Tube { centre: [0.0; 3], axis: 2, inner_radius: 0.6 * r, outer_radius: r, length: 0.0 }, dx, 2).len()
+                as f64
                 * dx
                 * dx;
             println!(
@@ -466,14 +320,7 @@ mod tests {
     fn round_shapes_are_symmetric_about_the_centre() {
         let dx = 1e-3;
         for r in [2.3e-3, 2.5e-3, 3.0e-3, 7.7e-3] {
-            let ball = fill(
-                &Shape::Sphere {
-                    centre: [0.0; 3],
-                    radius: r,
-                },
-                dx,
-                3,
-            );
+            let ball = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 3);
             let mut sum = [0.0; 3];
             for p in &ball {
                 for k in 0..3 {
@@ -486,18 +333,7 @@ mod tests {
             }
         }
         // A radius below half a spacing still holds the centre particle if 2R/dx ≤ 1.
-        assert_eq!(
-            fill(
-                &Shape::Sphere {
-                    centre: [0.0; 3],
-                    radius: 0.4e-3
-                },
-                dx,
-                3
-            )
-            .len(),
-            1
-        );
+        assert_eq!(fill(&Shape::Sphere { centre: [0.0; 3], radius: 0.4e-3 }, dx, 3).len(), 1);
     }
 
     #[test]
@@ -505,50 +341,29 @@ mod tests {
         let block = fill(&cube([0.0; 3], [0.01, 0.01, 0.005]), 0.5e-3, 3);
         assert_eq!(block.len(), 20 * 20 * 10);
         // Bottom layer (z = 0.25 mm) by a generous box.
-        let bottom = Region {
-            min: [-1.0, -1.0, -1.0],
-            max: [1.0, 1.0, 0.0005],
-        };
+        let bottom = Region { min: [-1.0, -1.0, -1.0], max: [1.0, 1.0, 0.0005] };
         assert_eq!(select(&block, &bottom, 3).len(), 400);
         // The off-centre punch footprint on the top layer: x ∈ [0.5, 4.5] mm, y ∈ [3, 7] mm.
-        let footprint = Region {
-            min: [0.0005, 0.003, 0.0045],
-            max: [0.0045, 0.007, 0.0051],
-        };
+        let footprint = Region { min: [0.0005, 0.003, 0.0045], max: [0.0045, 0.007, 0.0051] };
         let sel = select(&block, &footprint, 3);
         assert_eq!(sel.len(), 8 * 8);
         assert!(sel.windows(2).all(|w| w[0] < w[1]));
         // A face written at the nominal top-layer coordinate selects the layer (tolerance).
         let cube10 = fill(&cube([0.0; 3], [0.01, 0.01, 0.01]), 1e-3, 3);
-        let top = Region {
-            min: [0.0, 0.0, 0.0095],
-            max: [0.01, 0.01, 0.01],
-        };
+        let top = Region { min: [0.0, 0.0, 0.0095], max: [0.01, 0.01, 0.01] };
         assert_eq!(select(&cube10, &top, 3).len(), 100);
         // Between layers: nothing.
-        let gap = Region {
-            min: [0.0, 0.0, 0.0096],
-            max: [0.01, 0.01, 0.0099],
-        };
+        let gap = Region { min: [0.0, 0.0, 0.0096], max: [0.01, 0.01, 0.0099] };
         assert!(select(&cube10, &gap, 3).is_empty());
         // 2D: the z components of the region are ignored.
         let plate = fill(&cube([-0.04, -0.01, 0.0], [0.2, 0.01, 0.0]), 0.002, 2);
-        let clamp = Region {
-            min: [-0.05, -0.02, 5.0],
-            max: [0.0, 0.02, 6.0],
-        };
+        let clamp = Region { min: [-0.05, -0.02, 5.0], max: [0.0, 0.02, 6.0] };
         assert_eq!(select(&plate, &clamp, 2).len(), 20 * 10);
     }
 
     #[test]
     fn bounding_boxes() {
-        let s = Shape::Tube {
-            centre: [1.0, 2.0, 3.0],
-            axis: 2,
-            inner_radius: 0.1,
-            outer_radius: 0.5,
-            length: 4.0,
-        };
+        let s = Shape::Tube { centre: [1.0, 2.0, 3.0], axis: 2, inner_radius: 0.1, outer_radius: 0.5, length: 4.0 };
         assert_eq!(bounding_box(&s, 3), ([0.5, 1.5, 1.0], [1.5, 2.5, 5.0]));
         assert_eq!(bounding_box(&s, 2), ([0.5, 1.5, 0.0], [1.5, 2.5, 0.0]));
     }

@@ -68,15 +68,32 @@ impl Region {
 /// the third component is ignored.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
-    Box { min: [f64; 3], max: [f64; 3] },
+    Box {
+        min: [f64; 3],
+        max: [f64; 3],
+    },
     /// 2D: a disc (axis and length ignored; the validator stores axis = 2, length = 0).
     /// 3D: a solid cylinder along `axis` (0, 1, 2) centred at `centre`, of total `length`.
-    Cylinder { centre: [f64; 3], axis: usize, radius: f64, length: f64 },
+    Cylinder {
+        centre: [f64; 3],
+        axis: usize,
+        radius: f64,
+        length: f64,
+    },
     /// A pipe: as the cylinder, between `inner_radius` and `outer_radius` (2D: a ring, axis = 2,
     /// length = 0).
-    Tube { centre: [f64; 3], axis: usize, inner_radius: f64, outer_radius: f64, length: f64 },
+    Tube {
+        centre: [f64; 3],
+        axis: usize,
+        inner_radius: f64,
+        outer_radius: f64,
+        length: f64,
+    },
     /// 2D: a disc; 3D: a ball.
-    Sphere { centre: [f64; 3], radius: f64 },
+    Sphere {
+        centre: [f64; 3],
+        radius: f64,
+    },
 }
 
 /// Initial velocity of a body.

@@ -183,10 +183,7 @@ pub struct ContactFile {
 
 impl Default for ContactFile {
     fn default() -> Self {
-        ContactFile {
-            model: default_contact_model(),
-            stiffness: DEFAULT_CONTACT_STIFFNESS,
-        }
+        ContactFile { model: default_contact_model(), stiffness: DEFAULT_CONTACT_STIFFNESS }
     }
 }
 
@@ -449,12 +446,7 @@ pub fn from_str(text: &str) -> Result<SceneFile, SchemaError> {
             if let Some(field) = backquoted_after(&message, "missing field ") {
                 path = join(&path, &field);
             }
-            Err(SchemaError {
-                path,
-                message,
-                location: e.span().map(|s| line_column(text, s.start)),
-                syntax: false,
-            })
+            Err(SchemaError { path, message, location: e.span().map(|s| line_column(text, s.start)), syntax: false })
         }
     }
 }
@@ -462,11 +454,7 @@ pub fn from_str(text: &str) -> Result<SceneFile, SchemaError> {
 /// A table key as written in a dotted path: bare if it is a bare TOML key (letters, digits,
 /// `_`, `-`), else quoted (`materials."mild steel".density`).
 pub fn key_segment(name: &str) -> String {
-    if !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-    {
+    if !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         name.to_string()
     } else {
         format!("\"{}\"", name.replace('\\', "\\\\").replace('"', "\\\""))
@@ -500,9 +488,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 /// A deserializer wrapper that records which key / array element is being deserialized, so the
 /// first error can be reported with its dotted path. Forwards everything else unchanged.
 mod track {
-    use serde::de::{
-        self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, Visitor,
-    };
+    use serde::de::{self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, Visitor};
     use std::cell::RefCell;
     use std::fmt;
 
@@ -641,32 +627,18 @@ mod track {
             self.de.visit_unit()
         }
         fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-            self.de.visit_some(Wrap {
-                de: d,
-                state: self.state,
-            })
+            self.de.visit_some(Wrap { de: d, state: self.state })
         }
         fn visit_newtype_struct<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-            self.de.visit_newtype_struct(Wrap {
-                de: d,
-                state: self.state,
-            })
+            self.de.visit_newtype_struct(Wrap { de: d, state: self.state })
         }
         fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
             let state = self.state;
-            self.de.visit_seq(SeqWrap {
-                inner: seq,
-                state,
-                index: 0,
-            })
+            self.de.visit_seq(SeqWrap { inner: seq, state, index: 0 })
         }
         fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
             let state = self.state;
-            self.de.visit_map(MapWrap {
-                inner: map,
-                state,
-                key: None,
-            })
+            self.de.visit_map(MapWrap { inner: map, state, key: None })
         }
         fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<Self::Value, A::Error> {
             // The schema has no data-carrying enums; paths inside enum variants are not tracked.
@@ -677,10 +649,7 @@ mod track {
     impl<'de, 's, S: DeserializeSeed<'de>> DeserializeSeed<'de> for Wrap<'s, S> {
         type Value = S::Value;
         fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-            self.de.deserialize(Wrap {
-                de: d,
-                state: self.state,
-            })
+            self.de.deserialize(Wrap { de: d, state: self.state })
         }
     }
 
@@ -692,15 +661,9 @@ mod track {
 
     impl<'de, 's, A: SeqAccess<'de>> SeqAccess<'de> for SeqWrap<'s, A> {
         type Error = A::Error;
-        fn next_element_seed<T: DeserializeSeed<'de>>(
-            &mut self,
-            seed: T,
-        ) -> Result<Option<T::Value>, A::Error> {
+        fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>, A::Error> {
             self.state.push(Segment::Index(self.index));
-            let r = self.inner.next_element_seed(Wrap {
-                de: seed,
-                state: self.state,
-            });
+            let r = self.inner.next_element_seed(Wrap { de: seed, state: self.state });
             if r.is_err() {
                 self.state.fail(None);
             }
@@ -721,15 +684,9 @@ mod track {
 
     impl<'de, 's, A: MapAccess<'de>> MapAccess<'de> for MapWrap<'s, A> {
         type Error = A::Error;
-        fn next_key_seed<K: DeserializeSeed<'de>>(
-            &mut self,
-            seed: K,
-        ) -> Result<Option<K::Value>, A::Error> {
+        fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, A::Error> {
             *self.state.last_key.borrow_mut() = None;
-            let r = self.inner.next_key_seed(KeyCapture {
-                inner: seed,
-                state: self.state,
-            });
+            let r = self.inner.next_key_seed(KeyCapture { inner: seed, state: self.state });
             self.key = self.state.last_key.borrow_mut().take();
             if r.is_err() {
                 // An unknown key: name it.
@@ -737,16 +694,10 @@ mod track {
             }
             r
         }
-        fn next_value_seed<V: DeserializeSeed<'de>>(
-            &mut self,
-            seed: V,
-        ) -> Result<V::Value, A::Error> {
+        fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
             let key = self.key.take().unwrap_or_else(|| "?".to_string());
             self.state.push(Segment::Key(key));
-            let r = self.inner.next_value_seed(Wrap {
-                de: seed,
-                state: self.state,
-            });
+            let r = self.inner.next_value_seed(Wrap { de: seed, state: self.state });
             if r.is_err() {
                 self.state.fail(None);
             }
@@ -761,10 +712,7 @@ mod track {
     impl<'de, 's, S: DeserializeSeed<'de>> DeserializeSeed<'de> for KeyCapture<'s, S> {
         type Value = S::Value;
         fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-            self.inner.deserialize(KeyCapture {
-                inner: d,
-                state: self.state,
-            })
+            self.inner.deserialize(KeyCapture { inner: d, state: self.state })
         }
     }
 

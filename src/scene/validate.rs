@@ -11,9 +11,8 @@
 use super::geometry;
 use super::schema::{self, SceneFile};
 use super::{
-    ArtificialStress, ArtificialViscosity, Body, Boundary, BoundaryKind, Contact, ContactModel,
-    Formulation, InitialVelocity, PlaneMode, Probe, Ramp, Region, Reorder, RunControl, Scene, Shape, SphSettings,
-    SymmetryPlane,
+    ArtificialStress, ArtificialViscosity, Body, Boundary, BoundaryKind, Contact, ContactModel, Formulation, InitialVelocity, PlaneMode,
+    Probe, Ramp, Region, Reorder, RunControl, Scene, Shape, SphSettings, SymmetryPlane,
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -51,11 +50,7 @@ fn schema_error(file: &Path, e: schema::SchemaError) -> Error {
     if e.syntax {
         return Error::scene(file, "(TOML syntax)", format!("not valid TOML{at}: {flat}"));
     }
-    let field = if e.path.is_empty() {
-        "(top level)".to_string()
-    } else {
-        e.path
-    };
+    let field = if e.path.is_empty() { "(top level)".to_string() } else { e.path };
     let message = if flat.starts_with("missing field") {
         // The location is that of the table lacking the key (none for the top level).
         match e.location {
@@ -91,9 +86,7 @@ fn user_type_names(message: &str) -> String {
     // "expected struct RunFile" → "expected a table"
     while let Some(i) = m.find("expected struct ") {
         let rest = &m[i + "expected struct ".len()..];
-        let end = rest
-            .find(|c: char| !c.is_alphanumeric())
-            .unwrap_or(rest.len());
+        let end = rest.find(|c: char| !c.is_alphanumeric()).unwrap_or(rest.len());
         m = format!("{}expected a table{}", &m[..i], &rest[end..]);
     }
     m
@@ -129,11 +122,7 @@ fn point_str(p: &[f64; 3], dim: usize) -> String {
 }
 
 fn quoted_list(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("\"{n}\""))
-        .collect::<Vec<_>>()
-        .join(", ")
+    names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
 }
 
 use schema::key_segment as key;
@@ -184,23 +173,14 @@ impl Checker<'_> {
     }
 
     /// Index of `value` in `allowed` (plus `aliases`: (alias, index)).
-    fn one_of(
-        &self,
-        field: &str,
-        value: &str,
-        allowed: &[&str],
-        aliases: &[(&str, usize)],
-    ) -> Result<usize> {
+    fn one_of(&self, field: &str, value: &str, allowed: &[&str], aliases: &[(&str, usize)]) -> Result<usize> {
         if let Some(i) = allowed.iter().position(|a| *a == value) {
             return Ok(i);
         }
         if let Some((_, i)) = aliases.iter().find(|(a, _)| *a == value) {
             return Ok(*i);
         }
-        Err(self.err(
-            field,
-            format!("got \"{value}\"; must be one of {}", quoted_list(allowed)),
-        ))
+        Err(self.err(field, format!("got \"{value}\"; must be one of {}", quoted_list(allowed))))
     }
 
     fn required<T: Copy>(&self, field: &str, v: Option<T>, why: &str) -> Result<T> {
@@ -208,8 +188,7 @@ impl Checker<'_> {
     }
 
     fn required_ref<'v, T>(&self, field: &str, v: &'v Option<T>, why: &str) -> Result<&'v T> {
-        v.as_ref()
-            .ok_or_else(|| self.err(field, format!("required key is missing ({why})")))
+        v.as_ref().ok_or_else(|| self.err(field, format!("required key is missing ({why})")))
     }
 
     fn not_allowed<T>(&self, field: &str, v: &Option<T>, why: &str) -> Result<()> {
@@ -237,41 +216,16 @@ impl Checker<'_> {
     }
 
     fn vector(&self, field: &str, v: &[f64], physical: bool) -> Result<[f64; 3]> {
-        let ok_len = if self.dim == 2 {
-            v.len() == 2 || v.len() == 3
-        } else {
-            v.len() == 3
-        };
+        let ok_len = if self.dim == 2 { v.len() == 2 || v.len() == 3 } else { v.len() == 3 };
         if !ok_len {
-            let want = if self.dim == 2 {
-                "2 components (or 3 with the third ignored)"
-            } else {
-                "3 components"
-            };
-            return Err(self.err(
-                field,
-                format!(
-                    "got {} with {} components; a {}D scene needs {want}",
-                    vec_str(v),
-                    v.len(),
-                    self.dim
-                ),
-            ));
+            let want = if self.dim == 2 { "2 components (or 3 with the third ignored)" } else { "3 components" };
+            return Err(self.err(field, format!("got {} with {} components; a {}D scene needs {want}", vec_str(v), v.len(), self.dim)));
         }
         if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-            return Err(self.err(
-                field,
-                format!("component {k} is {}; must be a finite number", num(v[k])),
-            ));
+            return Err(self.err(field, format!("component {k} is {}; must be a finite number", num(v[k]))));
         }
         if physical && self.dim == 2 && v.len() == 3 && v[2] != 0.0 {
-            return Err(self.err(
-                field,
-                format!(
-                    "got {}: the z component of a 2D scene must be 0 (or omitted)",
-                    vec_str(v)
-                ),
-            ));
+            return Err(self.err(field, format!("got {}: the z component of a 2D scene must be 0 (or omitted)", vec_str(v))));
         }
         let mut out = [0.0; 3];
         out[..self.dim].copy_from_slice(&v[..self.dim]);
@@ -288,19 +242,11 @@ impl Checker<'_> {
             ));
         }
         if raw.dimension != 2 && raw.dimension != 3 {
-            return Err(self.err(
-                "dimension",
-                format!("got {}; must be 2 or 3", raw.dimension),
-            ));
+            return Err(self.err("dimension", format!("got {}; must be 2 or 3", raw.dimension)));
         }
         self.dim = raw.dimension as usize;
         let plane = match (&raw.plane, self.dim) {
-            (Some(_), 3) => {
-                return Err(self.err(
-                    "plane",
-                    "applies to 2D scenes only; remove it (dimension = 3)",
-                ))
-            }
+            (Some(_), 3) => return Err(self.err("plane", "applies to 2D scenes only; remove it (dimension = 3)")),
             (p, _) => {
                 let p = p.as_deref().unwrap_or(schema::DEFAULT_PLANE);
                 match self.one_of("plane", p, &["strain", "stress"], &[])? {
@@ -324,10 +270,7 @@ impl Checker<'_> {
 
         // Bodies and their particles.
         if raw.bodies.is_empty() {
-            return Err(self.err(
-                "bodies",
-                "the scene has no body; add at least one [[bodies]] table",
-            ));
+            return Err(self.err("bodies", "the scene has no body; add at least one [[bodies]] table"));
         }
         let mut bodies: Vec<Body> = Vec::new();
         for (i, b) in raw.bodies.iter().enumerate() {
@@ -363,10 +306,7 @@ impl Checker<'_> {
                 ));
             }
         }
-        let particles: Vec<Vec<[f64; 3]>> = bodies
-            .iter()
-            .map(|b| geometry::fill(&b.shape, b.spacing, self.dim))
-            .collect();
+        let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| geometry::fill(&b.shape, b.spacing, self.dim)).collect();
         for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
             self.resolution(i, b, p)?;
         }
@@ -386,11 +326,7 @@ impl Checker<'_> {
             if let Some(j) = symmetry.iter().position(|o| *o == plane) {
                 return Err(self.err(
                     format!("symmetry[{i}]"),
-                    format!(
-                        "the same plane {} = {} m as symmetry[{j}]",
-                        AXES[plane.axis],
-                        num(plane.position)
-                    ),
+                    format!("the same plane {} = {} m as symmetry[{j}]", AXES[plane.axis], num(plane.position)),
                 ));
             }
             symmetry.push(plane);
@@ -430,10 +366,7 @@ impl Checker<'_> {
         };
         let damping = self.non_negative("run.damping", r.damping)?;
         if r.max_steps < 1 {
-            return Err(self.err(
-                "run.max_steps",
-                format!("got {}; must be >= 1", r.max_steps),
-            ));
+            return Err(self.err("run.max_steps", format!("got {}; must be >= 1", r.max_steps)));
         }
         Ok(RunControl {
             end_time,
@@ -447,18 +380,12 @@ impl Checker<'_> {
     }
 
     fn sph(&self, s: &schema::SphFile) -> Result<SphSettings> {
-        let kernel = match self.one_of(
-            "sph.kernel",
-            &s.kernel,
-            &["cubic_spline", "wendland_c2"],
-            &[],
-        )? {
+        let kernel = match self.one_of("sph.kernel", &s.kernel, &["cubic_spline", "wendland_c2"], &[])? {
             0 => KernelKind::CubicSpline,
             _ => KernelKind::WendlandC2,
         };
         let q = s.support_ratio;
-        let support_ratio =
-            self.interval("sph.support_ratio", q, (1.2..=4.0).contains(&q), "[1.2, 4]")?;
+        let support_ratio = self.interval("sph.support_ratio", q, (1.2..=4.0).contains(&q), "[1.2, 4]")?;
         let skin = self.interval("sph.skin", s.skin, (0.0..=1.0).contains(&s.skin), "[0, 1]")?;
         let artificial_viscosity = match &s.artificial_viscosity {
             Some(av) => Some(ArtificialViscosity {
@@ -469,12 +396,7 @@ impl Checker<'_> {
         };
         let artificial_stress = match &s.artificial_stress {
             Some(a) => Some(ArtificialStress {
-                epsilon: self.interval(
-                    "sph.artificial_stress.epsilon",
-                    a.epsilon,
-                    (0.0..=1.0).contains(&a.epsilon),
-                    "[0, 1]",
-                )?,
+                epsilon: self.interval("sph.artificial_stress.epsilon", a.epsilon, (0.0..=1.0).contains(&a.epsilon), "[0, 1]")?,
                 exponent: self.positive("sph.artificial_stress.exponent", a.exponent)?,
             }),
             None => None,
@@ -490,10 +412,19 @@ impl Checker<'_> {
                 return Err(self.err("sph.gradient_correction", "must be true with formulation = \"total_lagrangian\" (the deformation gradient needs the corrected reference gradient)"));
             }
             if artificial_stress.is_some() {
-                return Err(self.err("sph.artificial_stress", "is for the tensile instability of the updated-Lagrangian sums; the total-Lagrangian formulation has none: remove it"));
+                return Err(self.err(
+                    "sph.artificial_stress",
+                    "is for the tensile instability of the updated-Lagrangian sums; the total-Lagrangian formulation has none: remove it",
+                ));
             }
         } else if hourglass_control != 0.0 {
-            return Err(self.err("sph.hourglass_control", format!("got {}; hourglass control acts only with formulation = \"total_lagrangian\": remove it or set the formulation", num(hg))));
+            return Err(self.err(
+                "sph.hourglass_control",
+                format!(
+                    "got {}; hourglass control acts only with formulation = \"total_lagrangian\": remove it or set the formulation",
+                    num(hg)
+                ),
+            ));
         }
         let reorder = match self.one_of("sph.reorder", &s.reorder, &["auto", "off", "always"], &[])? {
             0 => Reorder::Auto,
@@ -517,12 +448,11 @@ impl Checker<'_> {
     }
 
     fn contact(&self, c: &schema::ContactFile) -> Result<Contact> {
-        let model =
-            match self.one_of("contact.model", &c.model, &["penalty", "sph", "none"], &[])? {
-                0 => ContactModel::Penalty,
-                1 => ContactModel::Sph,
-                _ => ContactModel::None,
-            };
+        let model = match self.one_of("contact.model", &c.model, &["penalty", "sph", "none"], &[])? {
+            0 => ContactModel::Penalty,
+            1 => ContactModel::Sph,
+            _ => ContactModel::None,
+        };
         let stiffness = self.positive("contact.stiffness", c.stiffness)?;
         Ok(Contact { model, stiffness })
     }
@@ -547,12 +477,7 @@ impl Checker<'_> {
         let f_c = format!("{at}.hardening_c");
         let f_n = format!("{at}.hardening_n");
         let f_h = format!("{at}.hardening_modulus");
-        let hardening = match self.one_of(
-            &format!("{at}.hardening"),
-            &p.hardening,
-            &["power", "linear", "perfect"],
-            &[],
-        )? {
+        let hardening = match self.one_of(&format!("{at}.hardening"), &p.hardening, &["power", "linear", "perfect"], &[])? {
             0 => {
                 let why = "hardening = \"power\" needs hardening_c and hardening_n";
                 let c = self.positive(&f_c, self.required(&f_c, p.hardening_c, why)?)?;
@@ -560,24 +485,13 @@ impl Checker<'_> {
                 if !(n >= 1.0 && n.is_finite()) {
                     return Err(self.err(&f_n, format!("got {}; must be >= 1", num(n))));
                 }
-                self.not_allowed(
-                    &f_h,
-                    &p.hardening_modulus,
-                    "hardening_modulus belongs to hardening = \"linear\"",
-                )?;
+                self.not_allowed(&f_h, &p.hardening_modulus, "hardening_modulus belongs to hardening = \"linear\"")?;
                 Hardening::Power { c, n }
             }
             1 => {
-                let h = self.required(
-                    &f_h,
-                    p.hardening_modulus,
-                    "hardening = \"linear\" needs hardening_modulus",
-                )?;
+                let h = self.required(&f_h, p.hardening_modulus, "hardening = \"linear\" needs hardening_modulus")?;
                 if !(h >= 0.0 && h.is_finite()) {
-                    return Err(self.err(
-                        &f_h,
-                        format!("got {}; must be >= 0 (softening is not supported)", num(h)),
-                    ));
+                    return Err(self.err(&f_h, format!("got {}; must be >= 0 (softening is not supported)", num(h))));
                 }
                 let why = "hardening_c and hardening_n belong to hardening = \"power\"";
                 self.not_allowed(&f_c, &p.hardening_c, why)?;
@@ -592,10 +506,7 @@ impl Checker<'_> {
                 Hardening::Perfect
             }
         };
-        let integrator = p
-            .integrator
-            .as_deref()
-            .unwrap_or(schema::DEFAULT_INTEGRATOR);
+        let integrator = p.integrator.as_deref().unwrap_or(schema::DEFAULT_INTEGRATOR);
         let integrator = match self.one_of(
             &format!("{at}.integrator"),
             integrator,
@@ -605,102 +516,54 @@ impl Checker<'_> {
             0 => PlasticIntegrator::RadialReturn,
             _ => PlasticIntegrator::DpMatrix,
         };
-        Ok(Material::VonMises(VonMises {
-            elastic,
-            yield_stress,
-            hardening,
-            integrator,
-        }))
+        Ok(Material::VonMises(VonMises { elastic, yield_stress, hardening, integrator }))
     }
 
-    fn body(
-        &self,
-        i: usize,
-        b: &schema::BodyFile,
-        material_names: &[String],
-        earlier: &[Body],
-    ) -> Result<Body> {
+    fn body(&self, i: usize, b: &schema::BodyFile, material_names: &[String], earlier: &[Body]) -> Result<Body> {
         let at = format!("bodies[{i}]");
         if b.name.trim().is_empty() {
             return Err(self.err(format!("{at}.name"), "must not be empty"));
         }
         if let Some(j) = earlier.iter().position(|o| o.name == b.name) {
-            return Err(self.err(
-                format!("{at}.name"),
-                format!(
-                    "duplicate body name \"{}\" (also bodies[{j}]); body names must be unique",
-                    b.name
-                ),
-            ));
+            return Err(
+                self.err(format!("{at}.name"), format!("duplicate body name \"{}\" (also bodies[{j}]); body names must be unique", b.name))
+            );
         }
-        let material = material_names
-            .iter()
-            .position(|m| *m == b.material)
-            .ok_or_else(|| {
-                let known: Vec<&str> = material_names.iter().map(String::as_str).collect();
-                self.err(
-                    format!("{at}.material"),
-                    format!(
-                        "no material named \"{}\"; known materials: {}",
-                        b.material,
-                        if known.is_empty() {
-                            "(none)".to_string()
-                        } else {
-                            quoted_list(&known)
-                        }
-                    ),
-                )
-            })?;
+        let material = material_names.iter().position(|m| *m == b.material).ok_or_else(|| {
+            let known: Vec<&str> = material_names.iter().map(String::as_str).collect();
+            self.err(
+                format!("{at}.material"),
+                format!(
+                    "no material named \"{}\"; known materials: {}",
+                    b.material,
+                    if known.is_empty() { "(none)".to_string() } else { quoted_list(&known) }
+                ),
+            )
+        })?;
         let spacing = self.positive(&format!("{at}.spacing"), b.spacing)?;
         let shape = self.shape(&format!("{at}.shape"), &b.shape, spacing)?;
         let initial_velocity = match (&b.velocity, &b.initial_velocity) {
             (Some(_), Some(_)) => {
-                return Err(self.err(
-                    format!("{at}.initial_velocity"),
-                    "give either `velocity` (uniform) or an [initial_velocity] table, not both",
-                ))
+                return Err(
+                    self.err(format!("{at}.initial_velocity"), "give either `velocity` (uniform) or an [initial_velocity] table, not both")
+                )
             }
-            (Some(v), None) => {
-                InitialVelocity::Uniform(self.physical(&format!("{at}.velocity"), v)?)
-            }
+            (Some(v), None) => InitialVelocity::Uniform(self.physical(&format!("{at}.velocity"), v)?),
             (None, None) => InitialVelocity::Uniform([0.0; 3]),
             (None, Some(iv)) => {
                 let f = format!("{at}.initial_velocity");
                 if b.rigid {
-                    return Err(self.err(
-                        &f,
-                        "a rigid body moves with a uniform prescribed `velocity`; [initial_velocity] is not allowed",
-                    ));
+                    return Err(self.err(&f, "a rigid body moves with a uniform prescribed `velocity`; [initial_velocity] is not allowed"));
                 }
                 self.one_of(&format!("{f}.type"), &iv.kind, &["cantilever_mode"], &[])?;
                 let why = "type = \"cantilever_mode\" needs amplitude, clamp_x and length";
-                let amplitude = self.finite(
-                    &format!("{f}.amplitude"),
-                    self.required(&format!("{f}.amplitude"), iv.amplitude, why)?,
-                )?;
-                let clamp_x = self.finite(
-                    &format!("{f}.clamp_x"),
-                    self.required(&format!("{f}.clamp_x"), iv.clamp_x, why)?,
-                )?;
-                let length = self.positive(
-                    &format!("{f}.length"),
-                    self.required(&format!("{f}.length"), iv.length, why)?,
-                )?;
-                InitialVelocity::CantileverMode {
-                    amplitude,
-                    clamp_x,
-                    length,
-                }
+                let amplitude = self.finite(&format!("{f}.amplitude"), self.required(&format!("{f}.amplitude"), iv.amplitude, why)?)?;
+                let clamp_x = self.finite(&format!("{f}.clamp_x"), self.required(&format!("{f}.clamp_x"), iv.clamp_x, why)?)?;
+                let length = self.positive(&format!("{f}.length"), self.required(&format!("{f}.length"), iv.length, why)?)?;
+                InitialVelocity::CantileverMode { amplitude, clamp_x, length }
             }
         };
-        Ok(Body {
-            name: b.name.clone(),
-            material,
-            spacing,
-            shape,
-            rigid: b.rigid,
-            initial_velocity,
-        })
+        Ok(Body { name: b.name.clone(), material, spacing, shape, rigid: b.rigid, initial_velocity })
     }
 
     fn shape(&self, at: &str, s: &schema::ShapeFile, spacing: f64) -> Result<Shape> {
@@ -713,14 +576,7 @@ impl Checker<'_> {
             ("box", _) => &["type", "min", "max"],
             ("cylinder", true) => &["type", "centre", "axis", "radius", "length"],
             ("cylinder", false) => &["type", "centre", "radius"],
-            ("tube", true) => &[
-                "type",
-                "centre",
-                "axis",
-                "inner_radius",
-                "outer_radius",
-                "length",
-            ],
+            ("tube", true) => &["type", "centre", "axis", "inner_radius", "outer_radius", "length"],
             ("tube", false) => &["type", "centre", "inner_radius", "outer_radius"],
             _ => &["type", "centre", "radius"],
         };
@@ -736,24 +592,14 @@ impl Checker<'_> {
         ];
         for (k, given) in present {
             if given && !allowed.contains(&k) {
-                let note = if !is3
-                    && (k == "axis" || k == "length")
-                    && (kind == "cylinder" || kind == "tube")
-                {
-                    format!(
-                        " (in 2D a {kind} is a {} in the x-y plane)",
-                        if kind == "tube" { "ring" } else { "disc" }
-                    )
+                let note = if !is3 && (k == "axis" || k == "length") && (kind == "cylinder" || kind == "tube") {
+                    format!(" (in 2D a {kind} is a {} in the x-y plane)", if kind == "tube" { "ring" } else { "disc" })
                 } else {
                     String::new()
                 };
                 return Err(self.err(
                     format!("{at}.{k}"),
-                    format!(
-                        "not used by type = \"{kind}\" in {}D{note}; allowed keys: {}",
-                        self.dim,
-                        allowed.join(", ")
-                    ),
+                    format!("not used by type = \"{kind}\" in {}D{note}; allowed keys: {}", self.dim, allowed.join(", ")),
                 ));
             }
         }
@@ -765,80 +611,42 @@ impl Checker<'_> {
                 let max = self.point(&f("max"), self.required_ref(&f("max"), &s.max, &why)?)?;
                 for k in 0..self.dim {
                     if max[k] <= min[k] {
-                        return Err(self.err(
-                            f("max"),
-                            format!(
-                                "max[{k}] = {} must be > min[{k}] = {} (box min < max)",
-                                num(max[k]),
-                                num(min[k])
-                            ),
-                        ));
+                        return Err(
+                            self.err(f("max"), format!("max[{k}] = {} must be > min[{k}] = {} (box min < max)", num(max[k]), num(min[k])))
+                        );
                     }
                 }
                 for k in 0..self.dim {
-                    self.whole(
-                        &f("max"),
-                        AXES[k],
-                        max[k] - min[k],
-                        spacing,
-                        "box side (max - min)",
-                    )?;
+                    self.whole(&f("max"), AXES[k], max[k] - min[k], spacing, "box side (max - min)")?;
                 }
                 Shape::Box { min, max }
             }
             "cylinder" | "tube" | "sphere" => {
-                let centre = self.point(
-                    &f("centre"),
-                    self.required_ref(&f("centre"), &s.centre, &why)?,
-                )?;
+                let centre = self.point(&f("centre"), self.required_ref(&f("centre"), &s.centre, &why)?)?;
                 let (axis, length) = if is3 && kind != "sphere" {
-                    let axis =
-                        self.axis(&f("axis"), self.required_ref(&f("axis"), &s.axis, &why)?)?;
-                    let length =
-                        self.positive(&f("length"), self.required(&f("length"), s.length, &why)?)?;
+                    let axis = self.axis(&f("axis"), self.required_ref(&f("axis"), &s.axis, &why)?)?;
+                    let length = self.positive(&f("length"), self.required(&f("length"), s.length, &why)?)?;
                     self.whole(&f("length"), AXES[axis], length, spacing, "length")?;
                     (axis, length)
                 } else {
                     (2, 0.0)
                 };
                 if kind == "tube" {
-                    let inner = self.positive(
-                        &f("inner_radius"),
-                        self.required(&f("inner_radius"), s.inner_radius, &why)?,
-                    )?;
-                    let outer = self.positive(
-                        &f("outer_radius"),
-                        self.required(&f("outer_radius"), s.outer_radius, &why)?,
-                    )?;
+                    let inner = self.positive(&f("inner_radius"), self.required(&f("inner_radius"), s.inner_radius, &why)?)?;
+                    let outer = self.positive(&f("outer_radius"), self.required(&f("outer_radius"), s.outer_radius, &why)?)?;
                     if inner >= outer {
                         return Err(self.err(
                             f("outer_radius"),
-                            format!(
-                                "got {}; must be > inner_radius = {} (inner < outer)",
-                                num(outer),
-                                num(inner)
-                            ),
+                            format!("got {}; must be > inner_radius = {} (inner < outer)", num(outer), num(inner)),
                         ));
                     }
-                    Shape::Tube {
-                        centre,
-                        axis,
-                        inner_radius: inner,
-                        outer_radius: outer,
-                        length,
-                    }
+                    Shape::Tube { centre, axis, inner_radius: inner, outer_radius: outer, length }
                 } else {
-                    let radius =
-                        self.positive(&f("radius"), self.required(&f("radius"), s.radius, &why)?)?;
+                    let radius = self.positive(&f("radius"), self.required(&f("radius"), s.radius, &why)?)?;
                     if kind == "sphere" {
                         Shape::Sphere { centre, radius }
                     } else {
-                        Shape::Cylinder {
-                            centre,
-                            axis,
-                            radius,
-                            length,
-                        }
+                        Shape::Cylinder { centre, axis, radius, length }
                     }
                 }
             }
@@ -848,14 +656,7 @@ impl Checker<'_> {
     }
 
     /// A flat extent must be a whole number of spacings (the lattice's cells fill it exactly).
-    fn whole(
-        &self,
-        field: &str,
-        axis: &str,
-        extent: f64,
-        spacing: f64,
-        what: &str,
-    ) -> Result<usize> {
+    fn whole(&self, field: &str, axis: &str, extent: f64, spacing: f64, what: &str) -> Result<usize> {
         geometry::whole_spacings(extent, spacing).map_err(|ratio| {
             self.err(
                 field,
@@ -907,10 +708,7 @@ impl Checker<'_> {
     /// finer half-spacing (|Δx_k| < ½(dx_coarse − dx_fine) on every axis). Face-to-face contact
     /// (|Δx| = ½(dx_a + dx_b) along the normal) is not an overlap. A hash grid keeps this O(N).
     fn overlaps(&self, bodies: &[Body], particles: &[Vec<[f64; 3]>]) -> Result<()> {
-        let boxes: Vec<_> = particles
-            .iter()
-            .map(|p| geometry::points_bounding_box(p, self.dim))
-            .collect();
+        let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, self.dim)).collect();
         for a in 0..bodies.len() {
             for b in a + 1..bodies.len() {
                 if bodies[a].rigid && bodies[b].rigid {
@@ -929,11 +727,7 @@ impl Checker<'_> {
                     continue;
                 }
                 // Grid the larger body, query with the smaller.
-                let (big, small) = if particles[a].len() >= particles[b].len() {
-                    (a, b)
-                } else {
-                    (b, a)
-                };
+                let (big, small) = if particles[a].len() >= particles[b].len() { (a, b) } else { (b, a) };
                 let cell = reach;
                 let dim = self.dim;
                 let idx = |p: &[f64; 3]| -> [i64; 3] {
@@ -954,24 +748,18 @@ impl Checker<'_> {
                     for dz in -zr..=zr {
                         for dy in -1..=1i64 {
                             for dx in -1..=1i64 {
-                                let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz])
-                                else {
+                                let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
                                     continue;
                                 };
                                 for &n in list {
                                     let p = &particles[big][n as usize];
                                     let d2: f64 = (0..dim).map(|k| (p[k] - q[k]).powi(2)).sum();
                                     let close = d2 < (distance_limit * shrink).powi(2);
-                                    let buried = cell_limit > 0.0
-                                        && (0..dim)
-                                            .all(|k| (p[k] - q[k]).abs() < cell_limit * shrink);
+                                    let buried = cell_limit > 0.0 && (0..dim).all(|k| (p[k] - q[k]).abs() < cell_limit * shrink);
                                     if close || buried {
                                         let (pa, pb) = if big == a { (p, q) } else { (q, p) };
                                         let why = if close {
-                                            format!(
-                                                "less than half the smaller spacing ({} m)",
-                                                num(distance_limit)
-                                            )
+                                            format!("less than half the smaller spacing ({} m)", num(distance_limit))
                                         } else {
                                             format!(
                                                 "so the finer particle lies inside the coarser one's cell (spacings {} and {} m)",
@@ -1001,31 +789,15 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn boundary(
-        &self,
-        i: usize,
-        bc: &schema::BoundaryFile,
-        bodies: &[Body],
-        particles: &[Vec<[f64; 3]>],
-    ) -> Result<Boundary> {
+    fn boundary(&self, i: usize, bc: &schema::BoundaryFile, bodies: &[Body], particles: &[Vec<[f64; 3]>]) -> Result<Boundary> {
         let at = format!("boundaries[{i}]");
         let f = |k: &str| format!("{at}.{k}");
         const TYPES: [&str; 3] = ["fixed", "velocity", "traction"];
         let t = self.one_of(&f("type"), &bc.kind, &TYPES, &[])?;
-        let body = bodies
-            .iter()
-            .position(|b| b.name == bc.body)
-            .ok_or_else(|| {
-                let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-                self.err(
-                    f("body"),
-                    format!(
-                        "no body named \"{}\"; known bodies: {}",
-                        bc.body,
-                        quoted_list(&known)
-                    ),
-                )
-            })?;
+        let body = bodies.iter().position(|b| b.name == bc.body).ok_or_else(|| {
+            let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+            self.err(f("body"), format!("no body named \"{}\"; known bodies: {}", bc.body, quoted_list(&known)))
+        })?;
         if bodies[body].rigid {
             return Err(self.err(
                 f("body"),
@@ -1039,14 +811,8 @@ impl Checker<'_> {
         let max = self.point(&f("region.max"), &bc.region.max)?;
         for k in 0..self.dim {
             if max[k] <= min[k] {
-                return Err(self.err(
-                    f("region.max"),
-                    format!(
-                        "max[{k}] = {} must be > min[{k}] = {} (region min < max)",
-                        num(max[k]),
-                        num(min[k])
-                    ),
-                ));
+                return Err(self
+                    .err(f("region.max"), format!("max[{k}] = {} must be > min[{k}] = {} (region min < max)", num(max[k]), num(min[k]))));
             }
         }
         let region = Region { min, max };
@@ -1060,16 +826,8 @@ impl Checker<'_> {
                 BoundaryKind::Fixed
             }
             "velocity" => {
-                self.not_allowed(
-                    &f("traction"),
-                    &bc.traction,
-                    "`traction` belongs to type = \"traction\"",
-                )?;
-                let v = self.required_ref(
-                    &f("velocity"),
-                    &bc.velocity,
-                    "type = \"velocity\" needs velocity",
-                )?;
+                self.not_allowed(&f("traction"), &bc.traction, "`traction` belongs to type = \"traction\"")?;
+                let v = self.required_ref(&f("velocity"), &bc.velocity, "type = \"velocity\" needs velocity")?;
                 let velocity = self.physical(&f("velocity"), v)?;
                 let components = match &bc.components {
                     None => {
@@ -1081,20 +839,14 @@ impl Checker<'_> {
                         if list.is_empty() {
                             return Err(self.err(
                                 f("components"),
-                                format!(
-                                    "is empty; list the prescribed components from {}",
-                                    quoted_list(&AXES[..self.dim])
-                                ),
+                                format!("is empty; list the prescribed components from {}", quoted_list(&AXES[..self.dim])),
                             ));
                         }
                         let mut c = [false; 3];
                         for (n, name) in list.iter().enumerate() {
                             let k = self.axis(&format!("{at}.components[{n}]"), name)?;
                             if c[k] {
-                                return Err(self.err(
-                                    format!("{at}.components[{n}]"),
-                                    format!("\"{name}\" is listed twice"),
-                                ));
+                                return Err(self.err(format!("{at}.components[{n}]"), format!("\"{name}\" is listed twice")));
                             }
                             c[k] = true;
                         }
@@ -1113,45 +865,27 @@ impl Checker<'_> {
                         ),
                     ));
                 }
-                BoundaryKind::Velocity {
-                    velocity,
-                    components,
-                }
+                BoundaryKind::Velocity { velocity, components }
             }
             _ => {
                 let why = "`velocity` and `components` belong to type = \"velocity\"";
                 self.not_allowed(&f("velocity"), &bc.velocity, why)?;
                 self.not_allowed(&f("components"), &bc.components, why)?;
-                let tr = self.required_ref(
-                    &f("traction"),
-                    &bc.traction,
-                    "type = \"traction\" needs traction",
-                )?;
-                BoundaryKind::Traction {
-                    traction: self.physical(&f("traction"), tr)?,
-                }
+                let tr = self.required_ref(&f("traction"), &bc.traction, "type = \"traction\" needs traction")?;
+                BoundaryKind::Traction { traction: self.physical(&f("traction"), tr)? }
             }
         };
         let ramp = match &bc.ramp {
             None => Ramp::None,
             Some(r) => {
-                let shape = self.one_of(
-                    &f("ramp.shape"),
-                    &r.shape,
-                    &["none", "linear", "smooth"],
-                    &[],
-                )?;
+                let shape = self.one_of(&f("ramp.shape"), &r.shape, &["none", "linear", "smooth"], &[])?;
                 if shape == 0 {
                     if let Some(d) = r.duration {
                         self.non_negative(&f("ramp.duration"), d)?;
                     }
                     Ramp::None
                 } else {
-                    let d = self.required(
-                        &f("ramp.duration"),
-                        r.duration,
-                        "a \"linear\" or \"smooth\" ramp needs its duration",
-                    )?;
+                    let d = self.required(&f("ramp.duration"), r.duration, "a \"linear\" or \"smooth\" ramp needs its duration")?;
                     let duration = self.positive(&f("ramp.duration"), d)?;
                     if shape == 1 {
                         Ramp::Linear { duration }
@@ -1176,22 +910,12 @@ impl Checker<'_> {
                 ),
             ));
         }
-        Ok(Boundary {
-            kind,
-            body,
-            region,
-            ramp,
-        })
+        Ok(Boundary { kind, body, region, ramp })
     }
 
     /// Two boundaries may not prescribe the same velocity component of the same particle
     /// (`fixed` prescribes every component).
-    fn boundary_conflicts(
-        &self,
-        boundaries: &[Boundary],
-        bodies: &[Body],
-        particles: &[Vec<[f64; 3]>],
-    ) -> Result<()> {
+    fn boundary_conflicts(&self, boundaries: &[Boundary], bodies: &[Body], particles: &[Vec<[f64; 3]>]) -> Result<()> {
         let mask = |b: &Boundary| -> [bool; 3] {
             match b.kind {
                 BoundaryKind::Fixed => [true; 3],
@@ -1201,11 +925,7 @@ impl Checker<'_> {
         };
         for body in 0..bodies.len() {
             let mut owner: Vec<[Option<usize>; 3]> = Vec::new();
-            for (i, bc) in boundaries
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| b.body == body)
-            {
+            for (i, bc) in boundaries.iter().enumerate().filter(|(_, b)| b.body == body) {
                 let m = mask(bc);
                 if !m.iter().any(|&x| x) {
                     continue;
@@ -1272,11 +992,7 @@ impl Checker<'_> {
                 ));
             }
             side = s_b;
-            let d = if above {
-                lo[axis] - position
-            } else {
-                position - hi[axis]
-            };
+            let d = if above { lo[axis] - position } else { position - hi[axis] };
             if d < nearest {
                 nearest = d;
                 reach = sph.support_ratio * b.spacing;
@@ -1297,26 +1013,14 @@ impl Checker<'_> {
         Ok(SymmetryPlane { axis, position })
     }
 
-    fn probe(
-        &self,
-        i: usize,
-        p: &schema::ProbeFile,
-        bodies: &[Body],
-        particles: &[Vec<[f64; 3]>],
-        earlier: &[Probe],
-    ) -> Result<Probe> {
+    fn probe(&self, i: usize, p: &schema::ProbeFile, bodies: &[Body], particles: &[Vec<[f64; 3]>], earlier: &[Probe]) -> Result<Probe> {
         let at = format!("probes[{i}]");
         if p.name.trim().is_empty() {
             return Err(self.err(format!("{at}.name"), "must not be empty"));
         }
         if let Some(j) = earlier.iter().position(|o| o.name == p.name) {
-            return Err(self.err(
-                format!("{at}.name"),
-                format!(
-                    "duplicate probe name \"{}\" (also probes[{j}]); probe names must be unique",
-                    p.name
-                ),
-            ));
+            return Err(self
+                .err(format!("{at}.name"), format!("duplicate probe name \"{}\" (also probes[{j}]); probe names must be unique", p.name)));
         }
         let point = self.point(&format!("{at}.point"), &p.point)?;
         let inside = bodies.iter().zip(particles).any(|(b, ps)| {
@@ -1329,12 +1033,7 @@ impl Checker<'_> {
                 .zip(particles)
                 .map(|(b, ps)| {
                     let (lo, hi) = geometry::points_bounding_box(ps, self.dim);
-                    format!(
-                        "\"{}\" {} to {}",
-                        b.name,
-                        point_str(&lo, self.dim),
-                        point_str(&hi, self.dim)
-                    )
+                    format!("\"{}\" {} to {}", b.name, point_str(&lo, self.dim), point_str(&hi, self.dim))
                 })
                 .collect();
             return Err(self.err(
@@ -1346,10 +1045,7 @@ impl Checker<'_> {
                 ),
             ));
         }
-        Ok(Probe {
-            name: p.name.clone(),
-            point,
-        })
+        Ok(Probe { name: p.name.clone(), point })
     }
 }
 

@@ -86,7 +86,8 @@ unsafe fn monaghan_pi(
     let inv_q = _mm512_mul_pd(rb, inv);
     let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
     // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
-    let pi = _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
+    let pi =
+        _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
     let approaching = valid & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(vx, _mm512_setzero_pd());
     _mm512_maskz_mov_pd(approaching, pi)
 }
@@ -153,7 +154,11 @@ unsafe fn load_rows(rec: *const super::Record, j: &[u32; 8]) -> [__m512d; 8] {
 /// The lanes of the block starting at entry `c` of an `n`-entry list that hold entries.
 #[inline(always)]
 fn tail_mask(n: usize, c: usize) -> __mmask8 {
-    if n - c >= 8 { 0xff } else { ((1u32 << (n - c)) - 1) as u8 }
+    if n - c >= 8 {
+        0xff
+    } else {
+        ((1u32 << (n - c)) - 1) as u8
+    }
 }
 
 /// (X_I g + s)_a for the column-major D×D factor X_I at `factor` + i·D²: the momentum

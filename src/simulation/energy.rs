@@ -29,7 +29,12 @@ impl<const D: usize> Simulation<D> {
                 plastic += deterministic_sum(&work) - s;
             }
         }
-        EnergyState { kinetic: deterministic_sum(&kinetic), strain, plastic, contact: deterministic_sum(&self.workspace.force_work.contact_energy) }
+        EnergyState {
+            kinetic: deterministic_sum(&kinetic),
+            strain,
+            plastic,
+            contact: deterministic_sum(&self.workspace.force_work.contact_energy),
+        }
     }
 
     pub fn energy_report(&mut self) -> EnergyReport {
@@ -54,7 +59,9 @@ impl<const D: usize> Simulation<D> {
         let size = (hi - lo).norm().max(1e-12);
         let far = (0..n).into_par_iter().find_first(|&i| (p.position[i] - p.initial_position[i]).norm() > 10.0 * size);
         if let Some(i) = far {
-            return Err(self.unstable(&format!("particle {} moved more than 10× the model size from its start: particles are escaping", p.id[i])));
+            return Err(
+                self.unstable(&format!("particle {} moved more than 10× the model size from its start: particles are escaping", p.id[i]))
+            );
         }
         Ok(())
     }

@@ -18,8 +18,8 @@ pub use resort::{spatial_keys, RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};
 pub use setup::SimulationOptions;
 
 use crate::boundary::{SurfaceForce, VelocityConstraint};
-use crate::formulation::Formulation;
 use crate::forces::{ArtificialStressTerm, MonaghanViscosity};
+use crate::formulation::Formulation;
 use crate::kernel::Kernel;
 use crate::material::{Material, PlasticPoint};
 use crate::math::{Matrix, Vector};
@@ -197,6 +197,10 @@ impl<const D: usize> Simulation<D> {
     pub fn plastic_point(&self, i: usize) -> PlasticPoint {
         let b = self.state.particles.body[i] as usize;
         let plastic = &self.state.plastic[b];
-        if plastic.is_empty() { PlasticPoint::default() } else { plastic[i - self.model.bodies[b].range.start] }
+        if plastic.is_empty() {
+            PlasticPoint::default()
+        } else {
+            plastic[i - self.model.bodies[b].range.start]
+        }
     }
 }

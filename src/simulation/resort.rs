@@ -83,7 +83,9 @@ impl<const D: usize> Simulation<D> {
             Reorder::Off => false,
             Reorder::Always => true,
             Reorder::Auto => {
-                order.rebuilds > 0 && order.index_spread > RESORT_MIN_SPREAD && order.index_spread > RESORT_SPREAD_GROWTH * order.spread_reference
+                order.rebuilds > 0
+                    && order.index_spread > RESORT_MIN_SPREAD
+                    && order.index_spread > RESORT_SPREAD_GROWTH * order.spread_reference
             }
         }
     }
@@ -114,7 +116,11 @@ impl<const D: usize> Simulation<D> {
                 (sum, count)
             })
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-        if count == 0 { 0.0 } else { sum as f64 / count as f64 }
+        if count == 0 {
+            0.0
+        } else {
+            sum as f64 / count as f64
+        }
     }
 
     /// Mean |i − j| over the same-body SPH neighbour pairs of the last neighbour rebuild
@@ -143,7 +149,10 @@ impl<const D: usize> Simulation<D> {
     /// of `0..n_real` that maps each body's range onto itself, or under the total-Lagrangian
     /// formulation.
     pub fn permute_particles(&mut self, order: &[u32]) {
-        assert!(self.formulation.neighbours_follow_particles(), "the total-Lagrangian reference holds its neighbours by index: no permutation");
+        assert!(
+            self.formulation.neighbours_follow_particles(),
+            "the total-Lagrangian reference holds its neighbours by index: no permutation"
+        );
         assert_eq!(order.len(), self.state.n_real, "a permutation of the real particles");
         for b in &self.model.bodies {
             let r = b.range.start as u32..b.range.end as u32;
@@ -296,7 +305,13 @@ mod tests {
         let expect = [0u64, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15];
         assert_eq!(keys, expect);
         // 3D: the axes interleave x, y, z from the lowest bit.
-        let p3 = [Vector::<3>::zeros(), Vector::<3>::new(1.0, 0.0, 0.0), Vector::<3>::new(0.0, 1.0, 0.0), Vector::<3>::new(0.0, 0.0, 1.0), Vector::<3>::new(2.0, 2.0, 2.0)];
+        let p3 = [
+            Vector::<3>::zeros(),
+            Vector::<3>::new(1.0, 0.0, 0.0),
+            Vector::<3>::new(0.0, 1.0, 0.0),
+            Vector::<3>::new(0.0, 0.0, 1.0),
+            Vector::<3>::new(2.0, 2.0, 2.0),
+        ];
         assert_eq!(spatial_keys(&p3, 1.0), vec![0, 1, 2, 4, 0b111000]);
         // A non-finite position is clamped, not a panic.
         let bad = [Vector::<3>::zeros(), Vector::<3>::new(f64::NAN, f64::INFINITY, -1.0)];

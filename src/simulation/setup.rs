@@ -4,8 +4,8 @@
 
 use super::{Body, BoundaryGroup, Model, Simulation};
 use crate::boundary::{self, SurfaceForce, VelocityConstraint};
-use crate::formulation::{TotalLagrangian, UpdatedLagrangian};
 use crate::forces::{ArtificialStressTerm, MonaghanViscosity};
+use crate::formulation::{TotalLagrangian, UpdatedLagrangian};
 use crate::kernel::Kernel;
 use crate::material::PlasticPoint;
 use crate::math::{Matrix, Vector};
@@ -61,18 +61,18 @@ impl<const D: usize> Simulation<D> {
         assert_eq!(scene.dimension, D, "scene dimension and solver dimension differ");
         let backend = options.backend.resolve().ok_or_else(|| Error::Unsupported {
             setting: "backend".into(),
-            message: format!("`{}` needs a CPU with AVX-512F/VL, AVX2 and FMA; this one has not (use `auto` or `plain`)", options.backend.name()),
+            message: format!(
+                "`{}` needs a CPU with AVX-512F/VL, AVX2 and FMA; this one has not (use `auto` or `plain`)",
+                options.backend.name()
+            ),
         })?;
         let mut particles = Particles::<D>::default();
         let mut bodies = Vec::new();
         let mut plastic = Vec::new();
         let mut point_lists = Vec::new();
         let deformable_spacing = scene.bodies.iter().filter(|b| !b.rigid).map(|b| b.spacing).fold(f64::NEG_INFINITY, f64::max);
-        let max_spacing = if deformable_spacing.is_finite() {
-            deformable_spacing
-        } else {
-            scene.bodies.iter().map(|b| b.spacing).fold(0.0, f64::max)
-        };
+        let max_spacing =
+            if deformable_spacing.is_finite() { deformable_spacing } else { scene.bodies.iter().map(|b| b.spacing).fold(0.0, f64::max) };
         for (b, body) in scene.bodies.iter().enumerate() {
             let mat = &scene.materials[body.material];
             let rho = mat.elastic().density;

@@ -61,10 +61,9 @@ impl Reference {
     }
 
     pub fn column(&self, name: &str) -> usize {
-        self.columns
-            .iter()
-            .position(|c| c == name)
-            .unwrap_or_else(|| panic!("reference {} has no column `{name}` (has {:?}); {}", self.path.display(), self.columns, regenerate_hint(&self.path)))
+        self.columns.iter().position(|c| c == name).unwrap_or_else(|| {
+            panic!("reference {} has no column `{name}` (has {:?}); {}", self.path.display(), self.columns, regenerate_hint(&self.path))
+        })
     }
 
     pub fn f64s(&self, name: &str) -> Vec<f64> {
@@ -92,7 +91,10 @@ impl Reference {
             .header
             .get(key)
             .unwrap_or_else(|| panic!("reference {} has no `# {key}:` line; {}", self.path.display(), regenerate_hint(&self.path)));
-        v.split_whitespace().next().and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("reference {}: `# {key}:` has no number", self.path.display()))
+        v.split_whitespace()
+            .next()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("reference {}: `# {key}:` has no number", self.path.display()))
     }
 
     /// Fails unless the reference was made with the scene's material constants and the given
@@ -101,11 +103,8 @@ impl Reference {
         let p = self.header_json("parameters");
         let m = &scene.materials[material];
         let e = m.elastic();
-        let mut expect: Vec<(&str, serde_json::Value)> = vec![
-            ("density", e.density.into()),
-            ("youngs_modulus", e.youngs_modulus.into()),
-            ("poisson_ratio", e.poisson_ratio.into()),
-        ];
+        let mut expect: Vec<(&str, serde_json::Value)> =
+            vec![("density", e.density.into()), ("youngs_modulus", e.youngs_modulus.into()), ("poisson_ratio", e.poisson_ratio.into())];
         if let Material::VonMises(v) = m {
             expect.push(("yield_stress", v.yield_stress.into()));
             match v.hardening {
