@@ -7,6 +7,8 @@ use std::arch::x86_64::*;
 
 /// A kernel shape evaluated on 8 lanes: ∂W/∂r / r from S = r/h and 1/r.
 pub trait Shape {
+    /// # Safety
+    /// The CPU must have AVX-512F.
     unsafe fn factor(s: __m512d, inv_r: __m512d, k: &KernelConsts) -> __m512d;
 }
 pub struct Cubic;

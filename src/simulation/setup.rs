@@ -195,9 +195,7 @@ fn boundary_sets<const D: usize>(
                 }
                 BoundaryKind::Velocity { velocity, components } => {
                     let mut mask = [false; D];
-                    for a in 0..D {
-                        mask[a] = components[a];
-                    }
+                    mask.copy_from_slice(&components[..D]);
                     constraints.push(VelocityConstraint { particle: i, mask, velocity: vec_d::<D>(velocity), ramp: bc.ramp });
                 }
                 BoundaryKind::Traction { traction } => {
