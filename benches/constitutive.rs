@@ -1,9 +1,9 @@
-//! Constitutive update cost per particle: `Material::update` on a batch of 10 000 material
-//! points with varied strain increments (a realistic mix of elastic, elastic-plastic-split,
-//! plastic-loading and unloading points), for Elastic, VonMises/DpMatrix and
-//! VonMises/RadialReturn (power law, the aluminium of DESIGN §4; radial return also with linear
-//! hardening, whose return is closed form). Throughput is reported in elements (particles), so
-//! criterion's time per iteration / 10 000 is the cost per particle.
+//! Constitutive update cost per particle: `Material::update` on a batch of 10 000 material points
+//! with varied strain increments (a realistic mix of elastic, elastic-plastic-split,
+//! plastic-loading and unloading points), for Elastic, VonMises/DpMatrix and VonMises/RadialReturn
+//! (power law, the aluminium of docs/theory.md §18; radial return also with linear hardening, whose
+//! return is closed form). Throughput is reported in elements (particles), so criterion's time per
+//! iteration / 10 000 is the cost per particle.
 //!
 //! Run: `cargo bench --bench constitutive`.
 

@@ -1,6 +1,6 @@
-//! Boundary conditions: prescribed velocities (fixed supports, driven regions, rigid bodies),
-//! surface tractions, and symmetry planes by mirror ghost particles. Free surfaces need nothing:
-//! they are where the particles end.
+//! Boundary conditions (docs/theory.md §14): prescribed velocities (fixed supports, driven regions,
+//! rigid bodies), surface tractions, and symmetry planes by mirror ghost particles. Free surfaces
+//! need nothing: they are where the particles end.
 
 use crate::math::{SymTensor, Vector};
 use crate::particles::Particles;

@@ -1,5 +1,5 @@
-//! Time stepping: the stable step of DESIGN §2 and the kick/drift updates of the leapfrog
-//! (velocity Verlet) scheme used by `simulation::Simulation::step`.
+//! Time stepping: the stable step (docs/theory.md (15.2)) and the kick/drift updates of the
+//! leapfrog (velocity Verlet) scheme (15.1) used by `simulation::Simulation::step`.
 
 use crate::math::Vector;
 use crate::particles::LIGHT_LOOP_MIN_LEN;

@@ -2,9 +2,9 @@
 //! (used for stress and strain in 2D and 3D alike, because plane strain needs σzz),
 //! and the embedding of D-dimensional vectors and matrices into 3D.
 //!
-//! Voigt order follows DESIGN §2: (xx, yy, zz, yz, zx, xy). Components are stored as
-//! *tensor* components (not engineering shear); [`SymTensor::ddot`] is the full double
-//! contraction σ:ε = Σ_ij σ_ij ε_ij.
+//! Voigt order follows docs/theory.md §1: (xx, yy, zz, yz, zx, xy). Components are stored as
+//! *tensor* components (not engineering shear); [`SymTensor::ddot`] is the full double contraction
+//! σ:ε = Σ_ij σ_ij ε_ij.
 
 use nalgebra::{Matrix3, SMatrix, SVector};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
@@ -83,7 +83,7 @@ impl SymTensor {
         self.ddot(self).sqrt()
     }
 
-    /// Von Mises equivalent σ̄ = sqrt(3/2 s:s) (DESIGN eq. 17).
+    /// Von Mises equivalent σ̄ = sqrt(3/2 s:s) (docs/theory.md (10.2)).
     #[inline]
     pub fn von_mises(&self) -> f64 {
         let s = self.deviator();
@@ -166,9 +166,9 @@ impl Neg for SymTensor {
 }
 
 /// The rotation of one step of spin ω (skew, 1/s) over Δt by the Cayley transform
-/// Q = (I − ½ωΔt)⁻¹ (I + ½ωΔt) (Hughes & Winget 1980): exactly orthogonal, so the Jaumann
-/// update σ ← Q σ Qᵀ keeps the stress invariants to round-off at any step, and it agrees with
-/// σ̇ = ωσ − σω to second order in ωΔt.
+/// Q = (I − ½ωΔt)⁻¹ (I + ½ωΔt) (Hughes & Winget 1980; docs/theory.md (8.3)): exactly orthogonal,
+/// so the Jaumann update σ ← Q σ Qᵀ keeps the stress invariants to round-off at any step, and it
+/// agrees with σ̇ = ωσ − σω to second order in ωΔt.
 #[inline]
 pub fn cayley_rotation(spin: &Matrix3<f64>, dt: f64) -> Matrix3<f64> {
     // In closed form: with W = ½ωΔt (skew, axial vector w, so W² = w wᵀ − |w|² I and W w = 0),

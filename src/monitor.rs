@@ -1,6 +1,6 @@
-//! Energy accounting of a run (DESIGN §3): stored energies (kinetic, elastic strain, plastic
-//! dissipation, contact) and the integrated work of boundaries and numerical forces, with the
-//! balance error
+//! Energy accounting of a run (docs/theory.md §16): stored energies (kinetic, elastic strain,
+//! plastic dissipation, contact) and the integrated work of boundaries and numerical forces, with
+//! the balance error (16.8)
 //!
 //!   [K + U_strain + D_plastic + D_numerical + D_damping + U_contact − W_ext] − [same at t = 0]
 //!

@@ -1,4 +1,4 @@
-//! Verification of the smoothing kernels (DESIGN §2): the paper's cubic spline with support
+//! Verification of the smoothing kernels (docs/theory.md §2): the paper's cubic spline with support
 //! radius h and constants C = 2/h, 60/(7πh²), 12/(πh³), and the Wendland C2 option, in 1D
 //! (`Kernel<1>`), 2D and 3D.
 //!
@@ -59,7 +59,7 @@ fn worst_lattice_error<const D: usize>(kind: KernelKind, ratio: f64, offsets: &[
 }
 
 /// max |Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ − I| for the lattice node I = 0: the SPH gradient of the
-/// linear field f = x (DESIGN eq. 8, difference form) must be the identity.
+/// linear field f = x (docs/theory.md (3.3), difference form) must be the identity (3.5).
 fn linear_consistency_error<const D: usize>(kind: KernelKind, ratio: f64) -> f64 {
     let dx = 1e-3;
     let kernel = Kernel::<D>::new(kind, ratio * dx);
@@ -174,7 +174,8 @@ fn integral<const D: usize>(kernel: &Kernel<D>) -> f64 {
 /// ∫W = 1 in 1D/2D/3D for both kernels and several h. The integrand is a polynomial of degree
 /// ≤ 5 (cubic spline, on each piece) or 7 (Wendland C2) in r, so 5-point Gauss–Legendre on
 /// [0, h/2] and [h/2, h] is exact and the only error is round-off: the issue asks for 1e-6,
-/// DESIGN §2 for round-off; we assert 1e-13, which also catches a wrong constant C in any digit.
+/// docs/theory.md (2.8) for round-off; we assert 1e-13, which also catches a wrong constant C in
+/// any digit.
 #[test]
 fn kernel_integrates_to_one() {
     for kind in KINDS {
@@ -299,7 +300,7 @@ fn cubic_spline_is_c1_at_one_half() {
     }
 }
 
-/// The constants C of DESIGN §2, literally, and W(0) = C·2/3: 1D exactly, 2D/3D to 1e-12
+/// The constants C of docs/theory.md (2.3), literally, and W(0) = C·2/3: 1D exactly, 2D/3D to 1e-12
 /// relative (the code may group the π and h factors differently, costing a few ulps).
 #[test]
 fn cubic_spline_constants_are_the_papers() {

@@ -2,7 +2,7 @@
 //! closed forms of `sphsolid::analytical::uniaxial`, yield consistency, unloading, plane stress,
 //! hardening-law sanity and the Jaumann rotation of a pre-stressed point. No SPH.
 //!
-//! Material: the aluminium of DESIGN §4 (E = 68.6 GPa, ν = 0.3, σy = 100 MPa) with the
+//! Material: the aluminium of docs/theory.md §18 (E = 68.6 GPa, ν = 0.3, σy = 100 MPa) with the
 //! paper's power law (C = 0.002, n = 10), linear hardening H' = E/10, or perfect plasticity.
 //! Run with `--nocapture` to see the error and drift tables.
 

@@ -69,7 +69,8 @@ fn vectorised_step_equals_plain_step_to_round_off() {
     // 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch).
     let mut punch = load("punch_centred.toml");
     compare::<3>("punch", &punch, 30);
-    // The same without the gradient correction (eq. 10 as in the paper), and with Wendland C2.
+    // The same without the gradient correction (docs/theory.md (5.2), as in the paper), and with
+    // Wendland C2.
     // The same with X gathered instead of packed (the loop of scenes above 2¹⁹ particles).
     sphsolid::forces::set_packed_x_max_particles(0);
     compare::<3>("punch, X gathered", &punch, 30);

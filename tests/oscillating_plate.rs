@@ -1,7 +1,7 @@
 //! Issue 2, item 10c: the Gray–Monaghan–Swift (2001) oscillating plate, 2D plane strain
-//! (DESIGN §5): a cantilever L = 0.2 m, H = 0.02 m, clamped beside the free span, started with
-//! the first-mode velocity. Its first period must be within 5 % of thin-plate theory
-//! (T ≈ 0.254 s) at the test's resolution, and closer at half the spacing. Thin-plate theory
+//! (docs/theory.md (19.3)–(19.4)): a cantilever L = 0.2 m, H = 0.02 m, clamped beside the free
+//! span, started with the first-mode velocity. Its first period must be within 5 % of thin-plate
+//! theory (T ≈ 0.254 s) at the test's resolution, and closer at half the spacing. Thin-plate theory
 //! ignores shear and rotary inertia (≈ 1–2 % at H/L = 0.1) and the clamp's compliance, so 5 %
 //! leaves room for those and for the SPH error; the FEM modal period of the same plate is the
 //! sharper reference (reference/cantilever_modal.csv).

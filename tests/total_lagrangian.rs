@@ -1,5 +1,5 @@
-//! The total-Lagrangian formulation (`src/total_lagrangian.rs`, DESIGN §3): closed-form checks
-//! of its kinematics, its conservation of momentum, its symmetry-plane ghosts and its
+//! The total-Lagrangian formulation (`src/total_lagrangian.rs`, docs/theory.md §12): closed-form
+//! checks of its kinematics, its conservation of momentum, its symmetry-plane ghosts and its
 //! independence of the thread count. The oscillating plate (tests/oscillating_plate.rs) is its
 //! accuracy test.
 

@@ -1,6 +1,6 @@
 //! Issue 3, items 5c and 5d: SPH uniaxial compression of the aluminium cube of
-//! `scenes/uniaxial_cube_{power,linear,perfect}.toml` (DESIGN §5.1) against the closed form of
-//! `sphsolid::analytical::uniaxial`, and elastic unloading from 5 % strain.
+//! `scenes/uniaxial_cube_{power,linear,perfect}.toml` (docs/theory.md §19) against the closed form
+//! of `sphsolid::analytical::uniaxial`, and elastic unloading from 5 % strain.
 //!
 //! Physics. The 10 mm cube (1 mm spacing, 1000 particles) has symmetry planes on x = 0, y = 0,
 //! z = 0; the top layer's z velocity is prescribed (smooth 50 µs ramp, then constant), its x, y are free,

@@ -1,7 +1,7 @@
-//! SPH against the scikit-fem references of `reference/` (issue 4; DESIGN §5.3): the flat punch
-//! on the 10 × 10 × 5 mm aluminium block, the paper's collision of A onto B with A as a
-//! prescribed-velocity (sticking) footprint. Run with `cargo test --test verification -- --nocapture`
-//! to see every measured number.
+//! SPH against the scikit-fem references of `reference/` (issue 4; docs/theory.md §19, flat
+//! punch): the flat punch on the 10 × 10 × 5 mm aluminium block, the paper's collision of A onto
+//! B with A as a prescribed-velocity (sticking) footprint. Run with
+//! `cargo test --test verification -- --nocapture` to see every measured number.
 //!
 //! Targets (issue 4) and how they are measured here:
 //! - force–depth: relative L2 error over the FEM depth samples ≤ 5 % (SPH force = minus the
@@ -10,8 +10,8 @@
 //!   zone depths; a particle is plastic when ε̄p > 0, the FEM point when its nearest quadrature
 //!   point has ε̄p > 0 (`plastic_qp`), both at the particle's initial position;
 //! - stress–strain at the probe points: relative L2 error of the σzz history ≤ 10 %, the SPH
-//!   value at the point being the Shepard interpolation Σ V W σ / Σ V W (eq. 7) — the probes sit
-//!   between particles;
+//!   value at the point being the Shepard interpolation Σ V W σ / Σ V W (docs/theory.md (3.2)) —
+//!   the probes sit between particles;
 //! - centred punch: the quarter model with two symmetry planes reproduces the full model
 //!   (force within 1 %, plastic sets IoU ≥ 0.95);
 //! - convergence: the centred quarter model at dx = 1, 0.5, 0.25 mm; the errors fall

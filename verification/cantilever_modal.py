@@ -1,4 +1,4 @@
-"""First bending mode of the oscillating plate of scenes/oscillating_plate.toml (DESIGN §5.2).
+"""First bending mode of the oscillating plate of scenes/oscillating_plate.toml (docs/theory.md §19).
 
 2D plane strain (scene: dimension = 2, plane = "strain"), free span x in [clamp_x, length]
 (from the scene's initial_velocity table), thickness = body box height. The clamp is modelled as
@@ -32,7 +32,7 @@ import vonmises_fem as vf  # noqa: E402
 
 ELEMENTS_THROUGH_THICKNESS = [2, 4, 8, 16, 32]
 INTORDER_2D = 4
-KL = 1.875  # DESIGN §5 (first root of cos kL cosh kL = -1 is 1.8751041)
+KL = 1.875  # docs/theory.md (19.3) (first root of cos kL cosh kL = -1 is 1.8751041)
 
 
 def geometry(scene):

@@ -1,4 +1,4 @@
-"""Flat sticking punch on the aluminium block (DESIGN §5.3): quasi-static FEM references.
+"""Flat sticking punch on the aluminium block (docs/theory.md §19): quasi-static FEM references.
 
 Scenes: punch_offset, punch_centred, punch_centred_quarter (scenes/*.toml). From each scene:
 body box (min/max), footprint = the velocity boundary's region intersected with the top face,

@@ -1,4 +1,4 @@
-"""Uniaxial compression of the cube of scenes/uniaxial_cube_<law>.toml (DESIGN §5.1).
+"""Uniaxial compression of the cube of scenes/uniaxial_cube_<law>.toml (docs/theory.md §19, (19.1)).
 
 Symmetry planes x = min, y = min, z = min (normal displacement zero); the top face z = max gets a
 prescribed z displacement only (it slides freely), to 5 % compressive engineering strain in equal

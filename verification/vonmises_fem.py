@@ -1,6 +1,6 @@
 """Small-strain von Mises elastic-plastic FEM on quadratic hexahedra (scikit-fem).
 
-The reference solver of the sphsolid verification suite (DESIGN.md §5):
+The reference solver of the sphsolid verification suite (docs/theory.md §19):
 
 * isotropic linear elasticity (lambda, G) + von Mises yield with isotropic hardening
   ("power": sigma_Y = sy (1 + ep/C)^(1/n), "linear": sigma_Y = sy + H ep, "perfect"),

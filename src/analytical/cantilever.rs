@@ -1,5 +1,5 @@
-//! The Gray–Monaghan–Swift (2001) oscillating plate (DESIGN §5): initial velocity of the first
-//! cantilever mode and the thin-plate frequency.
+//! The Gray–Monaghan–Swift (2001) oscillating plate (docs/theory.md §19): initial velocity of the
+//! first cantilever mode (19.3) and the thin-plate frequency (19.4).
 
 use crate::material::Elastic;
 

@@ -2,8 +2,8 @@
 //! units) under monotonic uniaxial stress and uniaxial strain, loading from the virgin state
 //! in tension (ε > 0) or compression (ε < 0), and elastic unloading.
 //!
-//! Notation: E, ν, G = E/(2(1+ν)), K = E/(3(1−2ν)), λ; σy initial yield stress, σ_Y(ε̄p) the
-//! flow stress, H'(ε̄p) = dσ_Y/dε̄p (DESIGN eq. 18); σ̄ the von Mises stress (eq. 17).
+//! Notation: E, ν, G = E/(2(1+ν)), K = E/(3(1−2ν)), λ; σy initial yield stress, σ_Y(ε̄p) the flow
+//! stress (docs/theory.md (10.4)), H'(ε̄p) = dσ_Y/dε̄p (10.5); σ̄ the von Mises stress (10.2).
 //! Plastic flow is deviatoric and along n = (3/2) s/σ̄ (associated), so under a stress state
 //! with s ∝ ±(2, −1, −1)/3 the axial plastic strain is ε^p_xx = ±ε̄p and the lateral ones
 //! ∓ε̄p/2.

@@ -1,7 +1,7 @@
-//! Artificial stress against the tensile instability (Monaghan 2000; Gray, Monaghan & Swift
-//! 2001): in the principal frame of σ, R'_a = −ε σ'_a/ρ² for tensile σ'_a > 0 (else 0), rotated
-//! back; the momentum sum gains m_J (R_I + R_J) f_IJⁿ · ∇_I W_IJ with f_IJ = W(r_IJ)/W(Δp),
-//! Δp the initial particle spacing.
+//! Artificial stress against the tensile instability (Monaghan 2000; Gray, Monaghan & Swift 2001),
+//! docs/theory.md (7.1)–(7.3): in the principal frame of σ, R'_a = −ε σ'_a/ρ² for tensile σ'_a > 0
+//! (else 0), rotated back; the momentum sum gains m_J (R_I + R_J) f_IJⁿ · ∇_I W_IJ with
+//! f_IJ = W(r_IJ)/W(Δp), Δp the initial particle spacing.
 
 use crate::kernel::Kernel;
 use crate::math::{embed_matrix, Matrix};

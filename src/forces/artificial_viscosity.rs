@@ -1,7 +1,7 @@
-//! Monaghan artificial viscosity (Monaghan & Gingold 1983; Monaghan 1992):
-//! Π_IJ = (−α c̄ μ + β μ²)/ρ̄ when v_IJ·x_IJ < 0, else 0, with μ = ℓ v_IJ·x_IJ/(r² + 0.01ℓ²),
-//! ℓ the smoothing length (h/2 in the paper's kernel convention), c̄ and ρ̄ pair means.
-//! Not in the paper; needed for impact.
+//! Monaghan artificial viscosity (Monaghan & Gingold 1983; Monaghan 1992), docs/theory.md
+//! (6.1)–(6.3): Π_IJ = (−α c̄ μ + β μ²)/ρ̄ when v_IJ·x_IJ < 0, else 0, with
+//! μ = ℓ v_IJ·x_IJ/(r² + 0.01ℓ²), ℓ the smoothing length (h/2 in the paper's kernel convention),
+//! c̄ and ρ̄ pair means. Not in the paper; needed for impact.
 
 use crate::math::Vector;
 

@@ -1,8 +1,9 @@
-//! Penalty contact between particles of different bodies (DESIGN §3): a pair closer than
-//! d = ½(dx_I + dx_J) is pushed apart by F = k (d − r) x_IJ/r with k = κ·min(M_I, M_J)·d^(D−2),
-//! M = λ + 2G of each particle's material, from the potential ½ k (d − r)². It only pushes, so
-//! bodies neither glue nor transmit tension. With κ ~ 1 the contact spring is as stiff as a
-//! particle's own lattice bond, which keeps it inside the stable step.
+//! Penalty contact between particles of different bodies (docs/theory.md (13.1)–(13.2)): a pair
+//! closer than d = ½(dx_I + dx_J) is pushed apart by F = k (d − r) x_IJ/r with
+//! k = κ·min(M_I, M_J)·d^(D−2), M = λ + 2G of each particle's material, from the potential
+//! ½ k (d − r)². It only pushes, so bodies neither glue nor transmit tension. With κ ~ 1 the
+//! contact spring is as stiff as a particle's own lattice bond, which keeps it inside the stable
+//! step.
 
 use crate::math::Vector;
 

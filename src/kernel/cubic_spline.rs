@@ -1,4 +1,4 @@
-//! The paper's cubic spline (eq. 13–15), S = r/h:
+//! The paper's cubic spline (its eq. 13–15; docs/theory.md (2.1)–(2.3)), S = r/h:
 //!
 //! W = C·(2/3)(1 − 6S² + 6S³) for 0 ≤ S ≤ ½, C·(4/3)(1 − S)³ for ½ < S ≤ 1, 0 beyond;
 //! C = 2/h (1D), 60/(7πh²) (2D), 12/(πh³) (3D).

@@ -1,6 +1,7 @@
 //! Smoothing kernels W(r, h) with compact support radius h (W = 0 for r ≥ h, the paper's
-//! convention) and their gradients. One file per kernel; [`Kernel`] dispatches on the kind once
-//! per call site, and every evaluation is branch-light so neighbour loops vectorise.
+//! convention) and their gradients (docs/theory.md §2). One file per kernel; [`Kernel`] dispatches
+//! on the kind once per call site, and every evaluation is branch-light so neighbour loops
+//! vectorise.
 
 pub mod cubic_spline;
 pub mod wendland_c2;
@@ -10,9 +11,10 @@ use crate::math::Vector;
 /// Which kernel a scene uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum KernelKind {
-    /// The paper's cubic spline (eq. 13–15), M4 with smoothing length h/2.
+    /// The paper's cubic spline (its eq. 13–15; docs/theory.md (2.1)–(2.3)), M4 with smoothing
+    /// length h/2.
     CubicSpline,
-    /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012 normalisation).
+    /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012 normalisation; docs/theory.md (2.4)–(2.5)).
     WendlandC2,
 }
 

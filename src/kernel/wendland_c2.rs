@@ -1,6 +1,6 @@
-//! Wendland C2 kernel with support radius h, S = r/h: W = C (1 − S)⁴ (1 + 4S),
-//! C = 7/(πh²) (2D), 21/(2πh³) (3D) (Dehnen & Aly 2012, Table 1). The same function is used in
-//! 1D (tests only) with C = 3/(2h), its exact normalisation there.
+//! Wendland C2 kernel (docs/theory.md (2.4)–(2.5)) with support radius h, S = r/h:
+//! W = C (1 − S)⁴ (1 + 4S), C = 7/(πh²) (2D), 21/(2πh³) (3D) (Dehnen & Aly 2012, Table 1). The
+//! same function is used in 1D (tests only) with C = 3/(2h), its exact normalisation there.
 
 use std::f64::consts::PI;
 

@@ -1,4 +1,5 @@
-//! Isotropic linear elasticity (Hooke's law, the De matrix of DESIGN eq. 12/16).
+//! Isotropic linear elasticity: Hooke's law, the De matrix of the paper's eq. 12/16
+//! (docs/theory.md (9.1)–(9.5)).
 
 use crate::math::SymTensor;
 

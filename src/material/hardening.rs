@@ -1,5 +1,5 @@
-//! Hardening laws of the von Mises material (DESIGN eq. 18): flow stress σ_Y(ε̄p) and
-//! H' = dσ_Y/dε̄p.
+//! Hardening laws of the von Mises material (docs/theory.md (10.4)–(10.6); the paper's eq. 18):
+//! flow stress σ_Y(ε̄p) and H' = dσ_Y/dε̄p.
 //!
 //! Valid inputs (checked by the scene validator, not here): σy > 0, ε̄p ≥ 0, and for the power
 //! law C > 0, n ≥ 1; for the linear law H' ≥ 0. For those every function below is finite, σ_Y is
@@ -9,8 +9,9 @@
 /// Isotropic hardening law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Hardening {
-    /// The paper's power law (eq. 18) integrated from first yield: ε̄p = C((σ̄/σy)ⁿ − 1), i.e.
-    /// σ_Y = σy (1 + ε̄p/C)^(1/n), with C > 0 (dimensionless) and n ≥ 1.
+    /// The paper's power law (its eq. 18, docs/theory.md (10.6)) integrated from first yield
+    /// (10.4): ε̄p = C((σ̄/σy)ⁿ − 1), i.e. σ_Y = σy (1 + ε̄p/C)^(1/n), with C > 0 (dimensionless)
+    /// and n ≥ 1.
     Power { c: f64, n: f64 },
     /// Constant hardening modulus H' ≥ 0 (Pa): σ_Y = σy + H' ε̄p.
     Linear { modulus: f64 },
@@ -31,8 +32,8 @@ impl Hardening {
         }
     }
 
-    /// Plastic modulus H' = dσ_Y/dε̄p (Pa) at ε̄p (eq. 18). For the power law this is
-    /// (σy/(C n))·(σ_Y/σy)^(1−n), written as σ_Y / (n (C + ε̄p)) so that it costs one `powf`.
+    /// Plastic modulus H' = dσ_Y/dε̄p (Pa) at ε̄p (docs/theory.md (10.5)). For the power law this
+    /// is (σy/(C n))·(σ_Y/σy)^(1−n), written as σ_Y / (n (C + ε̄p)) so that it costs one `powf`.
     #[inline]
     pub fn hardening_modulus(&self, yield_stress: f64, plastic_strain_eq: f64) -> f64 {
         self.flow_stress_and_modulus(yield_stress, plastic_strain_eq).1
@@ -53,9 +54,9 @@ impl Hardening {
     }
 
     /// H' written as a function of the current equivalent stress σ̄ instead of ε̄p — the form in
-    /// which the paper states eq. 18: H' = (σy/(C n)) (σ̄/σy)^(1−n). Equal to
-    /// [`hardening_modulus`](Self::hardening_modulus) on the yield surface σ̄ = σ_Y(ε̄p); off it
-    /// (the drift of the Dp-matrix integrator) the two differ.
+    /// which the paper states its eq. 18 (docs/theory.md (10.6)): H' = (σy/(C n)) (σ̄/σy)^(1−n).
+    /// Equal to [`hardening_modulus`](Self::hardening_modulus) on the yield surface σ̄ = σ_Y(ε̄p);
+    /// off it (the drift of the Dp-matrix integrator) the two differ.
     pub fn hardening_modulus_of_stress(&self, yield_stress: f64, equivalent_stress: f64) -> f64 {
         match *self {
             Hardening::Power { c, n } => {

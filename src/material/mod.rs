@@ -1,4 +1,4 @@
-//! Constitutive models: what turns a strain increment into a stress (DESIGN §2, eq. 12–19).
+//! Constitutive models: what turns a strain increment into a stress (docs/theory.md §9–§11).
 //!
 //! The solver calls [`Material::update`] once per particle per step with the strain increment
 //! Δε = ε̇·Δt (the Jaumann rotation has already been applied to σ by the caller). Elastic
@@ -59,9 +59,9 @@ impl Material {
         }
     }
 
-    /// Plane-stress update: finds Δε_zz so that σ_zz after the step is zero (the in-plane
-    /// components xx, yy, xy of `strain_increment` are given; its zz, yz and zx entries are
-    /// ignored, Δε_yz = Δε_zx = 0). Returns Δε_zz.
+    /// Plane-stress update (docs/theory.md (11.2)): finds Δε_zz so that σ_zz after the step is zero
+    /// (the in-plane components xx, yy, xy of `strain_increment` are given; its zz, yz and zx
+    /// entries are ignored, Δε_yz = Δε_zx = 0). Returns Δε_zz.
     ///
     /// Elastic materials: the closed form Δε_zz = −(σ_zz + λ(Δε_xx + Δε_yy))/(λ + 2G).
     /// Plastic materials: secant iteration on σ_zz(Δε_zz) = 0 with the 3D update as a black box

@@ -1,18 +1,18 @@
-//! Von Mises plasticity with isotropic hardening: the paper's Dp matrix (DESIGN eqs. 16–19)
-//! and radial return (DESIGN §3).
+//! Von Mises plasticity with isotropic hardening: the paper's Dp matrix (docs/theory.md
+//! (10.7)–(10.9), the paper's eqs. 16–19) and radial return (docs/theory.md (10.10)–(10.11)).
 //!
-//! Notation: G shear modulus, s = dev σ, σ̄ = sqrt(3/2 s:s) (eq. 17), σ_Y(ε̄p) the flow stress
-//! of the hardening law, H' = dσ_Y/dε̄p (eq. 18), yield function f = σ̄ − σ_Y(ε̄p). Strain
+//! Notation: G shear modulus, s = dev σ, σ̄ = sqrt(3/2 s:s) (10.2), σ_Y(ε̄p) the flow stress
+//! of the hardening law (10.4), H' = dσ_Y/dε̄p (10.5), yield function f = σ̄ − σ_Y(ε̄p). Strain
 //! increments are tensor components (the shears of [`SymTensor`] are ε_ij, not γ_ij = 2ε_ij),
-//! so the Voigt product sᵀ·Δε of eq. 16 with engineering shears is the full contraction s:Δε.
+//! so the Voigt product sᵀ·Δε of (10.8) with engineering shears is the full contraction s:Δε.
 //!
 //! Associated flow: Δεp = Δλ n with n = ∂f/∂σ = (3/2) s/σ̄, so that
 //! Δε̄p = sqrt(2/3 Δεp:Δεp) = Δλ (because n:n = 3/2). Consistency n:Δσ = H' Δε̄p with
 //! Δσ = De:(Δε − Δλ n), n:De:Δε = 2G n:Δε = 3G (s:Δε)/σ̄ and n:De:n = 2G n:n = 3G gives
 //!
 //! ```text
-//!     Δε̄p = Δλ = 3G (s:Δε) / ((H' + 3G) σ̄)                                   (from eq. 16)
-//!     Δσ  = De:Δε − 2G Δλ n = De:Δε − 9G² / ((H' + 3G) σ̄²) · s (s:Δε)       (eq. 16)
+//!     Δε̄p = Δλ = 3G (s:Δε) / ((H' + 3G) σ̄)                                   (10.8)
+//!     Δσ  = De:Δε − 2G Δλ n = De:Δε − 9G² / ((H' + 3G) σ̄²) · s (s:Δε)       (10.8)
 //! ```
 
 use super::{Elastic, Hardening, PlasticPoint};
@@ -33,7 +33,7 @@ pub const RETURN_TOL: f64 = 1e-13;
 /// How the elastic-plastic stress update is integrated over a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlasticIntegrator {
-    /// The paper's forward tangent Dp = De − 9G²/((H'+3G)σ̄²) s sᵀ (eq. 16), step split at
+    /// The paper's forward tangent Dp = De − 9G²/((H'+3G)σ̄²) s sᵀ (10.8), step split at
     /// first yield, no return to the yield surface (it drifts: first order in the step).
     DpMatrix,
     /// Elastic predictor, return to the yield surface along the deviatoric trial direction
@@ -75,7 +75,8 @@ impl VonMises {
         }
     }
 
-    /// The paper's integrator (eqs. 16–19), forward Euler on the elastic-plastic tangent:
+    /// The paper's integrator (docs/theory.md (10.9)), forward Euler on the elastic-plastic
+    /// tangent:
     ///
     /// 1. If the stress is inside the surface (σ̄ < (1 − [`YIELD_SURFACE_TOL`]) σ_Y) and the
     ///    elastic trial σ + De:Δε stays inside, the step is elastic.
@@ -95,7 +96,7 @@ impl VonMises {
         let (sy, h) = self.hardening.flow_stress_and_modulus(self.yield_stress, point.plastic_strain_eq);
         let sy2 = sy * sy;
         let mut s = stress.deviator();
-        let mut sbar2 = 1.5 * s.ddot(&s); // σ̄², eq. 17
+        let mut sbar2 = 1.5 * s.ddot(&s); // σ̄², docs/theory.md (10.2)
         let mut rest = 1.0; // fraction of Δε still to integrate
         let on_surface = sbar2 >= sy2 * (1.0 - YIELD_SURFACE_TOL) * (1.0 - YIELD_SURFACE_TOL);
         if !on_surface {
@@ -127,14 +128,15 @@ impl VonMises {
             return;
         }
         let h3g = h + 3.0 * g;
-        // eq. 16 in tensor form: Δσ = De:Δε − 9G²/((H'+3G)σ̄²) s (s:Δε).
+        // docs/theory.md (10.8) in tensor form: Δσ = De:Δε − 9G²/((H'+3G)σ̄²) s (s:Δε).
         *stress += de_el * rest - s * (9.0 * g * g / (h3g * sbar2) * sde);
         point.plastic_strain_eq += 3.0 * g * sde / (h3g * sbar2.sqrt());
         point.yielding = true;
     }
 
-    /// Radial return (backward Euler, Wilkins / Simo–Hughes): elastic trial σ_tr = σ + De:Δε,
-    /// q_tr = σ̄(σ_tr). If f_tr = q_tr − σ_Y(ε̄p) > 0, find Δγ = Δε̄p ≥ 0 with
+    /// Radial return (backward Euler, Wilkins / Simo–Hughes; docs/theory.md (10.10)–(10.11)):
+    /// elastic trial σ_tr = σ + De:Δε, q_tr = σ̄(σ_tr). If f_tr = q_tr − σ_Y(ε̄p) > 0, find
+    /// Δγ = Δε̄p ≥ 0 with
     ///
     /// ```text
     ///     q_tr − 3G Δγ − σ_Y(ε̄p + Δγ) = 0
@@ -212,8 +214,8 @@ mod tests {
         }
     }
 
-    /// The tensor form used in `update_dp_matrix` equals eq. 16 written as a 6×6 Voigt matrix
-    /// acting on engineering shear strains (γ = 2ε), to round-off.
+    /// The tensor form used in `update_dp_matrix` equals (10.8) (the paper's eq. 16) written as a
+    /// 6×6 Voigt matrix acting on engineering shear strains (γ = 2ε), to round-off.
     #[test]
     fn dp_tensor_form_equals_voigt_matrix_of_eq16() {
         let m = aluminium(Hardening::Power { c: 0.002, n: 10.0 }, PlasticIntegrator::DpMatrix);
