@@ -106,7 +106,7 @@ fn uniaxial_cube() {
 
 /// 3D with artificial viscosity and a prescribed-velocity punch (plastic under the punch); the
 /// same with X gathered instead of packed (the loop of scenes above 2¹⁹ particles); without the
-/// gradient correction (eq. 10 as in the paper), and with Wendland C2.
+/// gradient correction (docs/theory.md (5.2), as in the paper), and with Wendland C2.
 #[test]
 fn punch() {
     let mut punch = load("punch_centred.toml");
