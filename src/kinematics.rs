@@ -1,6 +1,6 @@
 //! Stage 3 of a step under the updated-Lagrangian formulation: the velocity gradient
-//! (docs/theory.md (3.3), the paper's eq. 8 in difference form and eq. 11), with the optional
-//! Bonet–Lok kernel gradient correction (3.5), and the density rate by continuity (3.2).
+//! (docs/theory.md (4.2), the paper's eq. 8 in difference form and eq. 11; ε̇ and ω (4.3)), with the optional
+//! Bonet–Lok kernel gradient correction (4.1), and the density rate by continuity (4.4).
 //! A gather loop: each particle sums over its own neighbour list, so the result does not
 //! depend on the number of threads. The plain pair loop ([`plain_sums`]) and the AVX-512 one
 //! (`fast_sums`, `crate::simd::avx512`) sit side by side; the vectorised loop also moves each

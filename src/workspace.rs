@@ -12,7 +12,7 @@ use crate::simd;
 /// included where the pair loops read them).
 #[derive(Clone, Debug, Default)]
 pub struct StepFields<const D: usize> {
-    /// Velocity gradient L = ∇v (1/s), docs/theory.md (3.3).
+    /// Velocity gradient L = ∇v (1/s), docs/theory.md (4.2).
     pub velocity_gradient: Vec<Matrix<D>>,
     /// dρ/dt by continuity (kg/m³/s).
     pub density_rate: Vec<f64>,
@@ -20,9 +20,9 @@ pub struct StepFields<const D: usize> {
     /// total-Lagrangian formulation (set once).
     pub correction: Vec<Matrix<D>>,
     /// X_I, the per-particle factor of the momentum sum a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ
-    /// (see `forces`): σ/ρ² for the paper's eq. 10, σ Bᵀ with the gradient correction.
+    /// (see `forces`): docs/theory.md (5.5): σ/ρ² for (5.2), σ Bᵀ for (5.3), P B₀ᵀ for (12.6).
     pub momentum_factor: Vec<Matrix<D>>,
-    /// w_J of the momentum sum: m for eq. 10, m/ρ with the gradient correction, V₀ under the
+    /// w_J of the momentum sum: m for (5.2), m/ρ for (5.3), V₀ under the
     /// total-Lagrangian formulation.
     pub pair_weight: Vec<f64>,
     /// Artificial stress R (Gray–Monaghan–Swift), in-plane block; empty when switched off.

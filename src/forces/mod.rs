@@ -1,15 +1,15 @@
-//! Stage 5 of a step under the updated-Lagrangian formulation: accelerations. The momentum equation (eq. 10) with artificial viscosity
+//! Stage 5 of a step under the updated-Lagrangian formulation: accelerations. The momentum equation (docs/theory.md (5.2), the paper's eq. 10) with artificial viscosity (6.3)
 //! and artificial stress over the SPH neighbours of the same body, and the penalty contact
 //! between bodies, in one gather loop per particle.
 //!
-//! Sign convention: Cauchy stress σ (tension positive), so eq. 10 reads
+//! Sign convention: Cauchy stress σ (tension positive), so (5.2) reads
 //! a_I = Σ_J m_J (σ_I/ρ_I² + σ_J/ρ_J² + (R_I + R_J) f_IJⁿ − Π_IJ 1) · ∇_I W_IJ
-//! with Monaghan's Π_IJ ≥ 0 (DESIGN's "+Π·1" is the same term with Π written as a stress).
+//! with Monaghan's Π_IJ ≥ 0 (see the sign note after docs/theory.md (6.3)).
 //!
 //! With the Bonet–Lok gradient correction the stress term takes the variationally consistent
 //! form of Bonet & Lok (1999), a_I = (1/ρ_I) Σ_J V_J (σ_I B_Iᵀ + σ_J B_Jᵀ) · ∇_I W_IJ: the
 //! momentum equation whose work is exactly the stress power σ:L of the corrected gradient, so
-//! energy balances (eq. 10 with a corrected L misses it by several per cent at free surfaces).
+//! energy balances ((5.4); (5.2) with a corrected L misses it by several per cent at free surfaces).
 //! Both are a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ with per-particle X, w, s — one loop.
 //! The vectorised loop (`crate::simd`) packs each particle's x, v, m, ρ and X in two 64-byte
 //! records first (X only up to `crate::simd::Scratch::packed_x_max_particles`; larger scenes
@@ -46,7 +46,7 @@ pub struct ForceModel<'a, const D: usize> {
     pub kernel: &'a Kernel<D>,
     /// Sound speed c of each particle (m/s), ghosts included.
     pub sound_speed: &'a [f64],
-    /// Bonet–Lok form of the stress term (X = σBᵀ, w = V, s = 1/ρ) instead of eq. 10.
+    /// Bonet–Lok form of the stress term (X = σBᵀ, w = V, s = 1/ρ) (5.3) instead of (5.2).
     pub corrected: bool,
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
@@ -55,7 +55,7 @@ pub struct ForceModel<'a, const D: usize> {
     pub backend: Backend,
 }
 
-/// Writes `acceleration` of the first `n_real` particles (momentum eq. 10 + contact) and the
+/// Writes `acceleration` of the first `n_real` particles (docs/theory.md (5.5)–(5.6); contact (13.3)) and the
 /// work by-products.
 #[allow(clippy::too_many_arguments)]
 pub fn accelerations<const D: usize>(

@@ -3,9 +3,9 @@
 //! accelerations — one [`Formulation`] implementation each, so `Simulation::step` has no
 //! formulation tests and a third formulation is one new file here.
 //!
-//! - [`UpdatedLagrangian`]: the paper's sums in the current configuration (docs/theory.md §3),
+//! - [`UpdatedLagrangian`]: the paper's sums in the current configuration (docs/theory.md §4–§7),
 //!   neighbours rebuilt as the particles move.
-//! - [`TotalLagrangian`]: the same in the reference configuration (docs/theory.md §7), with F.
+//! - [`TotalLagrangian`]: the same in the reference configuration (docs/theory.md §12), with F.
 
 pub mod total_lagrangian;
 pub mod updated_lagrangian;

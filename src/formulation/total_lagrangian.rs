@@ -1,4 +1,4 @@
-//! The total-Lagrangian formulation (docs/theory.md §7): the SPH sums of the paper taken in the
+//! The total-Lagrangian formulation (docs/theory.md §12): the SPH sums of the paper taken in the
 //! reference (initial) configuration X instead of the current one. Neighbours, kernel gradients
 //! ∇₀W_IJ = ∇W(X_I − X_J) and the Bonet–Lok correction B₀ are computed once; particles never
 //! change neighbours, so the tensile instability of the updated-Lagrangian sums cannot arise
@@ -6,18 +6,18 @@
 //!
 //! Per step, with V₀ = m/ρ₀ and everything at the real particles:
 //!
-//! - deformation gradient  F_I = Σ_J V₀_J (x_J − x_I) ⊗ ∇₀W_IJ · B₀_I, advanced as
+//! - deformation gradient (docs/theory.md (12.2)–(12.3))  F_I = Σ_J V₀_J (x_J − x_I) ⊗ ∇₀W_IJ · B₀_I, advanced as
 //!   F ← F + Δt Ḟ with Ḟ_I = Σ_J V₀_J (v_J − v_I) ⊗ ∇₀W_IJ · B₀_I (exact for the leapfrog drift,
 //!   since F is linear in x);
-//! - velocity gradient for the unchanged stress update (Jaumann rate, plasticity):
+//! - velocity gradient for the unchanged stress update (Jaumann rate, plasticity), (12.3)–(12.4):
 //!   L = Ḟ F_mid⁻¹ with F_mid = ½(Fⁿ + Fⁿ⁺¹); density ρ = ρ₀ / det F;
-//! - momentum (Bonet & Lok 1999, reference form): a_I = (1/ρ₀_I) Σ_J V₀_J (P_I B₀_Iᵀ + P_J B₀_Jᵀ)
+//! - momentum (Bonet & Lok 1999, reference form), (12.5)–(12.6): a_I = (1/ρ₀_I) Σ_J V₀_J (P_I B₀_Iᵀ + P_J B₀_Jᵀ)
 //!   ∇₀W_IJ with the first Piola–Kirchhoff stress P = det F · σ F⁻ᵀ — the exact adjoint of Ḟ, so
 //!   the stress power balances the kinetic energy pair by pair;
-//! - hourglass control (Ganzenmüller 2015): the corrected F does not see zero-energy modes, so
+//! - hourglass control (Ganzenmüller 2015), (12.7): the corrected F does not see zero-energy modes, so
 //!   each pair is pulled towards the separation F predicts,
 //!   f_I = ½ α E Σ_J V₀_I V₀_J W₀_IJ / |X_IJ|² · [((F_I + F_J) X_IJ − 2 x_IJ) · x̂_IJ] x̂_IJ;
-//! - artificial viscosity (optional): Monaghan's Π_IJ from the current x_IJ, v_IJ with the
+//! - artificial viscosity (optional), (12.8): Monaghan's Π_IJ from the current x_IJ, v_IJ with the
 //!   reference gradient, a_I −= Σ_J m_J Π_IJ ∇₀W_IJ.
 //!
 //! Hourglass and viscous forces are the "numerical" forces of the energy account. All loops are

@@ -1,6 +1,6 @@
-//! The paper's updated-Lagrangian sums (docs/theory.md §3): neighbours in the current
+//! The paper's updated-Lagrangian sums (docs/theory.md §4–§7): neighbours in the current
 //! configuration, the velocity gradient of `crate::kinematics`, the momentum sum of
-//! `crate::forces` (eq. 10, or its Bonet–Lok form with the correction), penalty contact.
+//! `crate::forces` ((5.2), or its Bonet–Lok form (5.3) with the correction), penalty contact (13.3).
 
 use super::Formulation;
 use crate::forces::{self, ForceModel, PenaltyContact};
@@ -43,7 +43,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         );
     }
 
-    /// X = σ/ρ², w = m (eq. 10), or X = σBᵀ, w = m/ρ with the correction (docs/theory.md
+    /// X = σ/ρ², w = m ((5.2)), or X = σBᵀ, w = m/ρ with the correction (docs/theory.md
     /// (3.7)); R of the artificial stress (3.9).
     fn stress_factors(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
         let n = state.n_real;

@@ -101,7 +101,7 @@ pub enum Shape {
 pub enum InitialVelocity {
     /// The same velocity for every particle (m/s).
     Uniform([f64; 3]),
-    /// First cantilever mode of DESIGN §5 (oscillating plate): v_y(x) with kL = 1.875,
+    /// First cantilever mode of docs/theory.md (19.3) (oscillating plate): v_y(x) with kL = 1.875,
     /// zero for x < clamp_x; x measured from clamp_x.
     CantileverMode { amplitude: f64, clamp_x: f64, length: f64 },
 }

@@ -1,4 +1,4 @@
-//! The energy account and health of a run: stored energies of the state (docs/theory.md §10),
+//! The energy account and health of a run: stored energies of the state (docs/theory.md §16),
 //! the energy report with its balance error, and the checks that stop an unstable run with a
 //! diagnosis.
 

@@ -1,5 +1,5 @@
 //! One time step, the paper's flow chart (Fig. 2) with a leapfrog (kick–drift–kick,
-//! docs/theory.md §9): kick and drift, neighbours, velocity gradient, stress update,
+//! docs/theory.md §15): kick and drift, neighbours, velocity gradient, stress update,
 //! accelerations, kick; and the stable step that sizes it.
 
 use super::Simulation;
@@ -72,18 +72,18 @@ impl<const D: usize> Simulation<D> {
             self.workspace.ghosts.update_kinematics(&mut self.state.particles, n);
         }
 
-        // Velocity gradient (eq. 11) and continuity.
+        // Velocity gradient and continuity (docs/theory.md (4.2)–(4.4), or (12.2)–(12.4)).
         let t0 = Instant::now();
         self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, dt);
         self.stage_times.velocity_gradient += t0.elapsed().as_secs_f64();
 
-        // Stress update (eq. 12 with the Jaumann rate; plasticity inside the material).
+        // Stress update ((8.2)–(8.3) with the Jaumann rate; plasticity inside the material, §9–§11).
         let t0 = Instant::now();
         self.update_stress(dt);
         self.formulation.stress_factors(&mut self.state, &mut self.workspace, &self.model);
         self.stage_times.constitutive_update += t0.elapsed().as_secs_f64();
 
-        // Accelerations at t + dt (eq. 10), tractions and damping.
+        // Accelerations at t + dt ((5.6)), tractions and damping.
         self.state.time = t_new;
         let t0 = Instant::now();
         let (traction_power, damping_power) = self.compute_accelerations(dt);

@@ -1,4 +1,4 @@
-//! Stage 4 of a step, the stress update (docs/theory.md §4–§6): strain rate and spin from the
+//! Stage 4 of a step, the stress update (docs/theory.md §8–§11): strain rate and spin from the
 //! velocity gradient, the Jaumann rotation integrated as an exact rotation, the material's
 //! increment (Hooke, or von Mises by the Dp matrix or radial return), the plane-stress σzz = 0
 //! solve in 2D, the stress work, and the density by continuity.
@@ -32,11 +32,11 @@ impl<const D: usize> Simulation<D> {
                               point: Option<&mut PlasticPoint>| {
                 *rho += dt * rho_rate;
                 let l3 = embed_matrix(l);
-                // Strain rate and spin, docs/theory.md (4.1).
+                // Strain rate and spin, docs/theory.md (4.3).
                 let rate = SymTensor::sym_part(&l3);
                 let spin = 0.5 * (l3 - l3.transpose());
                 let before = *sigma;
-                // Jaumann rate, integrated as an exact rotation (objective at any ωΔt), (4.2).
+                // Jaumann rate, integrated as an exact rotation (objective at any ωΔt), (8.2)–(8.5).
                 *sigma = sigma.rotated(&cayley_rotation(&spin, dt));
                 let mut de = rate * dt;
                 if plane_stress {
