@@ -537,7 +537,7 @@ fn cases() -> Vec<Case> {
             "unknown_shape_key.toml",
             edit(b3, "radius = 0.004", "radius = 0.004\ndiameter = 0.008"),
             "bodies[3].shape.diameter",
-            &["unknown key", "`radius`", "`inner_radius`"],
+            &["unknown key `diameter`", "type = \"sphere\"", "allowed keys: `type`, `centre`, `radius`"],
         ),
         case("dimension_type.toml", edit(b3, "dimension = 3", "dimension = \"3\""), "dimension", &["invalid type", "integer"]),
         case("spacing_type.toml", edit(b3, "spacing = 1.0e-3      # ball.spacing", "spacing = \"1 mm\""), "bodies[3].spacing", &["invalid type", "number"]),
@@ -552,7 +552,7 @@ fn cases() -> Vec<Case> {
         case("dimension.toml", edit(b3, "dimension = 3", "dimension = 4"), "dimension", &["got 4", "must be 2 or 3"]),
         case("name_empty.toml", edit(b3, "name = \"base3d\"", "name = \"\""), "name", &["non-empty"]),
         case("plane_3d.toml", edit(b3, "dimension = 3", "dimension = 3\nplane = \"strain\""), "plane", &["2D scenes only"]),
-        case("plane_name.toml", edit(b2, "plane = \"stress\"      # plane", "plane = \"stres\""), "plane", &["\"stres\"", "\"strain\", \"stress\""]),
+        case("plane_name.toml", edit(b2, "plane = \"stress\"      # plane", "plane = \"stres\""), "plane", &["`stres`", "allowed values: `strain` or `stress`"]),
         // Run control.
         case("end_time.toml", edit(b3, "end_time = 1.0e-4", "end_time = 0.0"), "run.end_time", &["got 0", "> 0"]),
         case("output_interval.toml", edit(b3, "output_interval = 1.0e-5", "output_interval = -1.0e-5"), "run.output_interval", &["got -1e-5", "> 0"]),
@@ -574,13 +574,13 @@ fn cases() -> Vec<Case> {
             "kernel.toml",
             edit(b3, "kernel = \"cubic_spline\"", "kernel = \"gaussian\""),
             "sph.kernel",
-            &["\"gaussian\"", "\"cubic_spline\", \"wendland_c2\""],
+            &["`gaussian`", "allowed values: `cubic_spline` or `wendland_c2`"],
         ),
         case(
             "formulation.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"eulerian\""),
             "sph.formulation",
-            &["\"eulerian\"", "\"updated_lagrangian\", \"total_lagrangian\""],
+            &["`eulerian`", "allowed values: `updated_lagrangian` or `total_lagrangian`"],
         ),
         case(
             "hourglass_without_tl.toml",
@@ -611,7 +611,7 @@ fn cases() -> Vec<Case> {
             "reorder_value.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nreorder = \"sometimes\""),
             "sph.reorder",
-            &["got \"sometimes\"", "\"auto\", \"off\", \"always\""],
+            &["unknown value `sometimes`", "allowed values: `auto`, `off`, `always`"],
         ),
         case(
             "tl_reorder_always.toml",
@@ -626,7 +626,7 @@ fn cases() -> Vec<Case> {
             &["must be \"none\"", "total_lagrangian"],
         ),
         // Contact.
-        case("contact_model.toml", edit(b3, "model = \"penalty\"", "model = \"glue\""), "contact.model", &["\"glue\"", "\"penalty\", \"sph\", \"none\""]),
+        case("contact_model.toml", edit(b3, "model = \"penalty\"", "model = \"glue\""), "contact.model", &["`glue`", "allowed values: `penalty`, `sph`, `none`"]),
         case("contact_stiffness.toml", edit(b3, "stiffness = 1.0", "stiffness = 0.0"), "contact.stiffness", &["got 0", "> 0"]),
         // Materials.
         case("nu_half.toml", edit(b3, "poisson_ratio = 0.3   # al.nu", "poisson_ratio = 0.5"), "materials.aluminium.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
@@ -646,13 +646,13 @@ fn cases() -> Vec<Case> {
             "hardening_law.toml",
             edit(b3, "hardening = \"linear\"", "hardening = \"kinematic\""),
             "materials.steel.plasticity.hardening",
-            &["\"kinematic\"", "\"power\", \"linear\", \"perfect\""],
+            &["`kinematic`", "allowed values: `power`, `linear`, `perfect`"],
         ),
         case(
             "integrator.toml",
             edit(b3, "integrator = \"dp-matrix\"", "integrator = \"euler\""),
             "materials.steel.plasticity.integrator",
-            &["\"euler\"", "\"radial-return\", \"dp-matrix\""],
+            &["`euler`", "allowed values: `radial-return`, `radial_return`, `dp-matrix`, `dp_matrix`"],
         ),
         case(
             "power_needs_n.toml",
@@ -703,7 +703,7 @@ fn cases() -> Vec<Case> {
             "shape_type.toml",
             edit(b3, "type = \"box\"          # block.type", "type = \"cone\""),
             "bodies[0].shape.type",
-            &["\"cone\"", "\"box\", \"cylinder\", \"tube\", \"sphere\""],
+            &["`cone`", "allowed values: `box`, `cylinder`, `tube`, `sphere`"],
         ),
         case("box_min_max.toml", edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, -0.005]"), "bodies[0].shape.max", &["max[2]", "min < max"]),
         case(
@@ -713,16 +713,16 @@ fn cases() -> Vec<Case> {
             &["along x", "10.5 spacings", "whole number of spacings"],
         ),
         case("box_2_components_3d.toml", edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01]"), "bodies[0].shape.max", &["2 components", "3D", "3 components"]),
-        case("box_missing_max.toml", edit(b3, "max = [0.01, 0.01, 0.005]", ""), "bodies[0].shape.max", &["required key is missing", "type = \"box\" needs min, max"]),
+        case("box_missing_max.toml", edit(b3, "max = [0.01, 0.01, 0.005]", ""), "bodies[0].shape.max", &["required key is missing", "type = \"box\""]),
         case(
             "box_with_radius.toml",
             edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, 0.005]\nradius = 0.01"),
             "bodies[0].shape.radius",
-            &["not used by type = \"box\"", "allowed keys: type, min, max"],
+            &["unknown key `radius`", "type = \"box\"", "allowed keys: `type`, `min`, `max`"],
         ),
         case("sphere_radius.toml", edit(b3, "radius = 0.004", "radius = 0.0"), "bodies[3].shape.radius", &["got 0", "> 0"]),
         case("tube_inner_outer.toml", edit(b3, "inner_radius = 0.003", "inner_radius = 0.006"), "bodies[2].shape.outer_radius", &["inner < outer", "0.006"]),
-        case("tube_axis.toml", edit(b3, "axis = \"y\"", "axis = \"w\""), "bodies[2].shape.axis", &["\"w\"", "\"x\", \"y\", \"z\""]),
+        case("tube_axis.toml", edit(b3, "axis = \"y\"", "axis = \"w\""), "bodies[2].shape.axis", &["`w`", "allowed values: `x`, `y`, `z`"]),
         case("tube_length.toml", edit(b3, "length = 0.01", "length = 0.0105"), "bodies[2].shape.length", &["whole number of spacings"]),
         case(
             "tube_empty.toml",
@@ -742,7 +742,7 @@ fn cases() -> Vec<Case> {
             "bodies[1].initial_velocity",
             &["not both"],
         ),
-        case("initial_velocity_type.toml", edit(b2, "type = \"cantilever_mode\"    # iv.type", "type = \"mode1\""), "bodies[0].initial_velocity.type", &["\"mode1\"", "\"cantilever_mode\""]),
+        case("initial_velocity_type.toml", edit(b2, "type = \"cantilever_mode\"    # iv.type", "type = \"mode1\""), "bodies[0].initial_velocity.type", &["`mode1`", "allowed values: `cantilever_mode`"]),
         case("initial_velocity_length.toml", edit(b2, "length = 0.16", "length = -0.16"), "bodies[0].initial_velocity.length", &["got -0.16", "> 0"]),
         case("velocity_z_2d.toml", edit(b2, "velocity = [0.0, -1.0]      # disc.velocity", "velocity = [0.0, -1.0, 3.0]"), "bodies[1].velocity", &["z component", "2D", "must be 0"]),
         case("vector_4_2d.toml", edit(b2, "max = [0.2, 0.02, 0.0]", "max = [0.2, 0.02, 0.0, 1.0]"), "bodies[0].shape.max", &["4 components", "2D", "2 components"]),
@@ -784,13 +784,13 @@ fn cases() -> Vec<Case> {
             "boundary_type.toml",
             edit(b3, "type = \"velocity\"     # bc1.type", "type = \"pressure\""),
             "boundaries[1].type",
-            &["\"pressure\"", "\"fixed\", \"velocity\", \"traction\""],
+            &["`pressure`", "allowed values: `fixed`, `velocity`, `traction`"],
         ),
         case(
             "ramp_shape.toml",
             edit(b3, "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp", "ramp = { shape = \"cubic\", duration = 1.0e-5 }"),
             "boundaries[1].ramp.shape",
-            &["\"cubic\"", "\"none\", \"linear\", \"smooth\""],
+            &["`cubic`", "allowed values: `none`, `linear`, `smooth`"],
         ),
         case(
             "ramp_duration.toml",
@@ -875,7 +875,7 @@ fn cases() -> Vec<Case> {
             &["boundaries[0] prescribes already"],
         ),
         // Symmetry.
-        case("symmetry_axis.toml", edit(b3, "axis = \"x\"            # sym0.axis", "axis = \"r\""), "symmetry[0].axis", &["\"r\"", "\"x\", \"y\", \"z\""]),
+        case("symmetry_axis.toml", edit(b3, "axis = \"x\"            # sym0.axis", "axis = \"r\""), "symmetry[0].axis", &["`r`", "allowed values: `x`, `y`, `z`"]),
         case("symmetry_z_2d.toml", edit(b2, "axis = \"y\"                  # sym0.axis", "axis = \"z\""), "symmetry[0].axis", &["\"z\"", "must be one of \"x\", \"y\""]),
         case("symmetry_cuts.toml", edit(b3, "position = 0.0        # sym0.position", "position = 0.005"), "symmetry[0].position", &["cuts the model", "\"block\""]),
         case("symmetry_far.toml", edit(b3, "position = 0.0        # sym0.position", "position = -0.5"), "symmetry[0].position", &["no effect", "kernel support"]),
@@ -1003,7 +1003,7 @@ fn bad_fixture_files_name_their_path() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes_bad");
     let expect: [(&str, &str, &[&str]); 3] = [
         ("poisson_half.toml", "materials.steel.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
-        ("reorder_value.toml", "sph.reorder", &["got \"sometimes\"", "must be one of \"auto\", \"off\", \"always\""]),
+        ("reorder_value.toml", "sph.reorder", &["unknown value `sometimes`", "allowed values: `auto`, `off`, `always`"]),
         ("unknown_key.toml", "bodies[1].shape.raduis", &["unknown key `raduis`", "`radius`", "line 24"]),
     ];
     for (name, field, parts) in expect {

@@ -1,19 +1,23 @@
-//! Scenes: the TOML schema (`schema`), its validation into the typed [`Scene`] below with errors
-//! that name the file, the field and the allowed range (`validate`), and the lattice fill of
-//! shapes and selection of regions (`geometry`). See `scenes/README.md` for the file format.
+//! Scenes: the TOML schema (`schema`), its reading from text with the field path of a refusal
+//! (`read`), its validation into the typed [`Scene`] below with errors that name the file, the
+//! field and the allowed range (`validate`), and the lattice fill of shapes and selection of
+//! regions (`geometry`). See `scenes/README.md` for the file format.
 
 pub mod geometry;
+pub mod read;
 pub mod schema;
 pub mod validate;
 
 use crate::kernel::KernelKind;
 use crate::material::Material;
+use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 pub use validate::{load, parse};
 
-/// 2D kinematic assumption (ignored in 3D).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// 2D kinematic assumption (ignored in 3D); `plane = "strain"` or `"stress"` in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum PlaneMode {
     Strain,
     Stress,
@@ -165,7 +169,9 @@ pub struct ArtificialStress {
     pub exponent: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// `contact.model = "penalty"`, `"sph"` or `"none"` in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ContactModel {
     /// Penalty force between particles of different bodies closer than their spacing; only pushes.
     Penalty,
@@ -195,7 +201,8 @@ pub struct SphSettings {
 /// When the solver re-sorts the particles into spatial order at a neighbour rebuild
 /// (`sph.reorder`). A re-sort changes only the order of the floating-point sums, so results
 /// agree to round-off whatever the choice; the outputs name particles by their id.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Reorder {
     /// When the neighbours have drifted far apart in memory (`Simulation`'s locality trigger):
     /// never in a small-deformation run, whose set-up order is already spatial.
@@ -207,8 +214,10 @@ pub enum Reorder {
     Always,
 }
 
-/// Which configuration the SPH sums are taken in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+/// Which configuration the SPH sums are taken in (`sph.formulation = "updated_lagrangian"` or
+/// `"total_lagrangian"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Formulation {
     /// The paper's: kernels and neighbours in the current configuration (`forces`, `kinematics`).
     #[default]
