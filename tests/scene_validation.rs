@@ -449,7 +449,14 @@ fn defaults_and_lenient_forms() {
     );
     let text = edit(&text, "[[boundaries]]\ntype = \"fixed\"", "[[bodies]]\nname = \"ball2\"\nmaterial = \"steel\"\nspacing = 1.0e-3\nrigid = true\nshape = { type = \"sphere\", centre = [0.101, 0.005, 0.005], radius = 0.004 }\n\n[[boundaries]]\ntype = \"fixed\"");
     parse(&text, "rigid_overlap.toml").unwrap_or_else(|e| panic!("{e}"));
+    // A shape's `type` may come after its other keys.
+    let text = edit(BASE_3D, BALL_SHAPE, "shape = { centre = [0.1, 0.005, 0.005], radius = 0.004, type = \"sphere\" }");
+    let s = parse(&text, "type_last.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s, parse(BASE_3D, "type_last.toml").unwrap());
 }
+
+/// The ball's shape table in [`BASE_3D`] (for edits that rewrite it whole).
+const BALL_SHAPE: &str = "[bodies.shape]\ntype = \"sphere\"\ncentre = [0.1, 0.005, 0.005]    # ball.centre\nradius = 0.004\n";
 
 #[test]
 fn unreadable_file_is_an_io_error_naming_the_path() {
@@ -747,7 +754,28 @@ fn cases() -> Vec<Case> {
         case("velocity_z_2d.toml", edit(b2, "velocity = [0.0, -1.0]      # disc.velocity", "velocity = [0.0, -1.0, 3.0]"), "bodies[1].velocity", &["z component", "2D", "must be 0"]),
         case("vector_4_2d.toml", edit(b2, "max = [0.2, 0.02, 0.0]", "max = [0.2, 0.02, 0.0, 1.0]"), "bodies[0].shape.max", &["4 components", "2D", "2 components"]),
         case("cylinder_axis_2d.toml", edit(b2, "radius = 0.01               # disc.radius", "radius = 0.01\naxis = \"z\""), "bodies[1].shape.axis", &["not used", "2D", "disc", "allowed keys: type, centre, radius"]),
+        // Shape tables whatever the key order, and a shape that is not a table.
+        case(
+            "shape_type_last.toml",
+            edit(b3, BALL_SHAPE, "shape = { centre = [0.1, \"a\", 0.005], radius = 0.004, type = \"sphere\" }\n"),
+            "bodies[3].shape.centre[1]",
+            &["invalid type", "expected a number", "type = \"sphere\"", "in the table at line 83"],
+        ),
+        case("shape_no_type.toml", edit(b3, "type = \"sphere\"\n", ""), "bodies[3].shape.type", &["required key is missing"]),
+        case("shape_not_table.toml", edit(b3, BALL_SHAPE, "shape = 5\n"), "bodies[3].shape", &["invalid type", "expected a table"]),
         // Overlaps.
+        case(
+            "overlap_2d.toml",
+            edit(b2, "centre = [0.1, 0.05]", "centre = [0.1, 0.02]"),
+            "bodies[1].shape",
+            &["\"disc\" overlaps body \"plate\"", "half the smaller spacing"],
+        ),
+        case(
+            "overlap_buried_2d.toml",
+            edit(b2, "centre = [0.3, 0.05]", "centre = [0.1009, 0.0109]"),
+            "bodies[2].shape",
+            &["\"ring\" overlaps body \"plate\"", "inside the coarser one's cell"],
+        ),
         case(
             "overlap_deformable.toml",
             edit(b3, "centre = [0.05, 0.005, 0.005]   # pipe.centre", "centre = [0.008, 0.005, 0.005]"),
