@@ -125,7 +125,10 @@ fn toml_words(message: &str) -> String {
         .replace("invalid type: sequence", "invalid type: array")
         .replace("invalid type: map", "invalid type: table")
         .replace("floating point", "number")
-        .replace("wanted string or table", "invalid type, expected a string");
+        // A model name given as a number or array (toml's own words, from the file and from a
+        // shape's table).
+        .replace("wanted string or table", "invalid type, expected a string")
+        .replace("invalid type: unit variant, expected string only", "invalid type, expected a string");
     // "expected struct RunFile" → "expected a table"
     while let Some(i) = m.find("expected struct ") {
         let rest = &m[i + "expected struct ".len()..];
