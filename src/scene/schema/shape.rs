@@ -55,6 +55,17 @@ pub enum ShapeFile {
     Sphere(SphereFile),
 }
 
+impl ShapeFile {
+    pub fn kind(&self) -> ShapeKind {
+        match self {
+            ShapeFile::Box(_) => ShapeKind::Box,
+            ShapeFile::Cylinder(_) => ShapeKind::Cylinder,
+            ShapeFile::Tube(_) => ShapeKind::Tube,
+            ShapeFile::Sphere(_) => ShapeKind::Sphere,
+        }
+    }
+}
+
 /// `type = "box"`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -106,12 +106,7 @@ impl Checker<'_> {
         let is3 = self.dim == 3;
         let f = |k: &str| format!("{at}.{k}");
         // Keys the type takes in this dimension (a 2D cylinder or tube lies in the x-y plane).
-        let (kind, axis, length) = match &file {
-            ShapeFile::Box(_) => ("box", None, None),
-            ShapeFile::Cylinder(c) => ("cylinder", Some(c.axis), Some(c.length)),
-            ShapeFile::Tube(t) => ("tube", Some(t.axis), Some(t.length)),
-            ShapeFile::Sphere(_) => ("sphere", None, None),
-        };
+        let kind = file.kind().name();
         let allowed: &[&str] = match (kind, is3) {
             ("box", _) => &["type", "min", "max"],
             ("cylinder", true) => &["type", "centre", "axis", "radius", "length"],
@@ -121,8 +116,13 @@ impl Checker<'_> {
             _ => &["type", "centre", "radius"],
         };
         let why = format!("type = \"{kind}\" needs {}", allowed[1..].join(", "));
+        let (axis, length) = match &file {
+            ShapeFile::Cylinder(c) => (c.axis, c.length),
+            ShapeFile::Tube(t) => (t.axis, t.length),
+            ShapeFile::Box(_) | ShapeFile::Sphere(_) => (None, None),
+        };
         if !is3 {
-            let given = [("axis", axis.flatten().is_some()), ("length", length.flatten().is_some())];
+            let given = [("axis", axis.is_some()), ("length", length.is_some())];
             if let Some((k, _)) = given.into_iter().find(|(_, g)| *g) {
                 return Err(self.err(
                     f(k),
