@@ -355,7 +355,14 @@ fn defaults_and_lenient_forms() {
     let text = edit(BASE_3D, "rigid = true", "rigid = true\nvelocity = [1.0, 0.0, 0.0]");
     let text = edit(&text, "[[boundaries]]\ntype = \"fixed\"", "[[bodies]]\nname = \"ball2\"\nmaterial = \"steel\"\nspacing = 1.0e-3\nrigid = true\nshape = { type = \"sphere\", centre = [0.101, 0.005, 0.005], radius = 0.004 }\n\n[[boundaries]]\ntype = \"fixed\"");
     parse(&text, "rigid_overlap.toml").unwrap_or_else(|e| panic!("{e}"));
+    // A shape's `type` may come after its other keys.
+    let text = edit(BASE_3D, BALL_SHAPE, "shape = { centre = [0.1, 0.005, 0.005], radius = 0.004, type = \"sphere\" }");
+    let s = parse(&text, "type_last.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s, parse(BASE_3D, "type_last.toml").unwrap());
 }
+
+/// The ball's shape table in [`BASE_3D`] (for edits that rewrite it whole).
+const BALL_SHAPE: &str = "[bodies.shape]\ntype = \"sphere\"\ncentre = [0.1, 0.005, 0.005]    # ball.centre\nradius = 0.004\n";
 
 #[test]
 fn unreadable_file_is_an_io_error_naming_the_path() {
@@ -443,7 +450,7 @@ fn cases() -> Vec<Case> {
             "unknown_shape_key.toml",
             edit(b3, "radius = 0.004", "radius = 0.004\ndiameter = 0.008"),
             "bodies[3].shape.diameter",
-            &["unknown key", "`radius`", "`inner_radius`"],
+            &["unknown key `diameter`", "type = \"sphere\"", "allowed keys: `type`, `centre`, `radius`"],
         ),
         case("dimension_type.toml", edit(b3, "dimension = 3", "dimension = \"3\""), "dimension", &["invalid type", "integer"]),
         case(
@@ -467,7 +474,7 @@ fn cases() -> Vec<Case> {
             "plane_name.toml",
             edit(b2, "plane = \"stress\"      # plane", "plane = \"stres\""),
             "plane",
-            &["\"stres\"", "\"strain\", \"stress\""],
+            &["`stres`", "allowed values: `strain` or `stress`"],
         ),
         // Run control.
         case("end_time.toml", edit(b3, "end_time = 1.0e-4", "end_time = 0.0"), "run.end_time", &["got 0", "> 0"]),
@@ -495,13 +502,13 @@ fn cases() -> Vec<Case> {
             "kernel.toml",
             edit(b3, "kernel = \"cubic_spline\"", "kernel = \"gaussian\""),
             "sph.kernel",
-            &["\"gaussian\"", "\"cubic_spline\", \"wendland_c2\""],
+            &["`gaussian`", "allowed values: `cubic_spline` or `wendland_c2`"],
         ),
         case(
             "formulation.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nformulation = \"eulerian\""),
             "sph.formulation",
-            &["\"eulerian\"", "\"updated_lagrangian\", \"total_lagrangian\""],
+            &["`eulerian`", "allowed values: `updated_lagrangian` or `total_lagrangian`"],
         ),
         case(
             "hourglass_without_tl.toml",
@@ -541,7 +548,7 @@ fn cases() -> Vec<Case> {
             "reorder_value.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nreorder = \"sometimes\""),
             "sph.reorder",
-            &["got \"sometimes\"", "\"auto\", \"off\", \"always\""],
+            &["unknown value `sometimes`", "allowed values: `auto`, `off`, `always`"],
         ),
         case(
             "tl_reorder_always.toml",
@@ -564,7 +571,7 @@ fn cases() -> Vec<Case> {
             "contact_model.toml",
             edit(b3, "model = \"penalty\"", "model = \"glue\""),
             "contact.model",
-            &["\"glue\"", "\"penalty\", \"sph\", \"none\""],
+            &["`glue`", "allowed values: `penalty`, `sph`, `none`"],
         ),
         case("contact_stiffness.toml", edit(b3, "stiffness = 1.0", "stiffness = 0.0"), "contact.stiffness", &["got 0", "> 0"]),
         // Materials.
@@ -615,13 +622,13 @@ fn cases() -> Vec<Case> {
             "hardening_law.toml",
             edit(b3, "hardening = \"linear\"", "hardening = \"kinematic\""),
             "materials.steel.plasticity.hardening",
-            &["\"kinematic\"", "\"power\", \"linear\", \"perfect\""],
+            &["`kinematic`", "allowed values: `power`, `linear`, `perfect`"],
         ),
         case(
             "integrator.toml",
             edit(b3, "integrator = \"dp-matrix\"", "integrator = \"euler\""),
             "materials.steel.plasticity.integrator",
-            &["\"euler\"", "\"radial-return\", \"dp-matrix\""],
+            &["`euler`", "allowed values: `radial-return`, `radial_return`, `dp-matrix`, `dp_matrix`"],
         ),
         case(
             "power_needs_n.toml",
@@ -677,7 +684,7 @@ fn cases() -> Vec<Case> {
             "shape_type.toml",
             edit(b3, "type = \"box\"          # block.type", "type = \"cone\""),
             "bodies[0].shape.type",
-            &["\"cone\"", "\"box\", \"cylinder\", \"tube\", \"sphere\""],
+            &["`cone`", "allowed values: `box`, `cylinder`, `tube`, `sphere`"],
         ),
         case(
             "box_min_max.toml",
@@ -701,13 +708,13 @@ fn cases() -> Vec<Case> {
             "box_missing_max.toml",
             edit(b3, "max = [0.01, 0.01, 0.005]", ""),
             "bodies[0].shape.max",
-            &["required key is missing", "type = \"box\" needs min, max"],
+            &["required key is missing", "type = \"box\""],
         ),
         case(
             "box_with_radius.toml",
             edit(b3, "max = [0.01, 0.01, 0.005]", "max = [0.01, 0.01, 0.005]\nradius = 0.01"),
             "bodies[0].shape.radius",
-            &["not used by type = \"box\"", "allowed keys: type, min, max"],
+            &["unknown key `radius`", "type = \"box\"", "allowed keys: `type`, `min`, `max`"],
         ),
         case("sphere_radius.toml", edit(b3, "radius = 0.004", "radius = 0.0"), "bodies[3].shape.radius", &["got 0", "> 0"]),
         case(
@@ -716,7 +723,7 @@ fn cases() -> Vec<Case> {
             "bodies[2].shape.outer_radius",
             &["inner < outer", "0.006"],
         ),
-        case("tube_axis.toml", edit(b3, "axis = \"y\"", "axis = \"w\""), "bodies[2].shape.axis", &["\"w\"", "\"x\", \"y\", \"z\""]),
+        case("tube_axis.toml", edit(b3, "axis = \"y\"", "axis = \"w\""), "bodies[2].shape.axis", &["`w`", "allowed values: `x`, `y`, `z`"]),
         case("tube_length.toml", edit(b3, "length = 0.01", "length = 0.0105"), "bodies[2].shape.length", &["whole number of spacings"]),
         case(
             "tube_empty.toml",
@@ -744,7 +751,7 @@ fn cases() -> Vec<Case> {
             "initial_velocity_type.toml",
             edit(b2, "type = \"cantilever_mode\"    # iv.type", "type = \"mode1\""),
             "bodies[0].initial_velocity.type",
-            &["\"mode1\"", "\"cantilever_mode\""],
+            &["`mode1`", "allowed values: `cantilever_mode`"],
         ),
         case(
             "initial_velocity_length.toml",
@@ -770,7 +777,28 @@ fn cases() -> Vec<Case> {
             "bodies[1].shape.axis",
             &["not used", "2D", "disc", "allowed keys: type, centre, radius"],
         ),
+        // Shape tables whatever the key order, and a shape that is not a table.
+        case(
+            "shape_type_last.toml",
+            edit(b3, BALL_SHAPE, "shape = { centre = [0.1, \"a\", 0.005], radius = 0.004, type = \"sphere\" }\n"),
+            "bodies[3].shape.centre[1]",
+            &["invalid type", "expected a number", "type = \"sphere\"", "in the table at line 83"],
+        ),
+        case("shape_no_type.toml", edit(b3, "type = \"sphere\"\n", ""), "bodies[3].shape.type", &["required key is missing"]),
+        case("shape_not_table.toml", edit(b3, BALL_SHAPE, "shape = 5\n"), "bodies[3].shape", &["invalid type", "expected a table"]),
         // Overlaps.
+        case(
+            "overlap_2d.toml",
+            edit(b2, "centre = [0.1, 0.05]", "centre = [0.1, 0.02]"),
+            "bodies[1].shape",
+            &["\"disc\" overlaps body \"plate\"", "half the smaller spacing"],
+        ),
+        case(
+            "overlap_buried_2d.toml",
+            edit(b2, "centre = [0.3, 0.05]", "centre = [0.1009, 0.0109]"),
+            "bodies[2].shape",
+            &["\"ring\" overlaps body \"plate\"", "inside the coarser one's cell"],
+        ),
         case(
             "overlap_deformable.toml",
             edit(b3, "centre = [0.05, 0.005, 0.005]   # pipe.centre", "centre = [0.008, 0.005, 0.005]"),
@@ -803,13 +831,13 @@ fn cases() -> Vec<Case> {
             "boundary_type.toml",
             edit(b3, "type = \"velocity\"     # bc1.type", "type = \"pressure\""),
             "boundaries[1].type",
-            &["\"pressure\"", "\"fixed\", \"velocity\", \"traction\""],
+            &["`pressure`", "allowed values: `fixed`, `velocity`, `traction`"],
         ),
         case(
             "ramp_shape.toml",
             edit(b3, "ramp = { shape = \"smooth\", duration = 1.0e-5 }   # bc1.ramp", "ramp = { shape = \"cubic\", duration = 1.0e-5 }"),
             "boundaries[1].ramp.shape",
-            &["\"cubic\"", "\"none\", \"linear\", \"smooth\""],
+            &["`cubic`", "allowed values: `none`, `linear`, `smooth`"],
         ),
         case(
             "ramp_duration.toml",
@@ -906,7 +934,7 @@ fn cases() -> Vec<Case> {
             "symmetry_axis.toml",
             edit(b3, "axis = \"x\"            # sym0.axis", "axis = \"r\""),
             "symmetry[0].axis",
-            &["\"r\"", "\"x\", \"y\", \"z\""],
+            &["`r`", "allowed values: `x`, `y`, `z`"],
         ),
         case(
             "symmetry_z_2d.toml",
@@ -1039,7 +1067,7 @@ fn bad_fixture_files_name_their_path() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes_bad");
     let expect: [(&str, &str, &[&str]); 3] = [
         ("poisson_half.toml", "materials.steel.poisson_ratio", &["got 0.5", "(-1, 0.5)"]),
-        ("reorder_value.toml", "sph.reorder", &["got \"sometimes\"", "must be one of \"auto\", \"off\", \"always\""]),
+        ("reorder_value.toml", "sph.reorder", &["unknown value `sometimes`", "allowed values: `auto`, `off`, `always`"]),
         ("unknown_key.toml", "bodies[1].shape.raduis", &["unknown key `raduis`", "`radius`", "line 24"]),
     ];
     for (name, field, parts) in expect {
