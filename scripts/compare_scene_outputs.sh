@@ -29,11 +29,14 @@
 # Caps (for the whole check to take minutes, not a quarter of an hour): $SCENE_CAPS is a
 # space-separated list of NAME=END_TIME; a capped scene runs from a copy of its file with
 # `run.end_time` set to END_TIME. Default:
-#   oscillating_plate_updated_lagrangian=0.1   (0.6 s of plate motion: 110 s at 2 threads; 0.1 s
-#                                               keeps the first half period, ~18 s)
-# Every other scene runs whole (measured at 2 threads on the 2-core machine, 15 Dec: punch_centred
-# 17 s, punch_offset 16 s, the rest under 8 s, bench_3d 1.5 s, bench_paper_size 0.3 s; about
-# 3.5 min per binary for 1 and 2 threads). SCENE_CAPS="" runs everything whole.
+#   oscillating_plate_updated_lagrangian=0.3   (the scene's 0.6 s of plate motion take ~110 s at
+#                                               2 threads; 0.3 s, past the first period 0.254 s,
+#                                               take 24 s at 2 threads, ~40 s at 1)
+# Every other scene runs whole: the two bench scenes are short (bench_3d 2.7 s / 1.5 s at 1 / 2
+# threads, bench_paper_size 0.4 s / 0.3 s), and the longest are punch_offset and punch_centred
+# (9 s / 6 s) and the plates and cubes (4–11 s). Measured on the 2-core machine, 15 Dec: about
+# 3 min per binary for 1 and 2 threads, 6 min for a two-binary check. SCENE_CAPS="" runs
+# everything whole (about 7 min per binary).
 # The copies actually run (capped or not) are kept beside the outputs (DIR/<scene>/scene.toml),
 # and `against` runs exactly those, so a baseline stays comparable when scenes/ changes.
 #
@@ -44,7 +47,7 @@ set -uo pipefail
 script_dir="$(cd "$(dirname "$0")" && pwd)"
 repo_dir="$(cd "$script_dir/.." && pwd)"
 THREADS="${THREADS:-1 2}"
-SCENE_CAPS="${SCENE_CAPS-oscillating_plate_updated_lagrangian=0.1}"
+SCENE_CAPS="${SCENE_CAPS-oscillating_plate_updated_lagrangian=0.3}"
 NICE="${NICE:-nice -n 5}"
 
 usage() {
