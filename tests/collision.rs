@@ -37,7 +37,7 @@ fn collide<const D: usize>(contact: ContactModel) -> (f64, f64, f64) {
     // Long enough for approach (gap 2 mm... at 40 m/s closing: 25 µs), contact and separation.
     while sim.time < 60e-6 {
         sim.step(f64::INFINITY).unwrap();
-        if sim.steps % 20 == 0 {
+        if sim.steps.is_multiple_of(20) {
             let r = sim.energy_report();
             worst_balance = worst_balance.max(r.balance_error.abs());
             peak_contact = peak_contact.max(r.contact_energy + r.strain_energy);

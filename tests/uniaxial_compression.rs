@@ -107,7 +107,7 @@ fn load_scene(law: &str, integrator: PlasticIntegrator) -> Scene {
     assert!((scene.run.end_time - (0.05 * H / 0.8 + 0.5 * ramp)).abs() < 1e-12, "{file}: end time for 5 % strain");
     let grip = &scene.boundaries[1];
     let (lo, hi) = (grip.region.min[2], grip.region.max[2]);
-    assert!(lo > GRIP_Z - 0.001 && lo <= GRIP_Z && hi >= GRIP_Z && hi < GRIP_Z + 0.001, "{file}: boundaries[1] must select the grip layer only");
+    assert!(lo > GRIP_Z - 0.001 && lo <= GRIP_Z && (GRIP_Z..GRIP_Z + 0.001).contains(&hi), "{file}: boundaries[1] must select the grip layer only");
     if let BoundaryKind::Velocity { velocity, .. } = grip.kind {
         assert!((velocity[2] - (-0.8 * GRIP_Z / H)).abs() < 1e-12, "{file}: grip velocity");
     }
@@ -204,7 +204,7 @@ fn load(scene: &Scene, every: u64) -> Loading {
     let mut samples = vec![probe.sample(&mut sim)];
     while sim.time < end * (1.0 - 1e-12) {
         sim.step(end - sim.time).unwrap();
-        if sim.steps % every == 0 || sim.time >= end * (1.0 - 1e-12) {
+        if sim.steps.is_multiple_of(every) || sim.time >= end * (1.0 - 1e-12) {
             samples.push(probe.sample(&mut sim));
         }
     }
@@ -385,7 +385,7 @@ fn power_law_unloading_is_elastic_with_the_closed_form_residual_strain() {
     // far more than the Verlet skin since this simulation's construction).
     while unload.last().unwrap().stress > -0.05 * start_stress && sim.time < 2e-4 {
         sim.step(f64::INFINITY).unwrap();
-        if sim.steps % 5 == 0 {
+        if sim.steps.is_multiple_of(5) {
             unload.push(run.probe.sample(&mut sim));
         }
     }
