@@ -13,12 +13,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// How to run a scene.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Output folder (created; files in it are overwritten).
     pub out_dir: PathBuf,
     /// No progress bar.
     pub quiet: bool,
+    /// The pair loops (default: the fastest this CPU has; results agree to round-off).
+    pub backend: crate::simd::Backend,
 }
 
 /// What a finished (or stopped) run reports.
@@ -92,7 +94,10 @@ struct Histories {
 
 fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
     let wall = Instant::now();
-    let mut sim = Simulation::<D>::new(scene)?;
+    let mut sim = Simulation::<D>::with_options(
+        scene,
+        crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
+    )?;
     let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
     let reactions_path = out.path().join("reactions.csv");
     let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;

@@ -109,3 +109,38 @@ fn unstable_time_step_is_refused_then_diagnosed() {
     assert!(summary.contains("\"status\": \"unstable"), "{summary}");
     assert!(out.join("snapshot_00000.vtu").exists(), "the first snapshot was not kept");
 }
+
+/// `--backend plain` runs the reference loops and agrees with the default backend to round-off
+/// (the energy histories: same rows, every value within 1e-9 of its column's scale); an unknown
+/// backend is refused by the argument parser with the allowed values and writes nothing.
+#[test]
+fn backend_flag_selects_the_pair_loops() {
+    let mut energy = Vec::new();
+    for backend in ["plain", "auto"] {
+        let out = temp_dir(&format!("backend-{backend}"));
+        let o = bin()
+            .args(["run", scene_path("two_blocks_2d.toml").to_str().unwrap(), "--quiet", "--backend", backend, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{backend}: {}", String::from_utf8_lossy(&o.stderr));
+        energy.push(std::fs::read_to_string(out.join("energy.csv")).unwrap());
+    }
+    let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect() };
+    let (plain, auto) = (rows(&energy[0]), rows(&energy[1]));
+    assert_eq!(plain.len(), auto.len());
+    // Columns 1..=6 are energies (J/m); the balance error (last) is a ratio near round-off.
+    for c in 1..plain[0].len() - 1 {
+        let scale = plain.iter().fold(0.0f64, |m, r| m.max(r[c].abs())).max(1e-300);
+        for (p, a) in plain.iter().zip(&auto) {
+            assert!((p[c] - a[c]).abs() <= 1e-9 * scale, "column {c}: plain {} vs auto {}", p[c], a[c]);
+        }
+    }
+    let out = temp_dir("backend-bad");
+    let o =
+        bin().args(["run", scene_path("two_blocks_2d.toml").to_str().unwrap(), "--backend", "gpu", "--out"]).arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--backend") && err.contains("plain") && err.contains("avx512"), "{err}");
+    assert!(!out.exists());
+}

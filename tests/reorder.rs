@@ -261,7 +261,7 @@ fn a_probe_follows_its_particle_across_resorts() {
     let dir = std::env::temp_dir().join(format!("sphsolid-reorder-{}", std::process::id()));
     let go = |s: &Scene, name: &str| {
         let out = dir.join(name);
-        sphsolid::run::run(s, &sphsolid::run::RunOptions { out_dir: out.clone(), quiet: true }).unwrap();
+        sphsolid::run::run(s, &sphsolid::run::RunOptions { out_dir: out.clone(), quiet: true, ..Default::default() }).unwrap();
         out
     };
     let (a, b) = (go(&fast, "always"), go(&slow, "off"));

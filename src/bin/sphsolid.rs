@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use sphsolid::run::{run, RunOptions};
+use sphsolid::simd::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,15 +28,36 @@ enum Command {
         /// No progress bar or messages.
         #[arg(long)]
         quiet: bool,
+        /// Pair loops: auto (AVX-512 where the CPU has it, else plain), plain (the reference
+        /// loops), avx512 (refused on a CPU without it). Results agree to round-off.
+        #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+        backend: BackendArg,
     },
     /// Validate a scene file and print what it would simulate.
     Check { scene: PathBuf },
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum BackendArg {
+    Auto,
+    Plain,
+    Avx512,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Plain => Backend::Plain,
+            BackendArg::Avx512 => Backend::Avx512,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, out, threads, quiet } => {
+        Command::Run { scene, out, threads, quiet, backend } => {
             if let Some(n) = threads {
                 if n == 0 {
                     eprintln!("error: --threads must be at least 1");
@@ -51,7 +73,7 @@ fn main() -> ExitCode {
                 }
             };
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            match run(&scene, &RunOptions { out_dir, quiet }) {
+            match run(&scene, &RunOptions { out_dir, quiet, backend: backend.into() }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e @ sphsolid::Error::Unstable { .. }) => {
                     eprintln!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)");
