@@ -1,0 +1,108 @@
+//! Pass 2 in blocks of 8: the momentum sum and the Monaghan viscosity.
+
+use super::*;
+use crate::simd::{KernelConsts, ViscConsts};
+use std::arch::x86_64::*;
+
+/// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W), over `list` (the
+/// active prefix from pass 1, or a whole list). X is column-major D×D per particle
+/// (nalgebra's layout). Without `VISC` the second sum is zero. With `XREC` X (then w, c in
+/// 2D) comes from the records `xrec`, without it (large scenes, to save their memory) it is
+/// gathered from `factor`, `weight` and `sound`.
+///
+/// With `CACHED` the kernel factors come from `cache` (what pass 1 stored for these
+/// positions, one per entry of `list`) instead of being evaluated again: the same values,
+/// so the same sums, without the square root and the kernel per pair.
+///
+/// # Safety
+/// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
+/// holds the record x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c
+/// in 2D); `factor` holds D² values, `weight` and `sound` one per particle; with `CACHED`,
+/// `cache` holds `list.len()` kernel factors; indices·D² < 2³¹; D ≤ 3.
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
+    i: usize,
+    list: &[u32],
+    cache: *const f64,
+    rec: *const crate::simd::Record,
+    xrec: *const crate::simd::Record,
+    factor: *const f64,
+    weight: *const f64,
+    sound: *const f64,
+    k: &KernelConsts,
+    v: &ViscConsts,
+) -> ([f64; D], [f64; D]) {
+    let zero = _mm512_setzero_pd();
+    let own = &(*rec.add(i)).0;
+    let mut xi = [zero; D];
+    let mut vi = [zero; D];
+    for a in 0..D {
+        xi[a] = _mm512_set1_pd(own[a]);
+        vi[a] = _mm512_set1_pd(own[D + a]);
+    }
+    let rho_i = _mm512_set1_pd(own[2 * D + 1]);
+    let c_i = _mm512_set1_pd(*sound.add(i));
+    let mut acc = [zero; D];
+    let mut gsum = [zero; D];
+    let mut num = [zero; D];
+    let inv_h = _mm512_set1_pd(k.inv_h);
+    let mut c = 0;
+    while c < list.len() {
+        let j = block_indices(list, c, i);
+        let lanes = tail_mask(list.len(), c);
+        let cached_fk = if CACHED { _mm512_maskz_loadu_pd(lanes, cache.add(c)) } else { zero };
+        c += 8;
+        let f = load_rows(rec, &j);
+        let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
+        let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
+        let (dx, r2) = separation::<D>(&xi, &f);
+        // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
+        let idf = scaled(idx, D * D);
+        let x_entry = |t: usize| if XREC && t < 8 { g[t] } else { gather(idf, factor.add(t)) };
+        let wj = if XREC && D * D < 8 { g[D * D] } else { gather(idx, weight) };
+        let pi = if VISC {
+            let cj = if XREC && D * D + 1 < 8 { g[D * D + 1] } else { gather(idx, sound) };
+            let mut vx = zero;
+            for a in 0..D {
+                let vij = _mm512_sub_pd(vi[a], f[D + a]);
+                vx = _mm512_fmadd_pd(vij, dx[a], vx);
+            }
+            _mm512_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, 0xff, v), f[2 * D])
+        } else {
+            zero
+        };
+        let fk = if CACHED {
+            cached_fk
+        } else {
+            let inv_r = rsqrt(r2);
+            let r = _mm512_mul_pd(r2, inv_r);
+            _mm512_maskz_mov_pd(active(r2, k), K::factor(_mm512_mul_pd(r, inv_h), inv_r, k))
+        };
+        let gw = _mm512_mul_pd(fk, wj);
+        // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
+        for b in 0..D {
+            let gb = _mm512_mul_pd(dx[b], gw);
+            gsum[b] = _mm512_add_pd(gsum[b], gb);
+            for a in 0..D {
+                acc[a] = _mm512_fmadd_pd(x_entry(b * D + a), gb, acc[a]);
+            }
+        }
+        if VISC {
+            let fp = _mm512_mul_pd(fk, pi);
+            for a in 0..D {
+                num[a] = _mm512_fnmadd_pd(dx[a], fp, num[a]);
+            }
+        }
+    }
+    let mut vs = [zero; 16];
+    for a in 0..D {
+        vs[a] = acc[a];
+        vs[D + a] = gsum[a];
+        vs[2 * D + a] = num[a];
+    }
+    let s = reduce_all(&vs, 3 * D);
+    let ao = own_factor_applied::<D>(factor, i, &s[D..2 * D], &s[..D]);
+    let no: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
+    (ao, no)
+}

@@ -1,0 +1,253 @@
+//! Unit tests of the primitives against scalar arithmetic. Each test needs AVX-512: on a CPU
+//! without it, it says so on stderr (SKIPPED) and returns, and fails instead with
+//! `SPHSOLID_REQUIRE_AVX512=1`. The checks run inside `#[target_feature]` functions, as the
+//! solver's own loops do.
+
+use super::*;
+use crate::kernel::{Kernel, KernelKind};
+use crate::math::Vector;
+use crate::simd::{Backend, KernelConsts, Record};
+
+fn available(what: &str) -> bool {
+    if Backend::avx512_available() {
+        return true;
+    }
+    assert!(std::env::var("SPHSOLID_REQUIRE_AVX512").map_or(true, |v| v != "1"), "{what}: no AVX-512 on this CPU");
+    eprintln!("SKIPPED {what}: this CPU has no AVX-512; nothing was tested");
+    false
+}
+
+fn lanes(v: __m512d) -> [f64; 8] {
+    let mut out = [0.0; 8];
+    // SAFETY: an unaligned store of 8 f64 into a local array (AVX-512F checked by callers).
+    unsafe { _mm512_storeu_pd(out.as_mut_ptr(), v) };
+    out
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn transposed(rows: &[[f64; 8]; 8]) -> [[f64; 8]; 8] {
+    let r: [__m512d; 8] = std::array::from_fn(|l| _mm512_loadu_pd(rows[l].as_ptr()));
+    let t = transpose8(r);
+    std::array::from_fn(|q| lanes(t[q]))
+}
+
+#[test]
+fn transpose8_swaps_rows_and_columns() {
+    if !available("transpose8") {
+        return;
+    }
+    let rows: [[f64; 8]; 8] = std::array::from_fn(|l| std::array::from_fn(|q| (10 * l + q) as f64));
+    // SAFETY: AVX-512 checked above.
+    let cols = unsafe { transposed(&rows) };
+    for q in 0..8 {
+        for l in 0..8 {
+            assert_eq!(cols[q][l], rows[l][q], "field {q} of lane {l}");
+        }
+    }
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn reduced(v: &[[f64; 8]; 16], count: usize) -> ([f64; 8], [f64; 16]) {
+    let regs: [__m512d; 16] = std::array::from_fn(|k| _mm512_loadu_pd(v[k].as_ptr()));
+    let first: &[__m512d; 8] = &*(regs.as_ptr() as *const [__m512d; 8]);
+    (lanes(reduce8(first)), reduce_all(&regs, count))
+}
+
+/// Lane k of reduce8 is the sum of vector k's lanes, by a fixed tree: exact for integers,
+/// and the same bits whatever else is in the other vectors.
+#[test]
+fn reductions_sum_each_vector() {
+    if !available("reduce8") {
+        return;
+    }
+    let v: [[f64; 8]; 16] = std::array::from_fn(|k| std::array::from_fn(|l| (100 * k + l) as f64));
+    // SAFETY: AVX-512 checked above.
+    let (eight, all) = unsafe { reduced(&v, 16) };
+    for k in 0..16 {
+        let expect: f64 = v[k].iter().sum();
+        if k < 8 {
+            assert_eq!(eight[k], expect);
+        }
+        assert_eq!(all[k], expect);
+    }
+    // Only the first `count` sums are formed.
+    // SAFETY: as above.
+    let (_, part) = unsafe { reduced(&v, 8) };
+    assert!(part[8..].iter().all(|&s| s == 0.0));
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn reciprocals(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
+    let v = _mm512_loadu_pd(x.as_ptr());
+    (lanes(rsqrt(v)), lanes(recip(v)))
+}
+
+/// The estimate-and-Newton reciprocals are within a few ulp of the correctly rounded ones
+/// over 600 orders of magnitude.
+#[test]
+fn reciprocal_estimates_are_accurate_to_a_few_ulp() {
+    if !available("rsqrt/recip") {
+        return;
+    }
+    let mut worst = (0.0f64, 0.0f64);
+    for e in -300..300 {
+        let x: [f64; 8] = std::array::from_fn(|l| (1.0 + 0.123 * l as f64) * 10f64.powi(e));
+        // SAFETY: AVX-512 checked above.
+        let (rs, rc) = unsafe { reciprocals(&x) };
+        for l in 0..8 {
+            worst.0 = worst.0.max((rs[l] * x[l].sqrt() - 1.0).abs());
+            worst.1 = worst.1.max((rc[l] * x[l] - 1.0).abs());
+        }
+    }
+    assert!(worst.0 < 4.0 * f64::EPSILON && worst.1 < 4.0 * f64::EPSILON, "rsqrt {:e}, recip {:e}", worst.0, worst.1);
+}
+
+#[test]
+fn tail_masks_and_block_indices_cover_the_list() {
+    assert_eq!(tail_mask(8, 0), 0xff);
+    assert_eq!(tail_mask(20, 8), 0xff);
+    assert_eq!(tail_mask(20, 16), 0b1111);
+    assert_eq!(tail_mask(1, 0), 0b1);
+    let list: Vec<u32> = (100..111).collect();
+    // SAFETY: plain array code.
+    let (a, b) = unsafe { (block_indices(&list, 0, 7), block_indices(&list, 8, 7)) };
+    assert_eq!(a, [100, 101, 102, 103, 104, 105, 106, 107]);
+    assert_eq!(b, [108, 109, 110, 7, 7, 7, 7, 7], "the tail is padded with the particle itself");
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn pass1(
+    i: usize,
+    list: &mut [u32],
+    rec: &[Record],
+    cache: &mut [f64],
+    k: &KernelConsts,
+) -> ([[f64; 3]; 3], [[f64; 3]; 3], f64, usize) {
+    velocity_gradient_sums_packed::<3, Cubic>(i, list, rec.as_ptr(), cache.as_mut_ptr(), k)
+}
+
+/// A particle and a scatter of neighbours, some inside the support, some in the skin:
+/// pass 1 moves the inside ones to the front in their order, then the skin ones in theirs,
+/// returns their number, stores each one's kernel factor, and its sums equal the scalar
+/// sums over the same pairs (docs/theory.md (4.1), (4.2), (4.4)) to round-off. Lists longer
+/// than `MAX_PARTITION` keep their order and report every entry as active.
+#[test]
+fn pass1_partitions_the_list_and_sums_like_the_scalar_loop() {
+    if !available("velocity_gradient_sums_packed") {
+        return;
+    }
+    let h = 1.0;
+    let kernel = Kernel::<3>::new(KernelKind::CubicSpline, h);
+    let consts = KernelConsts::from(&kernel);
+    for n_neighbours in [5usize, 8, 13, 40, MAX_PARTITION + 3] {
+        // Deterministic pseudo-random positions in [−1.2, 1.2]³ (some beyond h = 1).
+        let mut state = 0x9e37_79b9_7f4a_7c15u64 ^ n_neighbours as u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = n_neighbours + 1;
+        let x: Vec<Vector<3>> =
+            (0..n).map(|j| if j == 0 { Vector::<3>::zeros() } else { Vector::<3>::from_fn(|_, _| 2.4 * next() - 1.2) }).collect();
+        let v: Vec<Vector<3>> = (0..n).map(|_| Vector::<3>::from_fn(|_, _| next() - 0.5)).collect();
+        let m: Vec<f64> = (0..n).map(|_| 1.0 + next()).collect();
+        let rho: Vec<f64> = (0..n).map(|_| 2.0 + next()).collect();
+        let rec: Vec<Record> = (0..n)
+            .map(|j| {
+                let mut r = Record::default();
+                for a in 0..3 {
+                    r.0[a] = x[j][a];
+                    r.0[3 + a] = v[j][a];
+                }
+                r.0[6] = m[j];
+                r.0[7] = m[j] / rho[j];
+                r
+            })
+            .collect();
+        let original: Vec<u32> = (1..n as u32).collect();
+        let mut list = original.clone();
+        let mut cache = vec![f64::NAN; list.len()];
+        // SAFETY: AVX-512 checked above; records for every index; cache sized to the list.
+        let (l, mm, drho, n_active) = unsafe { pass1(0, &mut list, &rec, &mut cache, &consts) };
+        let inside = |j: u32| {
+            let r = x[j as usize].norm();
+            r > 0.0 && r < h
+        };
+        let expect_active: Vec<u32> = original.iter().copied().filter(|&j| inside(j)).collect();
+        if n_neighbours <= MAX_PARTITION {
+            let expect: Vec<u32> = expect_active.iter().copied().chain(original.iter().copied().filter(|&j| !inside(j))).collect();
+            assert_eq!(list, expect, "{n_neighbours} neighbours: inside first, then the skin, each in order");
+            assert_eq!(n_active, expect_active.len());
+        } else {
+            assert_eq!(list, original, "a list above MAX_PARTITION keeps its order");
+            assert_eq!(n_active, list.len());
+        }
+        // Scalar sums over the same pairs.
+        let mut ls = [[0.0; 3]; 3];
+        let mut ms = [[0.0; 3]; 3];
+        let mut drs = 0.0;
+        for (k, &j) in list.iter().enumerate() {
+            let j = j as usize;
+            let x_ij = x[0] - x[j];
+            let r = x_ij.norm();
+            let g = kernel.gradient(&x_ij, r);
+            let vol = m[j] / rho[j];
+            let v_ji = v[j] - v[0];
+            if inside(j as u32) {
+                let factor = if r > 0.0 { g.norm() / r } else { 0.0 };
+                let stored = cache[k].abs();
+                assert!((stored - factor).abs() <= 1e-14 * factor.max(1.0), "kernel factor of pair {k}: {stored} vs {factor}");
+            }
+            for a in 0..3 {
+                for b in 0..3 {
+                    ls[a][b] += v_ji[a] * vol * g[b];
+                    ms[a][b] -= x_ij[a] * vol * g[b];
+                }
+            }
+            drs -= m[j] * v_ji.dot(&g);
+        }
+        let scale = ls.iter().flatten().chain(ms.iter().flatten()).fold(drs.abs(), |s, v| s.max(v.abs()));
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!((l[a][b] - ls[a][b]).abs() <= 1e-13 * scale, "L[{a}][{b}]: {} vs {}", l[a][b], ls[a][b]);
+                if b >= a {
+                    assert!((mm[a][b] - ms[a][b]).abs() <= 1e-13 * scale, "M[{a}][{b}]: {} vs {}", mm[a][b], ms[a][b]);
+                }
+            }
+        }
+        assert!((drho - drs).abs() <= 1e-13 * scale, "dρ/dt: {drho} vs {drs}");
+    }
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn selected(x: &Vector<3>, coords: &[&[f64]; 3], idx: &[u32], skip: u32, r2: f64) -> Vec<u32> {
+    let mut out = vec![0u32; idx.len()];
+    let k = select_within::<3>(x, coords, idx, skip, r2, &mut out);
+    out.truncate(k);
+    out
+}
+
+/// The candidate scan keeps exactly the candidates within the radius, the particle itself
+/// excluded, in their order — as the scalar test does.
+#[test]
+fn select_within_equals_the_scalar_test() {
+    if !available("select_within") {
+        return;
+    }
+    for n in [1usize, 7, 8, 9, 31] {
+        let xs: Vec<[f64; 3]> = (0..n).map(|t| [0.1 * t as f64 - 1.0, (t % 3) as f64 * 0.3, -(t as f64) * 0.05]).collect();
+        let coords: [Vec<f64>; 3] = std::array::from_fn(|a| xs.iter().map(|p| p[a]).collect());
+        let idx: Vec<u32> = (0..n as u32).map(|t| 1000 + 3 * t).collect();
+        let x = Vector::<3>::new(-0.5, 0.2, -0.3);
+        let r2 = 0.5;
+        let skip = idx[n / 2];
+        let refs: [&[f64]; 3] = std::array::from_fn(|a| &coords[a][..]);
+        // SAFETY: AVX-512 checked above; all slices have n entries.
+        let got = unsafe { selected(&x, &refs, &idx, skip, r2) };
+        let expect: Vec<u32> =
+            (0..n).filter(|&t| idx[t] != skip && (0..3).map(|a| (x[a] - xs[t][a]).powi(2)).sum::<f64>() < r2).map(|t| idx[t]).collect();
+        assert_eq!(got, expect, "{n} candidates");
+    }
+}
