@@ -32,11 +32,19 @@ pub enum Error {
 
     #[error("{0}")]
     Output(String),
+
+    /// `sphsolid render` refused its input: names the flag or file (`what`) and what is wrong or
+    /// allowed.
+    #[error("{what}: {message}")]
+    Render { what: String, message: String },
 }
 
 impl Error {
     pub fn scene(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Scene { file: file.into(), field: field.into(), message: message.into() }
+    }
+    pub fn render(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Render { what: what.into(), message: message.into() }
     }
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }

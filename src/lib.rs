@@ -22,6 +22,7 @@ pub mod monitor;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod render;
 pub mod run;
 pub mod scene;
 pub mod simd;

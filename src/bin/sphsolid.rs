@@ -35,6 +35,36 @@ enum Command {
     },
     /// Validate a scene file and print what it would simulate.
     Check { scene: PathBuf },
+    /// Render a run's snapshots as PNG pictures: shaded particles coloured by a field, with a
+    /// colour bar; written to <OUT_DIR>/render/snapshot_NNNNN_<field>.png.
+    Render {
+        /// The run's output folder (holds <name>.pvd and snapshot_NNNNN.vtu).
+        out_dir: PathBuf,
+        /// Render only the snapshot nearest this time (s) [default: every snapshot].
+        #[arg(long)]
+        time: Option<f64>,
+        /// iso, x, y or z (looking along that axis) [default: the slice axis with --slice, else
+        /// iso in 3D, z in 2D].
+        #[arg(long)]
+        view: Option<String>,
+        /// Field to colour by: eqps, von_mises, pressure, plastic, body, displacement (magnitude),
+        /// displacement_x, stress_xy, … (any point field of the snapshots).
+        #[arg(long, default_value = "eqps")]
+        color: String,
+        /// Only the particles in a cut: axis=position[,thickness] in metres, e.g. y=0.005
+        /// [thickness default: one particle spacing].
+        #[arg(long)]
+        slice: Option<String>,
+        /// Draw particles that have yielded black, as in the paper's figures.
+        #[arg(long)]
+        plastic_black: bool,
+        /// Picture size in pixels, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1200x900")]
+        size: String,
+        /// Folder for the pictures [default: <OUT_DIR>/render].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -103,5 +133,43 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Render { out_dir, time, view, color, slice, plastic_black, size, out } => {
+            match render_command(&out_dir, time, view.as_deref(), color, slice.as_deref(), plastic_black, &size, out) {
+                Ok(written) => {
+                    for r in &written {
+                        println!("{} (snapshot {}, t = {:e} s)", r.path.display(), r.index, r.time);
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
     }
+}
+
+/// Parses the render flags (each refusal names its flag) and renders.
+#[allow(clippy::too_many_arguments)]
+fn render_command(
+    run_dir: &std::path::Path,
+    time: Option<f64>,
+    view: Option<&str>,
+    color: String,
+    slice: Option<&str>,
+    plastic_black: bool,
+    size: &str,
+    out: Option<PathBuf>,
+) -> sphsolid::Result<Vec<sphsolid::render::Rendered>> {
+    let options = sphsolid::render::RenderOptions {
+        time,
+        view: view.map(str::parse).transpose()?,
+        color,
+        slice: slice.map(str::parse).transpose()?,
+        plastic_black,
+        size: size.parse()?,
+        out,
+    };
+    sphsolid::render::render(run_dir, &options)
 }
