@@ -42,10 +42,19 @@ pub fn format_number(v: f64) -> String {
     }
 }
 
+/// The colour bar's heading: `name [unit]`.
+pub fn heading(name: &str, unit: &Unit) -> String {
+    if unit.unit.is_empty() {
+        name.to_owned()
+    } else {
+        format!("{name} [{}]", unit.unit)
+    }
+}
+
 /// Draws a vertical colour bar in the box (x, y, width, height) with `name [unit]` above it,
 /// `hi` at the top and `lo` at the bottom (both in SI; shown divided by `unit.scale`).
 pub fn draw_bar(canvas: &mut Canvas, (x, y, w, h): (f64, f64, f64, f64), name: &str, unit: &Unit, lo: f64, hi: f64) {
-    let label = if unit.unit.is_empty() { name.to_owned() } else { format!("{name} [{}]", unit.unit) };
+    let label = heading(name, unit);
     // A long heading is moved left rather than cut off at the picture's edge.
     let lw = Canvas::text_width(&label, TextSize::Medium, true) as f64;
     canvas.text(x.min(canvas.width as f64 - 6.0 - lw).max(0.0), y, &label, TextSize::Medium, true, BLACK);

@@ -188,13 +188,14 @@ pub fn render(run_dir: &Path, opts: &RenderOptions) -> Result<Vec<Rendered>> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 1.0) };
     let all_points: Vec<[f64; 3]> = frames.iter().flat_map(|f| f.points.iter().copied()).collect();
-    let layout = Layout::new(opts.size);
+    let unit = field::unit_of(&opts.color);
+    let heading_width = Canvas::text_width(&colour::heading(&opts.color, &unit), TextSize::Medium, true) as f64;
+    let layout = Layout::new(opts.size, heading_width);
     let camera = Camera::fit(view, &all_points, RADIUS_OVER_SPACING * spacing, layout.plot);
     let radius = (RADIUS_OVER_SPACING * spacing * camera.scale).max(1.0);
 
     let out_dir = opts.out.clone().unwrap_or_else(|| run_dir.join("render"));
     std::fs::create_dir_all(&out_dir).map_err(|e| Error::io(&out_dir, e))?;
-    let unit = field::unit_of(&opts.color);
     let file_field: String = opts.color.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '-' }).collect();
     let mut written = Vec::with_capacity(frames.len());
     for f in &frames {
@@ -238,11 +239,12 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(size: Size) -> Layout {
+    /// `heading_width` (px): the colour bar's heading, which its column must hold.
+    fn new(size: Size, heading_width: f64) -> Layout {
         let (w, h) = (size.width as f64, size.height as f64);
         let margin = 12.0;
         let top = margin + (TextSize::Large.height() + TextSize::Small.height()) as f64 + 16.0;
-        let bar_w = (0.16 * w).clamp(110.0, 190.0);
+        let bar_w = (0.16 * w).clamp(110.0, 190.0).max(heading_width + 4.0).min(0.45 * w);
         let bar_h = ((h - top - margin) * 0.6).max(80.0);
         Layout {
             margin,
@@ -252,11 +254,11 @@ impl Layout {
     }
 }
 
-/// The run's axes as short arrows in the lower-left corner (those not seen end-on).
+/// The run's axes as short arrows under the colour bar (those not seen end-on).
 fn draw_axes(canvas: &mut Canvas, camera: &Camera, planar: bool, layout: &Layout) {
     let len = 36.0;
-    let (ox, oy) = (layout.margin + 10.0, canvas.height as f64 - layout.margin - 10.0);
-    let (ox, oy) = (ox + len * 0.3, oy - len * 0.3);
+    // In the colour bar's column, below its legend, where no particle is drawn.
+    let (ox, oy) = (layout.bar.0 + 0.5 * len, (layout.bar.1 + layout.bar.3 + 50.0 + 1.5 * len).min(canvas.height as f64 - len - 12.0));
     for (k, name) in ["x", "y", "z"].iter().enumerate() {
         if planar && k == 2 {
             continue;

@@ -177,7 +177,7 @@ fn decode(body: &str, ty: &str, format: &str) -> std::result::Result<Vec<f64>, S
                 "UInt8" => 1,
                 other => return Err(format!("type `{other}` is not one the solver writes (Float64, Int64, UInt32, UInt8)")),
             };
-            if count % width != 0 {
+            if !count.is_multiple_of(width) {
                 return Err(format!("{count} bytes is not a whole number of {ty} values"));
             }
             Ok(data
@@ -207,7 +207,7 @@ fn decode_base64(text: &str) -> std::result::Result<Vec<u8>, String> {
         }
     }
     let chars: Vec<u8> = text.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
-    if chars.len() % 4 != 0 {
+    if !chars.len().is_multiple_of(4) {
         return Err("base64 text length is not a multiple of 4".into());
     }
     let mut out = Vec::with_capacity(chars.len() / 4 * 3);
