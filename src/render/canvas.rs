@@ -21,6 +21,10 @@ pub const BLACK: Rgb = [0.0, 0.0, 0.0];
 const LIGHT: [f32; 3] = [-0.40, 0.50, 0.768];
 /// Share of a disc's colour lit regardless of its normal, so the far side of a ball is not lost.
 const AMBIENT: f32 = 0.5;
+/// Half-way vector between [`LIGHT`] and the view direction (0, 0, 1), for the highlight.
+const HALF: [f32; 3] = [-0.2128, 0.2660, 0.9402];
+/// Strength of the white highlight (Blinn–Phong, exponent 40): a small glint that marks a ball.
+const GLOSS: f32 = 0.35;
 
 /// Text sizes: the pixel height of a line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,14 +104,17 @@ impl Canvas {
                 if coverage <= 0.0 {
                     continue;
                 }
-                let shade = if shaded {
+                let (shade, gloss) = if shaded {
                     let (nx, ny) = ((dx / r) as f32, (-dy / r) as f32);
                     let nz = (1.0 - nx * nx - ny * ny).max(0.0).sqrt();
-                    AMBIENT + (1.0 - AMBIENT) * (nx * LIGHT[0] + ny * LIGHT[1] + nz * LIGHT[2]).max(0.0)
+                    let lambert = (nx * LIGHT[0] + ny * LIGHT[1] + nz * LIGHT[2]).max(0.0);
+                    let half = nx * HALF[0] + ny * HALF[1] + nz * HALF[2];
+                    (AMBIENT + (1.0 - AMBIENT) * lambert, GLOSS * half.max(0.0).powi(40))
                 } else {
-                    1.0
+                    (1.0, 0.0)
                 };
-                self.blend(x, y, [c[0] * shade, c[1] * shade, c[2] * shade], coverage);
+                let lit = c.map(|v| v * shade + gloss * (1.0 - v * shade));
+                self.blend(x, y, lit, coverage);
             }
         }
     }
@@ -178,12 +185,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn discs_cover_their_radius_and_are_lit_from_the_upper_left() {
+    fn discs_cover_their_radius_and_are_lit_and_glint_from_the_upper_left() {
         let mut c = Canvas::new(40, 40, WHITE);
         c.disc(20.0, 20.0, 10.0, [1.0, 0.0, 0.0], true);
         assert_eq!(c.get(35, 20), WHITE, "outside the rim");
         let (upper_left, lower_right) = (c.get(16, 16), c.get(24, 24));
-        assert!(upper_left[0] > lower_right[0] && upper_left[1] < 0.01, "{upper_left:?} {lower_right:?}");
+        // Lit side brighter, with the white glint there only.
+        assert!(upper_left[0] > lower_right[0] && upper_left[1] > 0.05 && lower_right[1] < 0.01, "{upper_left:?} {lower_right:?}");
         c.text(0.0, 0.0, "Ab", TextSize::Small, false, BLACK);
         assert!((0..16).any(|y| (0..16).any(|x| c.get(x, y)[1] < 0.5)), "some ink from the glyphs");
     }

@@ -29,7 +29,7 @@ use std::str::FromStr;
 /// Disc radius over the particle spacing.
 const RADIUS_OVER_SPACING: f64 = 0.6;
 /// Colour of a plastic particle with `plastic_black`: near-black, so shading still shows a ball.
-const PLASTIC_COLOUR: [f32; 3] = [0.10, 0.10, 0.10];
+const PLASTIC_COLOUR: [f32; 3] = [0.14, 0.14, 0.14];
 
 /// Picture size in pixels, `WIDTHxHEIGHT`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
