@@ -221,7 +221,12 @@ pub fn render(run_dir: &Path, opts: &RenderOptions) -> Result<Vec<Rendered>> {
             canvas.disc(x, y, 8.0, PLASTIC_COLOUR, true);
             canvas.text(x + 14.0, y - 8.0, "plastic (eqps > 0)", TextSize::Small, false, BLACK);
         }
-        draw_axes(&mut canvas, &camera, series.dimension == Some(2) || view == View::Z && all_points.iter().all(|p| p[2] == 0.0), &layout);
+        draw_axes(
+            &mut canvas,
+            &camera,
+            series.dimension == Some(2) || (view == View::Z && all_points.iter().all(|p| p[2] == 0.0)),
+            &layout,
+        );
         let path = out_dir.join(format!("snapshot_{:05}_{file_field}.png", f.index));
         canvas.save_png(&path)?;
         written.push(Rendered { path, index: f.index, time: f.time, camera, radius });
