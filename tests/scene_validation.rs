@@ -791,19 +791,19 @@ fn cases() -> Vec<Case> {
             "overlap_2d.toml",
             edit(b2, "centre = [0.1, 0.05]", "centre = [0.1, 0.02]"),
             "bodies[1].shape",
-            &["\"disc\" overlaps body \"plate\"", "half the smaller spacing"],
+            &["\"disc\" overlaps body \"plate\"", "inside the other's cell"],
         ),
         case(
             "overlap_buried_2d.toml",
             edit(b2, "centre = [0.3, 0.05]", "centre = [0.1009, 0.0109]"),
             "bodies[2].shape",
-            &["\"ring\" overlaps body \"plate\"", "inside the coarser one's cell"],
+            &["\"ring\" overlaps body \"plate\"", "within half the coarser spacing", "inside the other's cell"],
         ),
         case(
             "overlap_deformable.toml",
             edit(b3, "centre = [0.05, 0.005, 0.005]   # pipe.centre", "centre = [0.008, 0.005, 0.005]"),
             "bodies[2].shape",
-            &["\"pipe\" overlaps body \"block\"", "half the smaller spacing"],
+            &["\"pipe\" overlaps body \"block\"", "inside the other's cell"],
         ),
         case(
             "overlap_rigid.toml",
@@ -815,9 +815,11 @@ fn cases() -> Vec<Case> {
             "overlap_buried.toml",
             edit(b3, "spacing = 1.0e-3      # ball.spacing\nrigid = true", "spacing = 1.0e-4")
                 .replace("centre = [0.1, 0.005, 0.005]    # ball.centre", "centre = [0.0045, 0.0045, 0.0025]")
-                .replace("radius = 0.004", "radius = 0.001"),
+                .replace("radius = 0.004", "radius = 0.001")
+                // Past the neighbour bound (a body 10× finer than h's), to reach the overlap.
+                .replace("skin = 0.1\n", "skin = 0.1\nmax_neighbours = 100000\n"),
             "bodies[3].shape",
-            &["\"ball\" overlaps body \"block\"", "inside the coarser one's cell"],
+            &["\"ball\" overlaps body \"block\"", "within half the coarser spacing", "inside the other's cell"],
         ),
         // Boundaries.
         case(

@@ -13,19 +13,12 @@ use std::path::Path;
 
 /// Parses `text` (named `file` in messages) into the raw schema.
 pub fn scene_file(text: &str, file: &Path) -> Result<SceneFile> {
-    // Syntax first: a file that is not TOML has no meaningful path.
-    if let Err(e) = text.parse::<toml::Table>() {
-        let at = match e.span() {
-            Some(s) => {
-                let (line, column) = line_column(text, s.start);
-                format!(" (line {line}, column {column})")
-            }
-            None => String::new(),
-        };
-        let message = format!("not valid TOML{at}: {}", e.message().trim().replace('\n', "; "));
-        return Err(Error::scene(file, "(TOML syntax)", message));
-    }
+    // Read once; only a refusal parses the text a second time, to tell a syntax error (which
+    // has no meaningful path) from a wrong key or value.
     serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(|e| {
+        if let Err(syntax) = text.parse::<toml::Table>() {
+            return syntax_error(text, file, &syntax);
+        }
         let place = match e.inner().span() {
             Some(s) => {
                 let (line, column) = line_column(text, s.start);
@@ -35,6 +28,19 @@ pub fn scene_file(text: &str, file: &Path) -> Result<SceneFile> {
         };
         refusal(file, "", e.path(), e.inner(), place, None)
     })
+}
+
+/// The refusal of text that is not TOML.
+fn syntax_error(text: &str, file: &Path, e: &toml::de::Error) -> Error {
+    let at = match e.span() {
+        Some(s) => {
+            let (line, column) = line_column(text, s.start);
+            format!(" (line {line}, column {column})")
+        }
+        None => String::new(),
+    };
+    let message = format!("not valid TOML{at}: {}", e.message().trim().replace('\n', "; "));
+    Error::scene(file, "(TOML syntax)", message)
 }
 
 /// Reads the shape table of the body at `at` (`bodies[1]`) into its type.

@@ -27,6 +27,15 @@ pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
 pub const DEFAULT_KERNEL: Kernel = Kernel::CubicSpline;
 /// Default `sph.support_ratio` (h / dx).
 pub const DEFAULT_SUPPORT_RATIO: f64 = 2.4;
+/// Default `run.max_snapshots`: 10 000 snapshots, far above any shipped scene (≤ 61) and
+/// below what fills a disk by mistake (an `output_interval` typed in the wrong unit).
+pub const DEFAULT_MAX_SNAPSHOTS: u64 = 10_000;
+/// Default `sph.max_neighbours`: the expected neighbours per particle above which a scene is
+/// refused. A uniform lattice at the default support ratio and skin (search radius
+/// 2.4 · 1.1 = 2.64 dx) has 20 in 2D and 80 in 3D; 500 is ~6× the 3D count, where a step costs
+/// ~6× as much per particle: beyond it a scene is almost surely mixing spacings (h comes from
+/// the coarsest body) rather than asking for it.
+pub const DEFAULT_MAX_NEIGHBOURS: u64 = 500;
 /// Default `sph.skin` (fraction of h).
 pub const DEFAULT_SKIN: f64 = 0.1;
 /// Default `sph.artificial_viscosity.alpha` (Monaghan's linear term).
@@ -97,6 +106,10 @@ pub struct RunFile {
     /// Safety limit on the number of steps, ≥ 1; default [`DEFAULT_MAX_STEPS`].
     #[serde(default = "default_max_steps")]
     pub max_steps: i64,
+    /// Largest number of snapshots the run may write (end_time / output_interval + 1), ≥ 1;
+    /// default [`DEFAULT_MAX_SNAPSHOTS`]. A validation limit only (not kept in the scene).
+    #[serde(default = "default_max_snapshots")]
+    pub max_snapshots: i64,
 }
 
 /// `sph.kernel` (the file's names of [`crate::kernel::KernelKind`]).
@@ -123,6 +136,10 @@ pub struct SphFile {
     /// Verlet skin as a fraction of h in [0, 1]; default [`DEFAULT_SKIN`].
     #[serde(default = "default_skin")]
     pub skin: f64,
+    /// Largest expected number of neighbours per particle, ≥ 1; default
+    /// [`DEFAULT_MAX_NEIGHBOURS`]. A validation limit only (not kept in the scene).
+    #[serde(default = "default_max_neighbours")]
+    pub max_neighbours: i64,
     /// Present: Monaghan artificial viscosity on.
     pub artificial_viscosity: Option<ArtificialViscosityFile>,
     /// Present: Gray–Monaghan–Swift artificial stress on.
@@ -147,6 +164,7 @@ impl Default for SphFile {
             support_ratio: DEFAULT_SUPPORT_RATIO,
             gradient_correction: true,
             skin: DEFAULT_SKIN,
+            max_neighbours: DEFAULT_MAX_NEIGHBOURS as i64,
             artificial_viscosity: None,
             artificial_stress: None,
             formulation: Formulation::default(),
@@ -396,6 +414,12 @@ fn default_cfl() -> f64 {
 }
 fn default_max_steps() -> i64 {
     DEFAULT_MAX_STEPS as i64
+}
+fn default_max_snapshots() -> i64 {
+    DEFAULT_MAX_SNAPSHOTS as i64
+}
+fn default_max_neighbours() -> i64 {
+    DEFAULT_MAX_NEIGHBOURS as i64
 }
 fn default_kernel() -> Kernel {
     DEFAULT_KERNEL

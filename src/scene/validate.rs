@@ -16,6 +16,7 @@
 mod body;
 mod boundary;
 mod format;
+mod limits;
 mod material;
 mod overlap;
 mod placement;
@@ -32,6 +33,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use format::{quoted_list, vec_str};
+use std::collections::HashMap;
 use std::path::Path;
 
 /// Largest total number of particles a scene may ask for (a guard against a spacing typed in
@@ -174,6 +176,7 @@ impl Checker<'_> {
         };
 
         let run = self.run(&raw.run)?;
+        self.snapshot_count(&run, raw.run.max_snapshots)?;
         let sph = self.sph(&raw.sph)?;
         let contact = self.contact(&raw.contact)?;
 
@@ -189,9 +192,13 @@ impl Checker<'_> {
         if raw.bodies.is_empty() {
             return Err(self.err("bodies", "the scene has no body; add at least one [[bodies]] table"));
         }
+        // Names to indices, so that each look-up is O(1) however many bodies and materials.
+        let material_index: HashMap<&str, usize> = material_names.iter().enumerate().map(|(i, m)| (m.as_str(), i)).collect();
         let mut bodies: Vec<Body> = Vec::new();
+        let mut body_index: HashMap<&str, usize> = HashMap::new();
         for (i, b) in raw.bodies.iter().enumerate() {
-            let body = self.body(i, b, &material_names, &bodies)?;
+            let body = self.body(i, b, &material_names, &material_index, &body_index)?;
+            body_index.insert(&b.name, i);
             bodies.push(body);
         }
         if sph.formulation == Formulation::TotalLagrangian {
@@ -223,23 +230,29 @@ impl Checker<'_> {
                 ));
             }
         }
+        // Before the lattices are filled: a scene that would hang the solver is refused at once.
+        self.neighbour_estimate(&bodies, &sph, raw.sph.max_neighbours)?;
         let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| geometry::fill(&b.shape, b.spacing, self.dim)).collect();
         for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
             self.resolution(i, b, p)?;
         }
-        self.overlaps(&bodies, &particles)?;
+        let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, self.dim)).collect();
+        self.overlaps(&bodies, &particles, &boxes)?;
 
         // Boundaries.
         let mut boundaries = Vec::new();
         for (i, bc) in raw.boundaries.iter().enumerate() {
-            boundaries.push(self.boundary(i, bc, &bodies, &particles)?);
+            boundaries.push(self.boundary(i, bc, &bodies, &body_index, &particles, &boxes)?);
         }
         self.boundary_conflicts(&boundaries, &bodies, &particles)?;
+        let elastic: Vec<_> = bodies.iter().map(|b| *materials[b.material].elastic()).collect();
+        let sound_speed: Vec<f64> = elastic.iter().map(|e| e.sound_speed()).collect();
+        self.fixed_time_step(&run, &bodies, &particles, &boundaries, &sound_speed, &elastic)?;
 
         // Symmetry planes.
         let mut symmetry: Vec<SymmetryPlane> = Vec::new();
         for (i, s) in raw.symmetry.iter().enumerate() {
-            let plane = self.symmetry(i, s, &bodies, &particles, &sph)?;
+            let plane = self.symmetry(i, s, &bodies, &boxes, &sph)?;
             if let Some(j) = symmetry.iter().position(|o| *o == plane) {
                 return Err(self.err(
                     format!("symmetry[{i}]"),
@@ -251,8 +264,10 @@ impl Checker<'_> {
 
         // Probes.
         let mut probes: Vec<Probe> = Vec::new();
+        let mut probe_index: HashMap<&str, usize> = HashMap::new();
         for (i, p) in raw.probes.iter().enumerate() {
-            let probe = self.probe(i, p, &bodies, &particles, &probes)?;
+            let probe = self.probe(i, p, &bodies, &boxes, &probe_index)?;
+            probe_index.insert(&p.name, i);
             probes.push(probe);
         }
 

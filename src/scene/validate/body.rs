@@ -6,19 +6,29 @@ use super::{Checker, AXES, MAX_VOLUME_ERROR};
 use crate::error::Result;
 use crate::scene::schema::{self, ShapeFile};
 use crate::scene::{geometry, read, Body, InitialVelocity, Shape};
+use std::collections::HashMap;
 
 impl Checker<'_> {
-    pub(super) fn body(&self, i: usize, b: &schema::BodyFile, material_names: &[String], earlier: &[Body]) -> Result<Body> {
+    /// `materials` and `earlier` map the names of the materials and of the bodies before this
+    /// one to their indices.
+    pub(super) fn body(
+        &self,
+        i: usize,
+        b: &schema::BodyFile,
+        material_names: &[String],
+        materials: &HashMap<&str, usize>,
+        earlier: &HashMap<&str, usize>,
+    ) -> Result<Body> {
         let at = format!("bodies[{i}]");
         if b.name.trim().is_empty() {
             return Err(self.err(format!("{at}.name"), "must not be empty"));
         }
-        if let Some(j) = earlier.iter().position(|o| o.name == b.name) {
+        if let Some(j) = earlier.get(b.name.as_str()) {
             return Err(
                 self.err(format!("{at}.name"), format!("duplicate body name \"{}\" (also bodies[{j}]); body names must be unique", b.name))
             );
         }
-        let material = material_names.iter().position(|m| *m == b.material).ok_or_else(|| {
+        let material = materials.get(b.material.as_str()).copied().ok_or_else(|| {
             let known: Vec<&str> = material_names.iter().map(String::as_str).collect();
             self.err(
                 format!("{at}.material"),

@@ -2,16 +2,27 @@
 //! two of them prescribe the same velocity component of a particle.
 
 use super::format::{num, point_str, quoted_list};
+use super::overlap::BoundingBox;
 use super::{Checker, AXES};
 use crate::error::Result;
 use crate::scene::schema::{self, BoundaryType, RampShape};
 use crate::scene::{geometry, Body, Boundary, BoundaryKind, Ramp, Region};
+use std::collections::HashMap;
 
 impl Checker<'_> {
-    pub(super) fn boundary(&self, i: usize, bc: &schema::BoundaryFile, bodies: &[Body], particles: &[Vec<[f64; 3]>]) -> Result<Boundary> {
+    /// `body_index` maps body names to indices; `boxes` are the bodies' particle bounding boxes.
+    pub(super) fn boundary(
+        &self,
+        i: usize,
+        bc: &schema::BoundaryFile,
+        bodies: &[Body],
+        body_index: &HashMap<&str, usize>,
+        particles: &[Vec<[f64; 3]>],
+        boxes: &[BoundingBox],
+    ) -> Result<Boundary> {
         let at = format!("boundaries[{i}]");
         let f = |k: &str| format!("{at}.{k}");
-        let body = bodies.iter().position(|b| b.name == bc.body).ok_or_else(|| {
+        let body = body_index.get(bc.body.as_str()).copied().ok_or_else(|| {
             let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
             self.err(f("body"), format!("no body named \"{}\"; known bodies: {}", bc.body, quoted_list(&known)))
         })?;
@@ -114,7 +125,7 @@ impl Checker<'_> {
         };
         let selected = geometry::select(&particles[body], &region, self.dim);
         if selected.is_empty() {
-            let (lo, hi) = geometry::points_bounding_box(&particles[body], self.dim);
+            let (lo, hi) = boxes[body];
             return Err(self.err(
                 f("region"),
                 format!(
@@ -140,9 +151,14 @@ impl Checker<'_> {
                 BoundaryKind::Traction { .. } => [false; 3],
             }
         };
+        // The boundaries of each body, in file order (O(bodies + boundaries)).
+        let mut of_body: Vec<Vec<usize>> = vec![Vec::new(); bodies.len()];
+        for (i, bc) in boundaries.iter().enumerate() {
+            of_body[bc.body].push(i);
+        }
         for body in 0..bodies.len() {
             let mut owner: Vec<[Option<usize>; 3]> = Vec::new();
-            for (i, bc) in boundaries.iter().enumerate().filter(|(_, b)| b.body == body) {
+            for (i, bc) in of_body[body].iter().map(|&i| (i, &boundaries[i])) {
                 let m = mask(bc);
                 if !m.iter().any(|&x| x) {
                     continue;

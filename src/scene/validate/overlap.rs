@@ -1,124 +1,158 @@
 //! Bodies may touch but not overlap (rigid bodies may overlap each other, not deformable ones).
 //!
-//! Two particles of different bodies overlap if they are closer than half the smaller spacing,
-//! or — for different spacings, where that alone could miss a fine body buried in a coarse one
-//! — if the finer particle lies inside the coarser particle's cell shrunk by the finer
-//! half-spacing (|Δx_k| < ½(dx_coarse − dx_fine) on every axis). Face-to-face contact
-//! (|Δx| = ½(dx_a + dx_b) along the normal) is not an overlap. The candidates come from the
-//! solver's [`CellGrid`], which keeps this O(N).
+//! Each particle stands for the cube (2D: square) of side dx centred on it. Two particles of
+//! different bodies overlap if the centre of one lies in the closed cell of the coarser one:
+//! |Δx_k| ≤ ½·dx_coarse on every axis. Bodies that touch face to face have
+//! |Δx| = ½(dx_a + dx_b) > ½·dx_coarse along the normal, so touching is never an overlap;
+//! two lattices that interpenetrate always have such a pair, whatever the dimension. (The
+//! earlier rule, a distance below ½·dx_fine, missed two identical 3D cubes offset by 0.3 dx on
+//! every axis: their nearest particles are 0.3·√3 = 0.52 dx apart.)
+//!
+//! Pairs of bodies are found by sort-and-sweep of their bounding boxes along the axis over
+//! which the bodies spread most (O(B log B) plus the pairs whose boxes overlap on that axis),
+//! and the particles of a pair by the solver's [`CellGrid`] over the particles of each body
+//! that lie near the other's box (O(N) per pair).
 
 use super::format::{num, point_str, short};
 use super::Checker;
 use crate::error::Result;
 use crate::math::Vector;
 use crate::neighbours::CellGrid;
-use crate::scene::{geometry, Body};
+use crate::scene::Body;
 
-/// Below these a distance or an offset counts as an overlap (so that touching, at exactly the
-/// limit, does not through round-off).
-const SHRINK: f64 = 1.0 - 1e-9;
+/// A particle whose offset is within this factor of half the coarser spacing overlaps (so an
+/// offset of exactly ½·dx, two lattices interleaved, does so despite round-off).
+const GROW: f64 = 1.0 + 1e-9;
 
-/// The two tests for a pair of bodies.
-struct Limits {
-    fine: f64,
-    coarse: f64,
-    /// Half the smaller spacing.
-    distance: f64,
-    /// ½(dx_coarse − dx_fine): 0 for equal spacings.
-    cell: f64,
+/// An axis-aligned box (the first D components).
+pub(super) type BoundingBox = ([f64; 3], [f64; 3]);
+
+/// The furthest apart (Euclidean) two particles of spacings up to `coarse` can be and overlap.
+fn reach(coarse: f64, dim: usize) -> f64 {
+    0.5 * coarse * GROW * (dim as f64).sqrt()
 }
 
-impl Limits {
-    /// The furthest apart two particles can be and still overlap.
-    fn reach(&self, dim: usize) -> f64 {
-        self.distance.max(self.cell * (dim as f64).sqrt())
-    }
+/// Whether `p` and `q` overlap for the coarser spacing `coarse`.
+fn overlapping(p: &[f64; 3], q: &[f64; 3], coarse: f64, dim: usize) -> bool {
+    (0..dim).all(|k| (p[k] - q[k]).abs() <= 0.5 * coarse * GROW)
+}
 
-    /// `Some(true)` if `p` and `q` are too close, `Some(false)` if the finer lies in the
-    /// coarser one's cell, `None` if they do not overlap.
-    fn test(&self, p: &[f64; 3], q: &[f64; 3], dim: usize) -> Option<bool> {
-        let d2: f64 = (0..dim).map(|k| (p[k] - q[k]).powi(2)).sum();
-        if d2 < (self.distance * SHRINK).powi(2) {
-            return Some(true);
-        }
-        let buried = self.cell > 0.0 && (0..dim).all(|k| (p[k] - q[k]).abs() < self.cell * SHRINK);
-        buried.then_some(false)
-    }
+fn near(p: &[f64; 3], b: &BoundingBox, margin: f64, dim: usize) -> bool {
+    (0..dim).all(|k| p[k] >= b.0[k] - margin && p[k] <= b.1[k] + margin)
 }
 
 /// The first particle of `query` (in order) that overlaps one of `other`, with its partner of
-/// lowest index: (index in `other`, index in `query`, too close rather than buried).
-fn first_overlap<const D: usize>(other: &[[f64; 3]], query: &[[f64; 3]], limits: &Limits) -> Option<(usize, usize, bool)> {
-    let positions: Vec<Vector<D>> = other.iter().chain(query).map(|p| Vector::<D>::from_fn(|k, _| p[k])).collect();
-    let radius = limits.reach(D);
+/// lowest index: (index in `other`, index in `query`). Only the particles of each near the
+/// other's box take part.
+fn first_overlap<const D: usize>(
+    other: &[[f64; 3]],
+    query: &[[f64; 3]],
+    boxes: (&BoundingBox, &BoundingBox),
+    coarse: f64,
+) -> Option<(usize, usize)> {
+    let radius = reach(coarse, D);
+    let (other_box, query_box) = boxes;
+    let o: Vec<usize> = (0..other.len()).filter(|&i| near(&other[i], query_box, radius, D)).collect();
+    let q: Vec<usize> = (0..query.len()).filter(|&i| near(&query[i], other_box, radius, D)).collect();
+    if o.is_empty() || q.is_empty() {
+        return None;
+    }
+    let positions: Vec<Vector<D>> =
+        o.iter().map(|&i| &other[i]).chain(q.iter().map(|&i| &query[i])).map(|p| Vector::<D>::from_fn(|k, _| p[k])).collect();
+    // The grid's neighbours are strictly closer than its radius: widen it a little so that a
+    // pair at exactly the reach is a candidate.
+    let radius = radius * GROW;
     let grid = CellGrid::<D>::build(&positions, radius);
-    let n = other.len();
-    for (m, q) in query.iter().enumerate() {
-        let mut found: Option<(usize, bool)> = None;
+    let n = o.len();
+    for (m, &qi) in q.iter().enumerate() {
+        let mut found: Option<usize> = None;
         grid.for_each_neighbour(&positions, n + m, radius, |j| {
-            if j < n && found.is_none_or(|(k, _)| j < k) {
-                if let Some(close) = limits.test(&other[j], q, D) {
-                    found = Some((j, close));
-                }
+            if j < n && found.is_none_or(|k| o[j] < k) && overlapping(&other[o[j]], &query[qi], coarse, D) {
+                found = Some(o[j]);
             }
         });
-        if let Some((j, close)) = found {
-            return Some((j, m, close));
+        if let Some(j) = found {
+            return Some((j, qi));
         }
     }
     None
 }
 
-impl Checker<'_> {
-    pub(super) fn overlaps(&self, bodies: &[Body], particles: &[Vec<[f64; 3]>]) -> Result<()> {
-        let dim = self.dim;
-        let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, dim)).collect();
-        for a in 0..bodies.len() {
-            for b in a + 1..bodies.len() {
-                if bodies[a].rigid && bodies[b].rigid {
-                    continue;
-                }
-                let (sa, sb) = (bodies[a].spacing, bodies[b].spacing);
-                let (fine, coarse) = (sa.min(sb), sa.max(sb));
-                let limits = Limits { fine, coarse, distance: 0.5 * fine, cell: 0.5 * (coarse - fine) };
-                let reach = limits.reach(dim);
-                let ((lo_a, hi_a), (lo_b, hi_b)) = (boxes[a], boxes[b]);
-                if (0..dim).any(|k| lo_a[k] > hi_b[k] + reach || lo_b[k] > hi_a[k] + reach) {
-                    continue;
-                }
-                // Query with the smaller body.
-                let (other, query) = if particles[a].len() >= particles[b].len() { (a, b) } else { (b, a) };
-                let found = match dim {
-                    2 => first_overlap::<2>(&particles[other], &particles[query], &limits),
-                    _ => first_overlap::<3>(&particles[other], &particles[query], &limits),
-                };
-                let Some((i, j, close)) = found else {
-                    continue;
-                };
-                let (p, q) = (&particles[other][i], &particles[query][j]);
-                let (pa, pb) = if other == a { (p, q) } else { (q, p) };
-                let d: f64 = (0..dim).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt();
-                let why = if close {
-                    format!("less than half the smaller spacing ({} m)", num(limits.distance))
-                } else {
-                    format!(
-                        "so the finer particle lies inside the coarser one's cell (spacings {} and {} m)",
-                        num(limits.fine),
-                        num(limits.coarse)
-                    )
-                };
-                return Err(self.err(
-                    format!("bodies[{b}].shape"),
-                    format!(
-                        "body \"{}\" overlaps body \"{}\" (bodies[{a}]): particles at {} and {} are {} m apart, {why}; move the shapes apart (touching is fine)",
-                        bodies[b].name,
-                        bodies[a].name,
-                        point_str(pb, dim),
-                        point_str(pa, dim),
-                        short(d),
-                    ),
-                ));
+/// The pairs (a < b) of bodies whose boxes, each grown by its `margin`, overlap, sorted.
+pub(super) fn candidate_pairs(boxes: &[BoundingBox], margin: &[f64], dim: usize) -> Vec<(usize, usize)> {
+    let n = boxes.len();
+    // Sweep along the axis over which the box centres spread most.
+    let axis = (0..dim)
+        .max_by(|&a, &b| {
+            let spread = |k: usize| {
+                let c = boxes.iter().map(|b| 0.5 * (b.0[k] + b.1[k]));
+                c.clone().fold(f64::NEG_INFINITY, f64::max) - c.fold(f64::INFINITY, f64::min)
+            };
+            spread(a).total_cmp(&spread(b))
+        })
+        .unwrap_or(0);
+    let lo = |i: usize| boxes[i].0[axis] - margin[i];
+    let hi = |i: usize| boxes[i].1[axis] + margin[i];
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| lo(a).total_cmp(&lo(b)));
+    let mut pairs = Vec::new();
+    for (s, &a) in order.iter().enumerate() {
+        for &b in &order[s + 1..] {
+            if lo(b) > hi(a) {
+                break;
             }
+            let m = margin[a] + margin[b];
+            if (0..dim).all(|k| boxes[a].0[k] <= boxes[b].1[k] + m && boxes[b].0[k] <= boxes[a].1[k] + m) {
+                pairs.push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs
+}
+
+impl Checker<'_> {
+    pub(super) fn overlaps(&self, bodies: &[Body], particles: &[Vec<[f64; 3]>], boxes: &[BoundingBox]) -> Result<()> {
+        let dim = self.dim;
+        // Half of each body's reach: two bodies further apart than the sum cannot overlap.
+        let margin: Vec<f64> = bodies.iter().map(|b| reach(b.spacing, dim)).collect();
+        for (a, b) in candidate_pairs(boxes, &margin, dim) {
+            if bodies[a].rigid && bodies[b].rigid {
+                continue;
+            }
+            let (sa, sb) = (bodies[a].spacing, bodies[b].spacing);
+            let (fine, coarse) = (sa.min(sb), sa.max(sb));
+            // Query with the smaller body.
+            let (other, query) = if particles[a].len() >= particles[b].len() { (a, b) } else { (b, a) };
+            let pair_boxes = (&boxes[other], &boxes[query]);
+            let found = match dim {
+                2 => first_overlap::<2>(&particles[other], &particles[query], pair_boxes, coarse),
+                _ => first_overlap::<3>(&particles[other], &particles[query], pair_boxes, coarse),
+            };
+            let Some((i, j)) = found else {
+                continue;
+            };
+            let (p, q) = (&particles[other][i], &particles[query][j]);
+            let (pa, pb) = if other == a { (p, q) } else { (q, p) };
+            let d: f64 = (0..dim).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt();
+            // Coincident up to round-off: say 0, not 1.4e-17.
+            let d = if d < 1e-9 * fine { 0.0 } else { d };
+            let spacings = if fine == coarse {
+                format!("the spacing {} m", num(coarse))
+            } else {
+                format!("the coarser spacing {} m (spacings {} and {} m)", num(coarse), num(fine), num(coarse))
+            };
+            return Err(self.err(
+                format!("bodies[{b}].shape"),
+                format!(
+                    "body \"{}\" overlaps body \"{}\" (bodies[{a}]): particles at {} and {} are {} m apart, within half {spacings} on every axis, so one lies inside the other's cell; move the shapes apart (touching is fine)",
+                    bodies[b].name,
+                    bodies[a].name,
+                    point_str(pb, dim),
+                    point_str(pa, dim),
+                    short(d),
+                ),
+            ));
         }
         Ok(())
     }

@@ -2,10 +2,12 @@
 //! model's particles.
 
 use super::format::{num, point_str, short};
+use super::overlap::BoundingBox;
 use super::{Checker, AXES};
 use crate::error::Result;
 use crate::scene::schema;
-use crate::scene::{geometry, Body, Probe, SphSettings, SymmetryPlane};
+use crate::scene::{Body, Probe, SphSettings, SymmetryPlane};
+use std::collections::HashMap;
 
 impl Checker<'_> {
     pub(super) fn symmetry(
@@ -13,7 +15,7 @@ impl Checker<'_> {
         i: usize,
         s: &schema::SymmetryFile,
         bodies: &[Body],
-        particles: &[Vec<[f64; 3]>],
+        boxes: &[BoundingBox],
         sph: &SphSettings,
     ) -> Result<SymmetryPlane> {
         let at = format!("symmetry[{i}]");
@@ -24,9 +26,8 @@ impl Checker<'_> {
         let mut side = 0.0f64;
         let mut nearest = f64::INFINITY;
         let mut reach = 0.0f64;
-        for (b, p) in bodies.iter().zip(particles) {
+        for (b, &(lo, hi)) in bodies.iter().zip(boxes) {
             let tol = 1e-9 * b.spacing;
-            let (lo, hi) = geometry::points_bounding_box(p, self.dim);
             let below = lo[axis] < position - tol;
             let above = hi[axis] > position + tol;
             let s_b = if above { 1.0 } else { -1.0 };
@@ -69,30 +70,27 @@ impl Checker<'_> {
         i: usize,
         p: &schema::ProbeFile,
         bodies: &[Body],
-        particles: &[Vec<[f64; 3]>],
-        earlier: &[Probe],
+        boxes: &[BoundingBox],
+        earlier: &HashMap<&str, usize>,
     ) -> Result<Probe> {
         let at = format!("probes[{i}]");
         if p.name.trim().is_empty() {
             return Err(self.err(format!("{at}.name"), "must not be empty"));
         }
-        if let Some(j) = earlier.iter().position(|o| o.name == p.name) {
+        if let Some(j) = earlier.get(p.name.as_str()) {
             return Err(self
                 .err(format!("{at}.name"), format!("duplicate probe name \"{}\" (also probes[{j}]); probe names must be unique", p.name)));
         }
         let point = self.point(&format!("{at}.point"), &p.point)?;
-        let inside = bodies.iter().zip(particles).any(|(b, ps)| {
-            let (lo, hi) = geometry::points_bounding_box(ps, self.dim);
-            (0..self.dim).all(|k| point[k] >= lo[k] - b.spacing && point[k] <= hi[k] + b.spacing)
-        });
+        let inside = bodies
+            .iter()
+            .zip(boxes)
+            .any(|(b, (lo, hi))| (0..self.dim).all(|k| point[k] >= lo[k] - b.spacing && point[k] <= hi[k] + b.spacing));
         if !inside {
             let boxes: Vec<String> = bodies
                 .iter()
-                .zip(particles)
-                .map(|(b, ps)| {
-                    let (lo, hi) = geometry::points_bounding_box(ps, self.dim);
-                    format!("\"{}\" {} to {}", b.name, point_str(&lo, self.dim), point_str(&hi, self.dim))
-                })
+                .zip(boxes)
+                .map(|(b, (lo, hi))| format!("\"{}\" {} to {}", b.name, point_str(lo, self.dim), point_str(hi, self.dim)))
                 .collect();
             return Err(self.err(
                 format!("{at}.point"),
