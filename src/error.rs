@@ -35,10 +35,92 @@ pub enum Error {
 }
 
 impl Error {
+    /// A scene refusal. Values the file gave that are echoed in the field or the message are
+    /// cut to [`MAX_ECHOED_CHARS`] characters (a 10 MB name must not make a 10 MB message).
     pub fn scene(file: impl Into<PathBuf>, field: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Scene { file: file.into(), field: field.into(), message: message.into() }
+        let (field, message) = (field.into(), message.into());
+        Error::Scene { file: file.into(), field: cap_field(&field), message: cap_quoted(&message) }
     }
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
+    }
+}
+
+/// The longest value (a quoted string, a key of a field path) echoed whole in a message; a
+/// longer one is cut to this many characters and followed by "…(N characters)".
+pub const MAX_ECHOED_CHARS: usize = 80;
+
+fn cut(run: &str) -> String {
+    let n = run.chars().count();
+    if n <= MAX_ECHOED_CHARS {
+        return run.to_string();
+    }
+    let head: String = run.chars().take(MAX_ECHOED_CHARS).collect();
+    format!("{head}…({n} characters)")
+}
+
+/// `message` with the text between each pair of `"` or of `` ` `` cut by [`cut`].
+fn cap_quoted(message: &str) -> String {
+    if message.len() <= MAX_ECHOED_CHARS {
+        return message.to_string();
+    }
+    let mut out = String::with_capacity(message.len().min(4096));
+    let mut rest = message;
+    while let Some(i) = rest.find(['"', '`']) {
+        let quote = rest[i..].chars().next().unwrap_or('"');
+        out.push_str(&rest[..=i]);
+        let after = &rest[i + 1..];
+        match after.find(quote) {
+            Some(j) => {
+                out.push_str(&cut(&after[..j]));
+                out.push(quote);
+                rest = &after[j + 1..];
+            }
+            None => {
+                // An unmatched quote: cut what follows it.
+                out.push_str(&cut(after));
+                return out;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A field path with each over-long key cut by [`cut`].
+fn cap_field(field: &str) -> String {
+    if field.len() <= MAX_ECHOED_CHARS {
+        return field.to_string();
+    }
+    let mut out = String::new();
+    let mut run = String::new();
+    for c in field.chars() {
+        if matches!(c, '.' | '[' | ']') {
+            out.push_str(&cut(&run));
+            run.clear();
+            out.push(c);
+        } else {
+            run.push(c);
+        }
+    }
+    out.push_str(&cut(&run));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_cut() {
+        let long = "x".repeat(10_000);
+        let e = Error::scene("a.toml", format!("materials.{long}.density"), format!("got \"{long}\"; must be short; `{long}`"));
+        let shown = e.to_string();
+        assert!(shown.len() < 600, "{} characters", shown.len());
+        assert_eq!(shown.matches("…(10000 characters)").count(), 3, "{shown}");
+        assert!(shown.starts_with(&format!("a.toml: field `materials.{}…(10000 characters).density`", "x".repeat(80))), "{shown}");
+        // Short values and the text around them are untouched.
+        let e = Error::scene("a.toml", "name", "got \"ab\"; must be a non-empty name");
+        assert_eq!(e.to_string(), "a.toml: field `name`: got \"ab\"; must be a non-empty name");
     }
 }

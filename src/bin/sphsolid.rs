@@ -21,8 +21,9 @@ enum Command {
         /// Output folder [default: out/<scene name>].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads [default: all cores]. Results are identical for any count.
-        #[arg(long)]
+        /// Worker threads, 1 to 4 × the available cores [default: all cores]. Results are
+        /// identical for any count.
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_threads)]
         threads: Option<usize>,
         /// No progress bar or messages.
         #[arg(long)]
@@ -32,16 +33,34 @@ enum Command {
     Check { scene: PathBuf },
 }
 
+/// The most worker threads `--threads` accepts, as a multiple of the available cores: more
+/// only adds switching between threads (results are the same for any count), and a typo such
+/// as 10000 would spend a minute creating threads before the scene is even read.
+const MAX_THREADS_PER_CORE: usize = 4;
+
+/// `--threads`: a whole number from 1 to [`MAX_THREADS_PER_CORE`] × the available cores,
+/// checked by the argument parser, so before the thread pool is built or the scene read.
+fn parse_threads(s: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = MAX_THREADS_PER_CORE * cores;
+    let allowed = format!("must be a whole number from 1 to {max} ({MAX_THREADS_PER_CORE} × the {cores} available cores)");
+    match s.trim().parse::<i64>() {
+        Ok(n) if n >= 1 && n as u64 <= max as u64 => Ok(n as usize),
+        Ok(n) if n > 1 => Err(format!("{n} threads is more than the maximum; {allowed}")),
+        _ => Err(allowed),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scene, out, threads, quiet } => {
+            // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
-                if n == 0 {
-                    eprintln!("error: --threads must be at least 1");
+                if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+                    eprintln!("error: --threads {n}: the thread pool could not be built: {e}");
                     return ExitCode::from(2);
                 }
-                rayon::ThreadPoolBuilder::new().num_threads(n).build_global().expect("thread pool");
             }
             let scene = match sphsolid::scene::load(&scene) {
                 Ok(s) => s,

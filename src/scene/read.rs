@@ -30,17 +30,39 @@ pub fn scene_file(text: &str, file: &Path) -> Result<SceneFile> {
     })
 }
 
-/// The refusal of text that is not TOML.
+/// The refusal of text that is not TOML. The parser's own reason is kept; where it is empty
+/// (a file cut after `key =`) or names the wrong thing (a missing value read as a bad string),
+/// a reason in the file's terms is given.
 fn syntax_error(text: &str, file: &Path, e: &toml::de::Error) -> Error {
-    let at = match e.span() {
-        Some(s) => {
-            let (line, column) = line_column(text, s.start);
+    let start = e.span().map(|s| s.start.min(text.len()));
+    let at = match start {
+        Some(offset) => {
+            let (line, column) = line_column(text, offset);
             format!(" (line {line}, column {column})")
         }
         None => String::new(),
     };
-    let message = format!("not valid TOML{at}: {}", e.message().trim().replace('\n', "; "));
-    Error::scene(file, "(TOML syntax)", message)
+    let reason = e.message().trim().replace('\n', "; ");
+    let reason = match start.map(|offset| missing_value(text, offset)) {
+        Some(true) if reason.is_empty() => "a value is missing after `=` (is the file cut short?)".to_string(),
+        Some(true) => format!("a value is missing after `=` ({reason})"),
+        _ if reason.is_empty() && start.is_some_and(|o| text[o..].trim().is_empty()) => {
+            "the file ends in the middle of a key or value (is it cut short?)".to_string()
+        }
+        _ if reason.is_empty() => "this text cannot be read as TOML".to_string(),
+        _ => reason,
+    };
+    Error::scene(file, "(TOML syntax)", format!("not valid TOML{at}: {reason}"))
+}
+
+/// Whether the error at byte `offset` is a key with `=` and nothing after it on its line.
+fn missing_value(text: &str, offset: usize) -> bool {
+    // Offsets from the parser are at character boundaries; guard anyway.
+    let (Some(before), Some(after)) = (text.get(..offset), text.get(offset..)) else { return false };
+    let line_before = before.rsplit('\n').next().unwrap_or("");
+    let rest_of_line = after.split('\n').next().unwrap_or("");
+    let rest = rest_of_line.split('#').next().unwrap_or("");
+    line_before.trim_end().ends_with('=') && rest.trim().is_empty()
 }
 
 /// Reads the shape table of the body at `at` (`bodies[1]`) into its type.

@@ -40,14 +40,40 @@ use std::path::Path;
 /// the wrong unit, which would otherwise try to allocate without bound).
 pub const MAX_PARTICLES: f64 = 1.0e8;
 
+/// Longest scene name (bytes): it names the output folder, and file systems allow 255 bytes.
+pub const MAX_NAME_BYTES: usize = 200;
+
 /// Largest relative difference allowed between a body's lattice volume (count · dx^D) and its
 /// shape's volume: a shape only a spacing or so across is represented too poorly to simulate.
 pub const MAX_VOLUME_ERROR: f64 = 0.5;
 
 /// Reads and validates a scene file. An unreadable file is an [`Error::Io`] naming the path.
 pub fn load(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse(&text, path)
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_bytes(&bytes, path)
+}
+
+/// Validates the bytes of a scene file: as [`parse`], after refusing text that is not UTF-8
+/// with the byte offset, line and column of the first bad byte.
+pub fn parse_bytes(bytes: &[u8], file: &Path) -> Result<Scene> {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => parse(text, file),
+        Err(e) => {
+            let offset = e.valid_up_to();
+            // The text before the bad byte is valid: count its lines and characters.
+            let before = std::str::from_utf8(&bytes[..offset]).unwrap_or_default();
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            Err(Error::scene(
+                file,
+                "(file encoding)",
+                format!(
+                    "not UTF-8 text: byte {offset} (line {line}, column {column}) is 0x{:02x}, which cannot start or continue a UTF-8 character; a scene file must be UTF-8 (save it as UTF-8, or remove the character)",
+                    bytes[offset]
+                ),
+            ))
+        }
+    }
 }
 
 /// Validates scene text; `file` is the name used in messages (and stored in [`Scene::file`]).
@@ -164,6 +190,12 @@ impl Checker<'_> {
             return Err(self.err(
                 "name",
                 format!("got \"{}\"; must be a non-empty name usable as a folder (no '/' or '\\', not starting with '.')", raw.name),
+            ));
+        }
+        if name.len() > MAX_NAME_BYTES {
+            return Err(self.err(
+                "name",
+                format!("is {} bytes long; it names the output folder, so it may have at most {MAX_NAME_BYTES} bytes", name.len()),
             ));
         }
         if raw.dimension != 2 && raw.dimension != 3 {

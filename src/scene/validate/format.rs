@@ -30,6 +30,14 @@ pub(super) fn point_str(p: &[f64; 3], dim: usize) -> String {
     format!("[{}]", parts.join(", "))
 }
 
+/// Names listed in a message: the first [`LISTED_NAMES`] of them, then how many more.
 pub(super) fn quoted_list(names: &[&str]) -> String {
-    names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+    let mut out = names.iter().take(LISTED_NAMES).map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ");
+    if names.len() > LISTED_NAMES {
+        out.push_str(&format!(", … ({} more)", names.len() - LISTED_NAMES));
+    }
+    out
 }
+
+/// How many names a message lists (a scene may have 50 000 bodies).
+const LISTED_NAMES: usize = 20;
