@@ -12,6 +12,7 @@
 use sphsolid::scene;
 use std::fmt::Write;
 use std::path::Path;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// `two_blocks_2d` (its probes removed) with `n` probes inside the left block.
@@ -45,6 +46,11 @@ fn bodies_scene(n: usize) -> String {
     text
 }
 
+/// The tests of this file run one at a time (cargo runs tests in parallel threads), so that
+/// one's timing does not include another's work (cargo runs the test binaries one after
+/// another, so other files' tests do not overlap these).
+static SERIAL: Mutex<()> = Mutex::new(());
+
 /// The best of three times of parsing `text` (which must be valid).
 fn parse_time(text: &str) -> Duration {
     (0..3)
@@ -59,7 +65,12 @@ fn parse_time(text: &str) -> Duration {
         .unwrap()
 }
 
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn assert_sub_quadratic(what: &str, n: usize, make: fn(usize) -> String) {
+    let _serial = one_at_a_time();
     let (small, large) = (make(n), make(4 * n));
     let (t1, t4) = (parse_time(&small), parse_time(&large));
     let ratio = t4.as_secs_f64() / t1.as_secs_f64();
@@ -79,6 +90,7 @@ fn bodies_are_checked_in_n_log_n() {
 
 #[test]
 fn a_quarter_million_probes_check_in_seconds() {
+    let _serial = one_at_a_time();
     let text = probes_scene(250_000);
     let t = parse_time(&text);
     eprintln!("250 000 probes: {t:?}");
@@ -87,6 +99,7 @@ fn a_quarter_million_probes_check_in_seconds() {
 
 #[test]
 fn fifty_thousand_bodies_check_in_seconds() {
+    let _serial = one_at_a_time();
     let text = bodies_scene(50_000);
     let t = parse_time(&text);
     eprintln!("50 000 bodies: {t:?}");
