@@ -51,9 +51,9 @@ fn bodies_scene(n: usize) -> String {
 /// another, so other files' tests do not overlap these).
 static SERIAL: Mutex<()> = Mutex::new(());
 
-/// The best of three times of parsing `text` (which must be valid).
-fn parse_time(text: &str) -> Duration {
-    (0..3)
+/// The best of `runs` times of parsing `text` (which must be valid).
+fn parse_time(text: &str, runs: usize) -> Duration {
+    (0..runs)
         .map(|_| {
             let t0 = Instant::now();
             let s = scene::parse(text, Path::new("big.toml")).unwrap_or_else(|e| panic!("{e}"));
@@ -72,7 +72,7 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
 fn assert_sub_quadratic(what: &str, n: usize, make: fn(usize) -> String) {
     let _serial = one_at_a_time();
     let (small, large) = (make(n), make(4 * n));
-    let (t1, t4) = (parse_time(&small), parse_time(&large));
+    let (t1, t4) = (parse_time(&small, 3), parse_time(&large, 3));
     let ratio = t4.as_secs_f64() / t1.as_secs_f64();
     eprintln!("{what}: n = {n}: {t1:?}, 4n: {t4:?}, ratio {ratio:.2} (O(n log n) ~4.5, O(n²) 16)");
     assert!(ratio < 8.0, "{what}: validation time grows {ratio:.1}× from n = {n} to 4n: quadratic (n: {t1:?}, 4n: {t4:?})");
@@ -92,7 +92,7 @@ fn bodies_are_checked_in_n_log_n() {
 fn a_quarter_million_probes_check_in_seconds() {
     let _serial = one_at_a_time();
     let text = probes_scene(250_000);
-    let t = parse_time(&text);
+    let t = parse_time(&text, 1);
     eprintln!("250 000 probes: {t:?}");
     assert!(t < Duration::from_secs(10), "250 000 probes took {t:?} (the issue's bound is 2 s on a developer's machine)");
 }
@@ -101,7 +101,7 @@ fn a_quarter_million_probes_check_in_seconds() {
 fn fifty_thousand_bodies_check_in_seconds() {
     let _serial = one_at_a_time();
     let text = bodies_scene(50_000);
-    let t = parse_time(&text);
+    let t = parse_time(&text, 1);
     eprintln!("50 000 bodies: {t:?}");
     assert!(t < Duration::from_secs(20), "50 000 bodies took {t:?}");
 }

@@ -283,14 +283,18 @@ impl Checker<'_> {
 
         // Symmetry planes.
         let mut symmetry: Vec<SymmetryPlane> = Vec::new();
+        let mut plane_index: HashMap<(usize, u64), usize> = HashMap::new();
         for (i, s) in raw.symmetry.iter().enumerate() {
             let plane = self.symmetry(i, s, &bodies, &boxes, &sph)?;
-            if let Some(j) = symmetry.iter().position(|o| *o == plane) {
+            // The position as written (+0.0 for -0.0, so that the two are one plane).
+            let key = (plane.axis, (plane.position + 0.0).to_bits());
+            if let Some(&j) = plane_index.get(&key) {
                 return Err(self.err(
                     format!("symmetry[{i}]"),
                     format!("the same plane {} = {} m as symmetry[{j}]", AXES[plane.axis], num(plane.position)),
                 ));
             }
+            plane_index.insert(key, i);
             symmetry.push(plane);
         }
 
