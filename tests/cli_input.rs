@@ -97,6 +97,10 @@ fn a_ten_megabyte_name_gives_a_short_message() {
     let p = write_scene("long_material.toml", text.replace("material = \"aluminium\"", &format!("material = \"{long}\"")).as_bytes());
     let stderr = refused_check(&p);
     assert!(stderr.len() < 1000 && stderr.contains("…(10000000 characters)"), "{stderr}");
+    // The two 10 MB files are not left behind.
+    for name in ["long_name.toml", "long_material.toml"] {
+        let _ = std::fs::remove_dir_all(temp_dir(&format!("scene-{name}")));
+    }
 }
 
 #[test]

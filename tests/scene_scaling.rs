@@ -51,6 +51,27 @@ fn bodies_scene(n: usize) -> String {
 /// another, so other files' tests do not overlap these).
 static SERIAL: Mutex<()> = Mutex::new(());
 
+/// `n` small 2D blocks (2 × 2 particles) standing on one plate 10 particles thick, touching
+/// it: every block is a candidate pair with the plate, whose particle count grows with n.
+fn blocks_on_a_plate(n: usize) -> String {
+    let length = 0.003 * n as f64;
+    let mut text = format!(
+        "name = \"plate\"\ndimension = 2\n[run]\nend_time = 1.0e-5\noutput_interval = 1.0e-5\n\
+         [materials.al]\ndensity = 2700.0\nyoungs_modulus = 68.6e9\npoisson_ratio = 0.3\n\
+         [[bodies]]\nname = \"plate\"\nmaterial = \"al\"\nspacing = 1.0e-3\nshape = {{ type = \"box\", min = [0.0, -0.01], max = [{length}, 0.0] }}\n"
+    );
+    for i in 0..n {
+        let x = 0.003 * i as f64;
+        writeln!(
+            text,
+            "[[bodies]]\nname = \"b{i}\"\nmaterial = \"al\"\nspacing = 1.0e-3\nshape = {{ type = \"box\", min = [{x}, 0.0], max = [{}, 0.002] }}",
+            x + 0.002
+        )
+        .unwrap();
+    }
+    text
+}
+
 /// The best of `runs` times of parsing `text` (which must be valid).
 fn parse_time(text: &str, runs: usize) -> Duration {
     (0..runs)
@@ -86,6 +107,11 @@ fn probes_are_checked_in_n_log_n() {
 #[test]
 fn bodies_are_checked_in_n_log_n() {
     assert_sub_quadratic("bodies", 5_000, bodies_scene);
+}
+
+#[test]
+fn bodies_touching_one_large_body_are_checked_in_n_log_n() {
+    assert_sub_quadratic("blocks on a plate", 1_500, blocks_on_a_plate);
 }
 
 #[test]

@@ -93,7 +93,7 @@ impl Checker<'_> {
                     num(run.output_interval),
                     num(run.end_time),
                     count,
-                    num(run.end_time / (max_snapshots as f64 - 1.0).max(1.0)),
+                    super::format::short(run.end_time / (max_snapshots as f64 - 1.0).max(1.0)),
                 ),
             ));
         }

@@ -11,7 +11,7 @@
 //! Pairs of bodies are found by sort-and-sweep of their bounding boxes along the axis over
 //! which the bodies spread most (O(B log B) plus the pairs whose boxes overlap on that axis),
 //! and the particles of a pair by the solver's [`CellGrid`] over the particles of each body
-//! that lie near the other's box (O(N) per pair).
+//! that lie near the other's box (found by binary search along the sweep axis).
 
 use super::format::{num, point_str, short};
 use super::Checker;
@@ -19,6 +19,7 @@ use crate::error::Result;
 use crate::math::Vector;
 use crate::neighbours::CellGrid;
 use crate::scene::Body;
+use std::cell::OnceCell;
 
 /// A particle whose offset is within this factor of half the coarser spacing overlaps (so an
 /// offset of exactly ½·dx, two lattices interleaved, does so despite round-off).
@@ -42,18 +43,9 @@ fn near(p: &[f64; 3], b: &BoundingBox, margin: f64, dim: usize) -> bool {
 }
 
 /// The first particle of `query` (in order) that overlaps one of `other`, with its partner of
-/// lowest index: (index in `other`, index in `query`). Only the particles of each near the
-/// other's box take part.
-fn first_overlap<const D: usize>(
-    other: &[[f64; 3]],
-    query: &[[f64; 3]],
-    boxes: (&BoundingBox, &BoundingBox),
-    coarse: f64,
-) -> Option<(usize, usize)> {
-    let radius = reach(coarse, D);
-    let (other_box, query_box) = boxes;
-    let o: Vec<usize> = (0..other.len()).filter(|&i| near(&other[i], query_box, radius, D)).collect();
-    let q: Vec<usize> = (0..query.len()).filter(|&i| near(&query[i], other_box, radius, D)).collect();
+/// lowest index: (index in `other`, index in `query`). Only the particles `o` of `other` and
+/// `q` of `query` (each ascending) take part: those near the other body's box.
+fn first_overlap<const D: usize>(other: &[[f64; 3]], query: &[[f64; 3]], o: &[usize], q: &[usize], coarse: f64) -> Option<(usize, usize)> {
     if o.is_empty() || q.is_empty() {
         return None;
     }
@@ -61,7 +53,7 @@ fn first_overlap<const D: usize>(
         o.iter().map(|&i| &other[i]).chain(q.iter().map(|&i| &query[i])).map(|p| Vector::<D>::from_fn(|k, _| p[k])).collect();
     // The grid's neighbours are strictly closer than its radius: widen it a little so that a
     // pair at exactly the reach is a candidate.
-    let radius = radius * GROW;
+    let radius = reach(coarse, D) * GROW;
     let grid = CellGrid::<D>::build(&positions, radius);
     let n = o.len();
     for (m, &qi) in q.iter().enumerate() {
@@ -78,19 +70,49 @@ fn first_overlap<const D: usize>(
     None
 }
 
+/// The particles of a body sorted along one axis, so that those near a box are found by
+/// binary search: O(log N + those in the box's slab) per pair of bodies instead of O(N), which
+/// matters for one large body touched by many small ones.
+struct Sorted {
+    axis: usize,
+    /// Particle indices in increasing coordinate along `axis`.
+    order: Vec<usize>,
+    coordinate: Vec<f64>,
+}
+
+impl Sorted {
+    fn new(points: &[[f64; 3]], axis: usize) -> Self {
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+        let coordinate = order.iter().map(|&i| points[i][axis]).collect();
+        Sorted { axis, order, coordinate }
+    }
+
+    /// The particles within `margin` of `b`, ascending.
+    fn near(&self, points: &[[f64; 3]], b: &BoundingBox, margin: f64, dim: usize) -> Vec<usize> {
+        let (lo, hi) = (b.0[self.axis] - margin, b.1[self.axis] + margin);
+        let start = self.coordinate.partition_point(|&x| x < lo);
+        let end = self.coordinate.partition_point(|&x| x <= hi);
+        let mut out: Vec<usize> = self.order[start..end.max(start)].iter().copied().filter(|&i| near(&points[i], b, margin, dim)).collect();
+        out.sort_unstable();
+        out
+    }
+}
+
+/// The axis over which the box centres spread most.
+fn widest_axis(boxes: &[BoundingBox], dim: usize) -> usize {
+    let spread = |k: usize| {
+        let c = boxes.iter().map(|b| 0.5 * (b.0[k] + b.1[k]));
+        c.clone().fold(f64::NEG_INFINITY, f64::max) - c.fold(f64::INFINITY, f64::min)
+    };
+    (0..dim).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0)
+}
+
 /// The pairs (a < b) of bodies whose boxes, each grown by its `margin`, overlap, sorted.
 pub(super) fn candidate_pairs(boxes: &[BoundingBox], margin: &[f64], dim: usize) -> Vec<(usize, usize)> {
     let n = boxes.len();
     // Sweep along the axis over which the box centres spread most.
-    let axis = (0..dim)
-        .max_by(|&a, &b| {
-            let spread = |k: usize| {
-                let c = boxes.iter().map(|b| 0.5 * (b.0[k] + b.1[k]));
-                c.clone().fold(f64::NEG_INFINITY, f64::max) - c.fold(f64::INFINITY, f64::min)
-            };
-            spread(a).total_cmp(&spread(b))
-        })
-        .unwrap_or(0);
+    let axis = widest_axis(boxes, dim);
     let lo = |i: usize| boxes[i].0[axis] - margin[i];
     let hi = |i: usize| boxes[i].1[axis] + margin[i];
     let mut order: Vec<usize> = (0..n).collect();
@@ -116,6 +138,9 @@ impl Checker<'_> {
         let dim = self.dim;
         // Half of each body's reach: two bodies further apart than the sum cannot overlap.
         let margin: Vec<f64> = bodies.iter().map(|b| reach(b.spacing, dim)).collect();
+        // Each body's particles sorted along the sweep axis, made when first needed.
+        let axis = widest_axis(boxes, dim);
+        let sorted: Vec<OnceCell<Sorted>> = (0..bodies.len()).map(|_| OnceCell::new()).collect();
         for (a, b) in candidate_pairs(boxes, &margin, dim) {
             if bodies[a].rigid && bodies[b].rigid {
                 continue;
@@ -124,10 +149,14 @@ impl Checker<'_> {
             let (fine, coarse) = (sa.min(sb), sa.max(sb));
             // Query with the smaller body.
             let (other, query) = if particles[a].len() >= particles[b].len() { (a, b) } else { (b, a) };
-            let pair_boxes = (&boxes[other], &boxes[query]);
+            let radius = reach(coarse, dim);
+            let sorted_near = |body: usize, of: usize| {
+                sorted[body].get_or_init(|| Sorted::new(&particles[body], axis)).near(&particles[body], &boxes[of], radius, dim)
+            };
+            let (o, q) = (sorted_near(other, query), sorted_near(query, other));
             let found = match dim {
-                2 => first_overlap::<2>(&particles[other], &particles[query], pair_boxes, coarse),
-                _ => first_overlap::<3>(&particles[other], &particles[query], pair_boxes, coarse),
+                2 => first_overlap::<2>(&particles[other], &particles[query], &o, &q, coarse),
+                _ => first_overlap::<3>(&particles[other], &particles[query], &o, &q, coarse),
             };
             let Some((i, j)) = found else {
                 continue;
