@@ -16,6 +16,7 @@
 mod body;
 mod boundary;
 mod format;
+mod limits;
 mod material;
 mod overlap;
 mod placement;
@@ -32,11 +33,15 @@ use super::{
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use format::{quoted_list, vec_str};
+use std::collections::HashMap;
 use std::path::Path;
 
 /// Largest total number of particles a scene may ask for (a guard against a spacing typed in
 /// the wrong unit, which would otherwise try to allocate without bound).
 pub const MAX_PARTICLES: f64 = 1.0e8;
+
+/// Longest scene name (bytes): it names the output folder, and file systems allow 255 bytes.
+pub const MAX_NAME_BYTES: usize = 200;
 
 /// Largest relative difference allowed between a body's lattice volume (count · dx^D) and its
 /// shape's volume: a shape only a spacing or so across is represented too poorly to simulate.
@@ -44,8 +49,31 @@ pub const MAX_VOLUME_ERROR: f64 = 0.5;
 
 /// Reads and validates a scene file. An unreadable file is an [`Error::Io`] naming the path.
 pub fn load(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse(&text, path)
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_bytes(&bytes, path)
+}
+
+/// Validates the bytes of a scene file: as [`parse`], after refusing text that is not UTF-8
+/// with the byte offset, line and column of the first bad byte.
+pub fn parse_bytes(bytes: &[u8], file: &Path) -> Result<Scene> {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => parse(text, file),
+        Err(e) => {
+            let offset = e.valid_up_to();
+            // The text before the bad byte is valid: count its lines and characters.
+            let before = std::str::from_utf8(&bytes[..offset]).unwrap_or_default();
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            Err(Error::scene(
+                file,
+                "(file encoding)",
+                format!(
+                    "not UTF-8 text: byte {offset} (line {line}, column {column}) is 0x{:02x}, which cannot start or continue a UTF-8 character; a scene file must be UTF-8 (save it as UTF-8, or remove the character)",
+                    bytes[offset]
+                ),
+            ))
+        }
+    }
 }
 
 /// Validates scene text; `file` is the name used in messages (and stored in [`Scene::file`]).
@@ -164,6 +192,12 @@ impl Checker<'_> {
                 format!("got \"{}\"; must be a non-empty name usable as a folder (no '/' or '\\', not starting with '.')", raw.name),
             ));
         }
+        if name.len() > MAX_NAME_BYTES {
+            return Err(self.err(
+                "name",
+                format!("is {} bytes long; it names the output folder, so it may have at most {MAX_NAME_BYTES} bytes", name.len()),
+            ));
+        }
         if raw.dimension != 2 && raw.dimension != 3 {
             return Err(self.err("dimension", format!("got {}; must be 2 or 3", raw.dimension)));
         }
@@ -174,6 +208,7 @@ impl Checker<'_> {
         };
 
         let run = self.run(&raw.run)?;
+        self.snapshot_count(&run, raw.run.max_snapshots)?;
         let sph = self.sph(&raw.sph)?;
         let contact = self.contact(&raw.contact)?;
 
@@ -189,9 +224,13 @@ impl Checker<'_> {
         if raw.bodies.is_empty() {
             return Err(self.err("bodies", "the scene has no body; add at least one [[bodies]] table"));
         }
+        // Names to indices, so that each look-up is O(1) however many bodies and materials.
+        let material_index: HashMap<&str, usize> = material_names.iter().enumerate().map(|(i, m)| (m.as_str(), i)).collect();
         let mut bodies: Vec<Body> = Vec::new();
+        let mut body_index: HashMap<&str, usize> = HashMap::new();
         for (i, b) in raw.bodies.iter().enumerate() {
-            let body = self.body(i, b, &material_names, &bodies)?;
+            let body = self.body(i, b, &material_names, &material_index, &body_index)?;
+            body_index.insert(&b.name, i);
             bodies.push(body);
         }
         if sph.formulation == Formulation::TotalLagrangian {
@@ -223,36 +262,48 @@ impl Checker<'_> {
                 ));
             }
         }
+        // Before the lattices are filled: a scene that would hang the solver is refused at once.
+        self.neighbour_estimate(&bodies, &sph, raw.sph.max_neighbours)?;
         let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| geometry::fill(&b.shape, b.spacing, self.dim)).collect();
         for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
             self.resolution(i, b, p)?;
         }
-        self.overlaps(&bodies, &particles)?;
+        let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, self.dim)).collect();
+        self.overlaps(&bodies, &particles, &boxes)?;
 
         // Boundaries.
         let mut boundaries = Vec::new();
         for (i, bc) in raw.boundaries.iter().enumerate() {
-            boundaries.push(self.boundary(i, bc, &bodies, &particles)?);
+            boundaries.push(self.boundary(i, bc, &bodies, &body_index, &particles, &boxes)?);
         }
         self.boundary_conflicts(&boundaries, &bodies, &particles)?;
+        let elastic: Vec<_> = bodies.iter().map(|b| *materials[b.material].elastic()).collect();
+        let sound_speed: Vec<f64> = elastic.iter().map(|e| e.sound_speed()).collect();
+        self.fixed_time_step(&run, &bodies, &particles, &boundaries, &sound_speed, &elastic)?;
 
         // Symmetry planes.
         let mut symmetry: Vec<SymmetryPlane> = Vec::new();
+        let mut plane_index: HashMap<(usize, u64), usize> = HashMap::new();
         for (i, s) in raw.symmetry.iter().enumerate() {
-            let plane = self.symmetry(i, s, &bodies, &particles, &sph)?;
-            if let Some(j) = symmetry.iter().position(|o| *o == plane) {
+            let plane = self.symmetry(i, s, &bodies, &boxes, &sph)?;
+            // The position as written (+0.0 for -0.0, so that the two are one plane).
+            let key = (plane.axis, (plane.position + 0.0).to_bits());
+            if let Some(&j) = plane_index.get(&key) {
                 return Err(self.err(
                     format!("symmetry[{i}]"),
                     format!("the same plane {} = {} m as symmetry[{j}]", AXES[plane.axis], num(plane.position)),
                 ));
             }
+            plane_index.insert(key, i);
             symmetry.push(plane);
         }
 
         // Probes.
         let mut probes: Vec<Probe> = Vec::new();
+        let mut probe_index: HashMap<&str, usize> = HashMap::new();
         for (i, p) in raw.probes.iter().enumerate() {
-            let probe = self.probe(i, p, &bodies, &particles, &probes)?;
+            let probe = self.probe(i, p, &bodies, &boxes, &probe_index)?;
+            probe_index.insert(&p.name, i);
             probes.push(probe);
         }
 
