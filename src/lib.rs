@@ -27,6 +27,7 @@ pub mod scene;
 pub mod simd;
 pub mod simulation;
 pub mod state;
+pub mod study;
 pub mod workspace;
 
 pub use error::{Error, Result};
