@@ -4,3 +4,5 @@
 //! docs/theory.md §22), and the report: `study.csv`, `study.json`, `index.html` (`report`).
 
 pub mod analysis;
+pub mod ladder;
+pub mod quantity;
