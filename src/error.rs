@@ -32,6 +32,10 @@ pub enum Error {
 
     #[error("{0}")]
     Output(String),
+
+    /// A `sphsolid study` request that cannot be run: names the flag and what is allowed.
+    #[error("{flag}: {message}")]
+    Study { flag: String, message: String },
 }
 
 impl Error {

@@ -1,4 +1,4 @@
-//! `sphsolid`: run a scene file, or check it without running.
+//! `sphsolid`: run a scene file, check it without running, or study its convergence.
 
 use clap::{Parser, Subcommand};
 use sphsolid::run::{run, RunOptions};
@@ -30,11 +30,15 @@ enum Command {
     },
     /// Validate a scene file and print what it would simulate.
     Check { scene: PathBuf },
+    /// Rerun a scene at a ladder of spacings: observed order, extrapolated value with its GCI
+    /// band, cost, and the spacing a target accuracy needs (study.csv, study.json, index.html).
+    Study(sphsolid::study::cli::StudyArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Study(args) => sphsolid::study::cli::main(args),
         Command::Run { scene, out, threads, quiet } => {
             if let Some(n) = threads {
                 if n == 0 {
