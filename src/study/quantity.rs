@@ -308,7 +308,7 @@ fn vtu_array(text: &str, name: &str) -> Result<Vec<f64>, String> {
         return Err(format!("array `{name}` is too short"));
     }
     let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
-    if bytes.len() < 8 + n || n % 8 != 0 {
+    if bytes.len() < 8 + n || !n.is_multiple_of(8) {
         return Err(format!("array `{name}`: header says {n} bytes, {} present", bytes.len() - 8));
     }
     Ok(bytes[8..8 + n].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect())

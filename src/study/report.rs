@@ -83,7 +83,7 @@ pub fn html(r: &StudyReport) -> Result<String> {
     let mut s = String::new();
     let _ = write!(
         s,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>Convergence study: {}</title>\n<style>\nbody {{ font-family: sans-serif; margin: 2em; max-width: 1250px; }}\ntable {{ border-collapse: collapse; margin: 0.5em 0 1em 0; }}\nth, td {{ border: 1px solid #bbb; padding: 3px 8px; text-align: right; }}\nth {{ background: #eee; }}\nfigure {{ display: inline-block; margin: 0.5em; }}\n.note {{ color: #a40; }}\n.headline {{ font-size: 1.15em; background: #f4f8ff; padding: 0.6em; border: 1px solid #9bd; }}\n</style>\n</head>\n<body>\n<h1>Convergence study: {}</h1>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>Convergence study: {}</title>\n<style>\nbody {{ font-family: sans-serif; margin: 2em; max-width: 1320px; }}\ntable {{ border-collapse: collapse; margin: 0.5em 0 1em 0; }}\nth, td {{ border: 1px solid #bbb; padding: 3px 8px; text-align: right; }}\nth {{ background: #eee; }}\nfigure {{ display: inline-block; margin: 0.5em; }}\n.note {{ color: #a40; }}\n.headline {{ font-size: 1.15em; background: #f4f8ff; padding: 0.6em; border: 1px solid #9bd; }}\n</style>\n</head>\n<body>\n<h1>Convergence study: {}</h1>\n",
         esc(&r.scene),
         esc(&r.scene)
     );
