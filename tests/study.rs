@@ -161,3 +161,30 @@ fn bad_input_is_refused_and_nothing_is_written() {
         }
     }
 }
+
+/// The study's values do not depend on the thread count: `study.csv` with 1 and 2 threads
+/// agrees in every value (the timing columns aside).
+#[test]
+fn values_are_independent_of_the_thread_count() {
+    let mut csvs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = fresh(&format!("threads{threads}"));
+        let (code, err) = study(
+            &["--quantity", "reaction:1:z", "--quantity", "max_eqps", "--spacings", "1e-3,0.5e-3", "--threads", threads, "--quiet"],
+            &out,
+        );
+        assert_eq!(code, 0, "{err}");
+        let text = std::fs::read_to_string(out.join("study.csv")).unwrap();
+        // Keep level, spacing, particles, steps, quantity, unit, time, value; drop wall and CPU.
+        let rows: Vec<String> = text
+            .lines()
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                [&c[..4], &c[6..]].concat().join(",")
+            })
+            .collect();
+        csvs.push(rows);
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    assert_eq!(csvs[0], csvs[1]);
+}
