@@ -146,11 +146,11 @@ fn bad_input_is_refused_and_nothing_is_written() {
         }
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
-    // Above this machine's memory: 1e-4 m gives 1.25e8 > 1e8 too, so take a memory figure the
-    // limit does not cover only where MemAvailable is below 1e8 × 1 KB = 100 GB.
+    // Above this machine's memory (checked only where 1.5 × MemAvailable at 1 KB per particle is
+    // under the 1e8-particle limit, which would refuse first).
     if let Some(avail) = sphsolid::study::memory_available() {
-        // Spacing whose particle count needs twice the available memory, kept under 1e8.
-        let n = 2.0 * avail / sphsolid::study::BYTES_PER_PARTICLE;
+        // A spacing whose particle count needs 1.5 × the available memory.
+        let n = 1.5 * avail / sphsolid::study::BYTES_PER_PARTICLE;
         if n < 1e8 {
             let per_side = n.cbrt().ceil();
             let h = 5e-3 / per_side;

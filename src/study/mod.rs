@@ -28,6 +28,8 @@ use std::time::Instant;
 /// Memory per particle (bytes) for the refusal of a ladder: the measured peak of a 3D
 /// elastic-plastic step at 1 M particles, 978 B (BENCHMARKS.md), rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 1000.0;
+/// Share of MemAvailable a level may take: the rest is headroom for the system and other jobs.
+pub const MEMORY_SHARE: f64 = 0.8;
 /// The largest level a study accepts (particles).
 pub const MAX_PARTICLES: f64 = 1e8;
 /// The order assumed for a two-level study (Roache's two-grid GCI needs one): first order,
@@ -135,12 +137,13 @@ pub fn plan(scene: &Scene, o: &StudyOptions) -> Result<Plan> {
     }
     if let Some(avail) = memory_available() {
         let need = estimate * BYTES_PER_PARTICLE;
-        if need > avail {
+        if need > MEMORY_SHARE * avail {
             return Err(refuse(
                 flag,
                 format!(
-                    "the finest level (dx = {finest:.4e} m, ≈ {estimate:.3e} particles) needs ≈ {:.2} GB at {BYTES_PER_PARTICLE} B/particle; this machine has {:.2} GB available (MemAvailable)",
+                    "the finest level (dx = {finest:.4e} m, ≈ {estimate:.3e} particles) needs ≈ {:.2} GB at {BYTES_PER_PARTICLE} B/particle; a study takes at most {:.0} % of this machine's MemAvailable, {:.2} GB",
                     need / 1e9,
+                    100.0 * MEMORY_SHARE,
                     avail / 1e9
                 ),
             ));
