@@ -314,11 +314,17 @@ fn error_chart(title: &str, xlabel: &str, ext: &[(f64, f64)], refp: &[(f64, f64)
             };
             let (a, b) = (f(&mut all.iter().map(|p| p.0), true), f(&mut all.iter().map(|p| p.0), false));
             let (c, d) = (f(&mut all.iter().map(|p| p.1), true), f(&mut all.iter().map(|p| p.1), false));
-            (a / 1.5, b * 1.5, c / 2.0, d * 2.0)
+            // Whole decades: plotters labels a log axis at powers of ten from the first one inside
+            // the range, so a range starting inside a decade would leave its lower part unlabelled.
+            let down = |v: f64| 10f64.powf(v.log10().floor());
+            let up = |v: f64| 10f64.powf(v.log10().ceil());
+            // The extra 1.5 keeps the end decades' labels off the plot's edges.
+            (down(a / 1.2) / 1.5, up(b * 1.2) * 1.5, down(c / 1.2) / 1.5, up(d * 1.2) * 1.5)
         };
         let mut c = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 16))
             .margin(10)
+            .margin_right(30)
             .x_label_area_size(40)
             .y_label_area_size(65)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
