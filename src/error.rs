@@ -37,6 +37,10 @@ pub enum Error {
     /// allowed.
     #[error("{what}: {message}")]
     Render { what: String, message: String },
+
+    /// A `sphsolid study` request that cannot be run: names the flag and what is allowed.
+    #[error("{flag}: {message}")]
+    Study { flag: String, message: String },
 }
 
 impl Error {

@@ -1,4 +1,4 @@
-//! `sphsolid`: run a scene file, or check it without running.
+//! `sphsolid`: run a scene file, check it without running, or study its convergence.
 
 use clap::{Parser, Subcommand};
 use sphsolid::run::{run, RunOptions};
@@ -66,6 +66,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Rerun a scene at a ladder of spacings: observed order, extrapolated value with its GCI
+    /// band, cost, and the spacing a target accuracy needs (study.csv, study.json, index.html).
+    Study(sphsolid::study::cli::StudyArgs),
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -106,6 +109,7 @@ fn parse_threads(s: &str) -> Result<usize, String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Study(args) => sphsolid::study::cli::main(args),
         Command::Run { scene, out, threads, quiet, backend } => {
             // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
