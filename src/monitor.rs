@@ -20,7 +20,8 @@ pub struct EnergyState {
 }
 
 impl EnergyState {
-    fn stored(&self) -> f64 {
+    /// K + U_strain + D_plastic + U_contact (J).
+    pub fn stored(&self) -> f64 {
         self.kinetic + self.strain + self.plastic + self.contact
     }
 }
@@ -57,6 +58,21 @@ impl EnergyAccount {
     pub fn start(&mut self, s: &EnergyState) {
         self.initial = s.stored();
         self.scale = s.kinetic.abs().max(s.strain.abs()).max(s.stored().abs());
+    }
+
+    /// The bracket of (16.8) at t = 0 (J).
+    pub fn initial(&self) -> f64 {
+        self.initial
+    }
+
+    /// E_scale of (16.8) as met at the reports so far (J).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The bracket of (16.8) now, before subtracting its value at t = 0 (J).
+    pub fn total(&self, s: &EnergyState) -> f64 {
+        s.stored() + self.numerical_dissipation + self.damping_dissipation - self.external_work
     }
 
     pub fn add_step(&mut self, external_work: f64, numerical_dissipation: f64, damping_dissipation: f64) {

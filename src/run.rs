@@ -1,16 +1,24 @@
 //! A whole run: the time loop around [`Simulation::step`], snapshots, energy and probe
 //! histories, boundary reactions, the progress bar and `summary.json`. A run that goes unstable
-//! stops with a diagnosis; everything written before stays (the last good snapshot).
+//! stops with a diagnosis (docs/theory.md (15.4)–(15.9)); everything written before stays, and
+//! two more snapshots are written: the last state that passed every check (kept in memory
+//! every [`LAST_GOOD_INTERVAL`] steps) and the state at detection.
 
 use crate::math::Vector;
-use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, Summary};
+use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, StabilityRecord, Summary};
 use crate::scene::Scene;
 use crate::simulation::Simulation;
+use crate::state::State;
 use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// Steps between two in-memory copies of a state that passed the checks (the "last good"
+/// snapshot of an unstable run is at most this many steps before the detection). A copy costs
+/// about a fifth of a step (a fresh allocation), so 0.2 % of a step at this interval.
+pub const LAST_GOOD_INTERVAL: u64 = 100;
 
 /// How to run a scene.
 #[derive(Clone, Debug)]
@@ -132,6 +140,10 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     }
 
     write_output(&mut sim, &mut out, &mut hist)?;
+    // A state that passed the checks, newer than the last snapshot written (none right after
+    // one is written).
+    let mut last_good: Option<State<D>> = None;
+    let mut snapshots = Snapshots::default();
     let mut next_output = interval;
     let mut status = RunStatus::Completed;
     let mut failure = None;
@@ -148,18 +160,26 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         if let Err(e) = sim.step(target - sim.time()) {
             status = RunStatus::Unstable(e.to_string());
             failure = Some(e);
+            snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
             break;
         }
         if sim.time() >= target - eps {
             if let Err(e) = sim.check_health() {
                 status = RunStatus::Unstable(e.to_string());
                 failure = Some(e);
+                snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
                 break;
             }
             let t0 = Instant::now();
             write_output(&mut sim, &mut out, &mut hist)?;
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
+            last_good = None;
+        } else if sim.steps().is_multiple_of(LAST_GOOD_INTERVAL) {
+            match &mut last_good {
+                Some(g) => g.clone_from(&sim.state),
+                None => last_good = Some(sim.state.clone()),
+            }
         }
         if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
             let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
@@ -186,6 +206,17 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let wall_s = wall.elapsed().as_secs_f64();
     let step_s = step_start.elapsed().as_secs_f64();
     let report = sim.energy_report();
+    let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
+    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
+        // (15.7) on the reported error: a run that ends out of balance is not "completed".
+        let d = format!(
+            "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
+            report.balance_error
+        );
+        status = RunStatus::Unstable(format!("run stopped at step {}, t = {:.6e} s: {d}", sim.steps(), sim.time()));
+        failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
+        snapshots.cause = Some("energy balance".into());
+    }
     let mut summary = Summary::new(scene.name.clone(), D, sim.n_real(), sim.steps(), wall_s);
     summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real() as f64 * sim.steps() as f64 / step_s } else { 0.0 };
     summary.simulated_time_s = sim.time();
@@ -195,6 +226,21 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.resorts = sim.resorts();
     summary.stage_time_s = sim.stage_times;
     summary.status = status;
+    let health = sim.health();
+    let diagnosis = sim.diagnosis();
+    summary.stability = StabilityRecord {
+        largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
+        energy_balance_bound: balance_bound,
+        cause: diagnosis.map(|d| d.cause.name().to_string()).or(snapshots.cause),
+        particle: diagnosis.and_then(|d| d.particle),
+        body: diagnosis.and_then(|d| d.body.clone()),
+        clumping_checks: health.clumping.checks,
+        clumping_warnings: health.clumping.warnings,
+        max_clumped_particles: health.clumping.max_clumped_particles,
+        smallest_distance_over_dx: health.clumping.smallest_distance_over_dx,
+        last_good_snapshot: snapshots.last_good,
+        detection_snapshot: snapshots.detection,
+    };
     out.write_summary(&summary)?;
     if !options.quiet {
         eprintln!(
@@ -214,10 +260,44 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     }
 }
 
-/// A snapshot, an energy row, the probes and the boundary reactions at the current time.
-fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
+/// The snapshots written when a run stops unstable (file names), and the cause of a stop that
+/// no detector recorded (the final balance check).
+#[derive(Default)]
+struct Snapshots {
+    last_good: Option<String>,
+    detection: Option<String>,
+    cause: Option<String>,
+}
+
+fn file_name(p: &std::path::Path) -> Option<String> {
+    p.file_name().map(|f| f.to_string_lossy().into_owned())
+}
+
+/// After a detection: the snapshot of the last good state (the kept copy if newer than the last
+/// snapshot written, else that snapshot), then a full output row of the state at detection.
+fn write_unstable<const D: usize>(
+    sim: &mut Simulation<D>,
+    out: &mut OutputDir,
+    hist: &mut Histories,
+    last_good: Option<State<D>>,
+) -> Result<Snapshots> {
+    let last_good = match last_good {
+        Some(mut good) => {
+            std::mem::swap(&mut sim.state, &mut good);
+            let written = write_snapshot(sim, out);
+            std::mem::swap(&mut sim.state, &mut good);
+            file_name(&written?)
+        }
+        None => out.snapshot_count().checked_sub(1).map(|k| format!("snapshot_{k:05}.vtu")),
+    };
+    write_output(sim, out, hist)?;
+    let detection = out.snapshot_count().checked_sub(1).map(|k| format!("snapshot_{k:05}.vtu"));
+    Ok(Snapshots { last_good, detection, cause: None })
+}
+
+/// The VTU snapshot of the current state; returns its path.
+fn write_snapshot<const D: usize>(sim: &Simulation<D>, out: &mut OutputDir) -> Result<PathBuf> {
     let n = sim.n_real();
-    let r = sim.energy_report();
     let p = &sim.particles();
     let points: Vec<[f64; 3]> = p.position[..n].iter().map(pad).collect();
     let velocity: Vec<[f64; 3]> = p.velocity[..n].iter().map(pad).collect();
@@ -246,7 +326,16 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
             Field::scalar("body", &body),
             Field::uint32("particle_id", &p.id[..n]),
         ],
-    )?;
+    )
+}
+
+/// A snapshot, an energy row, the probes and the boundary reactions at the current time.
+fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
+    let r = sim.energy_report();
+    write_snapshot(sim, out)?;
+    let p = &sim.particles();
+    let points_plastic: Vec<_> = (0..sim.n_real()).map(|i| sim.plastic_point(i)).collect();
+    let eqps: Vec<f64> = points_plastic.iter().map(|q| q.plastic_strain_eq).collect();
     hist.energy.write(&EnergyRecord {
         time: r.time,
         kinetic: r.kinetic,

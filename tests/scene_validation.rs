@@ -490,6 +490,56 @@ fn cases() -> Vec<Case> {
         case("dt.toml", edit(b3, "cfl = 0.3          # run.cfl", "dt = 0.0"), "run.dt", &["got 0", "> 0"]),
         case("damping.toml", edit(b3, "cfl = 0.3          # run.cfl", "damping = -1.0"), "run.damping", &["got -1", ">= 0"]),
         case("max_steps.toml", edit(b3, "max_steps = 1000000", "max_steps = 0"), "run.max_steps", &["got 0", ">= 1"]),
+        // Stability bounds (docs/theory.md (15.4)–(15.9)): zero, negative, NaN, beyond 1.
+        case(
+            "stab_balance_zero.toml",
+            format!("{b3}\n[stability]\nenergy_balance = 0.0\n"),
+            "stability.energy_balance",
+            &["got 0", "(0, 1]"],
+        ),
+        case(
+            "stab_balance_nan.toml",
+            format!("{b3}\n[stability]\nenergy_balance = nan\n"),
+            "stability.energy_balance",
+            &["got NaN", "(0, 1]"],
+        ),
+        case(
+            "stab_negative.toml",
+            format!("{b3}\n[stability]\nnegative_energy = -0.1\n"),
+            "stability.negative_energy",
+            &["got -0.1", "(0, 1]"],
+        ),
+        case("stab_speed.toml", format!("{b3}\n[stability]\nspeed_factor = 0.0\n"), "stability.speed_factor", &["got 0", "> 0"]),
+        case(
+            "stab_rho_min.toml",
+            format!("{b2}\n[stability]\nmin_density_ratio = 1.0\n"),
+            "stability.min_density_ratio",
+            &["got 1", "(0, 1)"],
+        ),
+        case(
+            "stab_rho_max.toml",
+            format!("{b3}\n[stability]\nmax_density_ratio = 0.9\n"),
+            "stability.max_density_ratio",
+            &["got 0.9", "(1, inf)"],
+        ),
+        case(
+            "stab_clump_distance.toml",
+            format!("{b3}\n[stability]\nclump_distance = 1.5\n"),
+            "stability.clump_distance",
+            &["got 1.5", "(0, 1]"],
+        ),
+        case(
+            "stab_clump_fraction.toml",
+            format!("{b2}\n[stability]\nclump_fraction = 2.0\n"),
+            "stability.clump_fraction",
+            &["got 2", "(0, 1]"],
+        ),
+        case(
+            "stab_unknown.toml",
+            format!("{b3}\n[stability]\nenergy_balanse = 0.1\n"),
+            "stability.energy_balanse",
+            &["unknown key", "energy_balance"],
+        ),
         // SPH settings.
         case("support_low.toml", edit(b3, "support_ratio = 2.4", "support_ratio = 1.0"), "sph.support_ratio", &["got 1", "[1.2, 4]"]),
         case("support_high.toml", edit(b3, "support_ratio = 2.4", "support_ratio = 4.5"), "sph.support_ratio", &["got 4.5", "[1.2, 4]"]),

@@ -115,11 +115,7 @@ fn every_shipped_scene_runs_a_few_steps() {
         match result {
             Ok(s) => eprintln!(
                 "{name}: {} particles, {SMOKE_STEPS} steps to t = {:.3e} s, energy balance {:.1e}; set-up {:.2} s, steps {:.2} s",
-                s.particles,
-                s.time,
-                s.balance_error,
-                s.setup_s,
-                s.steps_s
+                s.particles, s.time, s.balance_error, s.setup_s, s.steps_s
             ),
             Err(e) => {
                 eprintln!("{name}: FAILED: {e}");

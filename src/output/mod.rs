@@ -48,7 +48,7 @@ pub mod vtu;
 
 pub use self::csv::{EnergyRecord, EnergyWriter, ProbeSample, ProbeWriter};
 pub use pvd::PvdCollection;
-pub use summary::{RunStatus, Stage, StageTimes, Summary};
+pub use summary::{RunStatus, StabilityRecord, Stage, StageTimes, Summary};
 pub use vtu::{write_vtu, VtuFormat};
 
 use crate::error::{Error, Result};

@@ -20,11 +20,18 @@
 //!   "resorts": 0,
 //!   "stage_time_s": { "neighbour_search": 3.1, "velocity_gradient": 9.0, "constitutive_update": 6.2,
 //!                     "forces": 17.5, "integration": 2.0, "output": 3.4 },
-//!   "status": "completed"
+//!   "status": "completed",
+//!   "stability": { "largest_energy_balance_error": 0.0013, "energy_balance_bound": 0.05,
+//!                  "cause": null, "particle": null, "body": null,
+//!                  "clumping_checks": 241, "clumping_warnings": 0, "max_clumped_particles": 0,
+//!                  "smallest_distance_over_dx": 0.93,
+//!                  "last_good_snapshot": null, "detection_snapshot": null }
 //! }
 //! ```
 //!
-//! `status` is `"completed"` or `"unstable: <diagnosis>"`. Non-finite numbers (e.g. the balance
+//! `status` is `"completed"` or `"unstable: <diagnosis>"`; `stability` is what the detectors
+//! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
+//! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
 //! thickness.
 
@@ -118,6 +125,31 @@ pub struct Summary {
     pub resorts: u64,
     pub stage_time_s: StageTimes,
     pub status: RunStatus,
+    pub stability: StabilityRecord,
+}
+
+/// The instability detectors' record of a run (`stability` in summary.json).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct StabilityRecord {
+    /// Largest |energy-balance error| (16.8) over the checked steps.
+    pub largest_energy_balance_error: f64,
+    /// The bound (15.7) at the last step (with its start-up allowance).
+    pub energy_balance_bound: f64,
+    /// The detector that stopped the run (its name), if any.
+    pub cause: Option<String>,
+    /// Id and body of the particle it named.
+    pub particle: Option<u32>,
+    pub body: Option<String>,
+    /// Clumping (15.9): checks made, checks that found a clumped particle (warnings), most
+    /// clumped particles in one check, smallest same-body pair distance over dx.
+    pub clumping_checks: u64,
+    pub clumping_warnings: u64,
+    pub max_clumped_particles: u64,
+    pub smallest_distance_over_dx: Option<f64>,
+    /// After a stop: the snapshot of the last state that passed every check, and of the state
+    /// at detection (file names in the output folder).
+    pub last_good_snapshot: Option<String>,
+    pub detection_snapshot: Option<String>,
 }
 
 impl Summary {
@@ -142,6 +174,7 @@ impl Summary {
             resorts: 0,
             stage_time_s: StageTimes::default(),
             status: RunStatus::Completed,
+            stability: StabilityRecord::default(),
         }
     }
 

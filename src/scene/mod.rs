@@ -255,6 +255,40 @@ pub struct RunControl {
     pub max_steps: u64,
 }
 
+/// Bounds of the instability detectors (`[stability]`; docs/theory.md §15, (15.4)–(15.9)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stability {
+    /// Largest |energy-balance error| (16.8) (dimensionless).
+    pub energy_balance: f64,
+    /// Strain energy or plastic dissipation below −this · E_scale is an instability.
+    pub negative_energy: f64,
+    /// Speed limit = this · (largest initial or prescribed speed) + largest wave speed.
+    pub speed_factor: f64,
+    /// Bounds on ρ/ρ₀ (total-Lagrangian: 1/det F).
+    pub min_density_ratio: f64,
+    pub max_density_ratio: f64,
+    /// A same-body pair closer than this · dx is clumped.
+    pub clump_distance: f64,
+    /// Share of a body's particles clumped that stops the run.
+    pub clump_fraction: f64,
+}
+
+impl Default for Stability {
+    /// The documented defaults (`scene::schema::DEFAULT_*`).
+    fn default() -> Self {
+        use schema::*;
+        Stability {
+            energy_balance: DEFAULT_ENERGY_BALANCE,
+            negative_energy: DEFAULT_NEGATIVE_ENERGY,
+            speed_factor: DEFAULT_SPEED_FACTOR,
+            min_density_ratio: DEFAULT_MIN_DENSITY_RATIO,
+            max_density_ratio: DEFAULT_MAX_DENSITY_RATIO,
+            clump_distance: DEFAULT_CLUMP_DISTANCE,
+            clump_fraction: DEFAULT_CLUMP_FRACTION,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Contact {
     pub model: ContactModel,
@@ -280,6 +314,7 @@ pub struct Scene {
     pub boundaries: Vec<Boundary>,
     pub symmetry: Vec<SymmetryPlane>,
     pub probes: Vec<Probe>,
+    pub stability: Stability,
 }
 
 impl Scene {

@@ -73,6 +73,9 @@ pub struct SceneFile {
     pub symmetry: Vec<SymmetryFile>,
     #[serde(default)]
     pub probes: Vec<ProbeFile>,
+    /// Optional: the instability detectors' bounds; every key has a default.
+    #[serde(default)]
+    pub stability: StabilityFile,
 }
 
 /// `[run]`: time control.
@@ -152,6 +155,56 @@ impl Default for SphFile {
             formulation: Formulation::default(),
             hourglass_control: 0.0,
             reorder: Reorder::default(),
+        }
+    }
+}
+
+/// Default `stability.energy_balance` (|balance error| (16.8) that stops a run).
+pub const DEFAULT_ENERGY_BALANCE: f64 = 0.05;
+/// Default `stability.negative_energy` (strain energy or plastic dissipation below −this·E_scale).
+pub const DEFAULT_NEGATIVE_ENERGY: f64 = 0.01;
+/// Default `stability.speed_factor` (speed limit = factor · largest set speed + wave speed).
+pub const DEFAULT_SPEED_FACTOR: f64 = 10.0;
+/// Default `stability.min_density_ratio` (ρ/ρ₀).
+pub const DEFAULT_MIN_DENSITY_RATIO: f64 = 0.5;
+/// Default `stability.max_density_ratio` (ρ/ρ₀).
+pub const DEFAULT_MAX_DENSITY_RATIO: f64 = 2.0;
+/// Default `stability.clump_distance` (fraction of dx).
+pub const DEFAULT_CLUMP_DISTANCE: f64 = 0.5;
+/// Default `stability.clump_fraction` (share of a body's particles).
+pub const DEFAULT_CLUMP_FRACTION: f64 = 0.05;
+
+/// `[stability]`: bounds of the instability detectors (docs/theory.md §15, (15.4)–(15.9)).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilityFile {
+    /// Largest |energy-balance error| (16.8), in (0, 1].
+    pub energy_balance: f64,
+    /// Tolerance on negative strain energy / plastic dissipation, fraction of E_scale, in (0, 1].
+    pub negative_energy: f64,
+    /// Speed limit factor on the largest initial or prescribed speed, > 0.
+    pub speed_factor: f64,
+    /// Smallest ρ/ρ₀, in (0, 1).
+    pub min_density_ratio: f64,
+    /// Largest ρ/ρ₀, > 1.
+    pub max_density_ratio: f64,
+    /// A same-body pair closer than this fraction of dx is clumped, in (0, 1].
+    pub clump_distance: f64,
+    /// Share of a body's particles clumped that stops the run, in (0, 1].
+    pub clump_fraction: f64,
+}
+
+impl Default for StabilityFile {
+    fn default() -> Self {
+        let d = super::Stability::default();
+        StabilityFile {
+            energy_balance: d.energy_balance,
+            negative_energy: d.negative_energy,
+            speed_factor: d.speed_factor,
+            min_density_ratio: d.min_density_ratio,
+            max_density_ratio: d.max_density_ratio,
+            clump_distance: d.clump_distance,
+            clump_fraction: d.clump_fraction,
         }
     }
 }

@@ -11,7 +11,7 @@
 //! shapes with [`geometry::fill`], exactly as the solver does.
 //!
 //! This file checks the top level, `[run]`, `[sph]` and `[contact]` and holds the shared
-//! checks; the other tables are checked in the submodules.
+//! checks (`[stability]` in `stability.rs`); the other tables are checked in the submodules.
 
 mod body;
 mod boundary;
@@ -19,6 +19,7 @@ mod format;
 mod material;
 mod overlap;
 mod placement;
+mod stability;
 
 pub(crate) use format::num;
 
@@ -176,6 +177,7 @@ impl Checker<'_> {
         let run = self.run(&raw.run)?;
         let sph = self.sph(&raw.sph)?;
         let contact = self.contact(&raw.contact)?;
+        let stability = self.stability(&raw.stability)?;
 
         // Materials, in file order.
         let mut material_names = Vec::new();
@@ -270,6 +272,7 @@ impl Checker<'_> {
             boundaries,
             symmetry,
             probes,
+            stability,
         })
     }
 

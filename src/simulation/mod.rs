@@ -6,14 +6,17 @@
 //! - `step.rs` — one time step and the stable step;
 //! - `stress.rs` — stage 4, the stress update (strain rate, spin, Jaumann, plasticity, plane stress);
 //! - `resort.rs` — neighbour rebuilds and the re-sort policy;
-//! - `energy.rs` — stored energies, the energy report and the health checks.
+//! - `energy.rs` — stored energies, the energy report and the output-time health checks;
+//! - `health.rs` — the instability detectors run after every step.
 
 mod energy;
+mod health;
 mod resort;
 mod setup;
 mod step;
 mod stress;
 
+pub use health::{Cause, ClumpingRecord, Detector, Diagnosis, Health, Sweep, BALANCE_STARTUP_ALLOWANCE, CLUMP_INTERVAL};
 pub use resort::{spatial_keys, RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};
 pub use setup::SimulationOptions;
 
@@ -89,6 +92,8 @@ pub struct Simulation<const D: usize> {
     formulation: Box<dyn Formulation<D>>,
     pub boundary_groups: Vec<BoundaryGroup<D>>,
     pub stage_times: StageTimes,
+    /// The instability detectors and their record (docs/theory.md (15.4)–(15.9)).
+    health: Health,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -127,6 +132,16 @@ impl<const D: usize> Simulation<D> {
 
     pub fn material_of(&self, body: usize) -> &Material {
         self.model.material_of(body)
+    }
+
+    /// The instability detectors, their bounds and what they recorded.
+    pub fn health(&self) -> &Health {
+        &self.health
+    }
+
+    /// The finding that stopped the run, if a detector fired.
+    pub fn diagnosis(&self) -> Option<&Diagnosis> {
+        self.health.diagnosis.as_ref()
     }
 
     /// The pair loops this simulation runs (resolved at set-up).

@@ -129,6 +129,7 @@ impl<const D: usize> Simulation<D> {
             formulation: Box::new(UpdatedLagrangian),
             boundary_groups,
             stage_times: StageTimes::default(),
+            health: Default::default(),
         };
         // Prescribed velocities hold from t = 0 (ramps start at zero).
         let mut scratch = vec![Vector::<D>::zeros(); sim.model.constraints.len()];
@@ -148,6 +149,7 @@ impl<const D: usize> Simulation<D> {
         sim.compute_accelerations(0.0);
         let energy = sim.energy_state();
         sim.state.energy.start(&energy);
+        sim.set_up_health();
         Ok(sim)
     }
 

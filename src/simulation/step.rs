@@ -41,6 +41,8 @@ impl<const D: usize> Simulation<D> {
     pub fn step(&mut self, max_dt: f64) -> Result<()> {
         let stable = self.stable_time_step();
         if !stable.is_finite() || stable <= 0.0 {
+            // The detectors name the particle (a NaN set from outside since the last step).
+            self.check_stability()?;
             return Err(self.unstable("non-finite velocity (the time step limit is not finite)"));
         }
         if self.state.initial_stable_dt == 0.0 {
@@ -107,7 +109,8 @@ impl<const D: usize> Simulation<D> {
         self.state.energy.add_step(w1 + w2 + traction_power * dt, -numerical_power * dt, damping_power * dt);
         self.state.dt = dt;
         self.state.steps += 1;
-        Ok(())
+        // The detectors on the new state (15.4)–(15.9).
+        self.check_after_step()
     }
 
     /// Accelerations from the current state: the formulation's SPH sums, then tractions and

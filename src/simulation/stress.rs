@@ -1,8 +1,12 @@
 //! Stage 4 of a step, the stress update (docs/theory.md §8–§11): strain rate and spin from the
 //! velocity gradient, the Jaumann rotation integrated as an exact rotation, the material's
 //! increment (Hooke, or von Mises by the Dp matrix or radial return), the plane-stress σzz = 0
-//! solve in 2D, the stress work, and the density by continuity.
+//! solve in 2D, the stress work, and the density by continuity. The loop also folds, per block of
+//! the health pass, the stress-side measures of the detectors (`health.rs`): strain energy and
+//! stress work (16.2)–(16.3), the ρ/ρ₀ extremes and the finiteness of σ, ρ and e, read while the
+//! particle is in cache.
 
+use super::health::{StressBlock, StressMeasure, BLOCK};
 use super::Simulation;
 use crate::material::PlasticPoint;
 use crate::math::{cayley_rotation, embed_matrix, Matrix, SymTensor};
@@ -15,21 +19,29 @@ impl<const D: usize> Simulation<D> {
     /// the material per body); accumulates strain and stress work; updates the density.
     pub(super) fn update_stress(&mut self, dt: f64) {
         let plane_stress = D == 2 && self.model.scene.plane == PlaneMode::Stress;
-        let Particles { stress, strain, density, internal_energy, .. } = &mut self.state.particles;
+        let Particles { stress, strain, density, internal_energy, mass, .. } = &mut self.state.particles;
+        let blocks = &mut self.health.stress_blocks;
+        blocks.clear();
         let (velocity_gradient, density_rate) = (&self.workspace.fields.velocity_gradient, &self.workspace.fields.density_rate);
         for (body, plastic) in self.model.bodies.iter().zip(self.state.plastic.iter_mut()) {
             if body.rigid {
                 continue;
             }
             let material = &self.model.scene.materials[body.material];
+            let e_consts = material.elastic();
+            // u(σ) of (9.4): p²/(2K) + s:s/(4G) (1/Pa), and 1/ρ₀ (m³/kg).
+            let (inv_2k, inv_4g, inv_rho0) = (0.5 / e_consts.bulk_modulus(), 0.25 / e_consts.shear_modulus(), 1.0 / e_consts.density);
             let r = body.range.clone();
+            let start = r.start;
             let update_one = |sigma: &mut SymTensor,
                               eps: &mut SymTensor,
                               l: &Matrix<D>,
                               rho: &mut f64,
                               rho_rate: f64,
                               e: &mut f64,
-                              point: Option<&mut PlasticPoint>| {
+                              m: f64,
+                              point: Option<&mut PlasticPoint>|
+             -> StressMeasure {
                 *rho += dt * rho_rate;
                 let l3 = embed_matrix(l);
                 // Strain rate and spin, docs/theory.md (4.3).
@@ -47,6 +59,16 @@ impl<const D: usize> Simulation<D> {
                 *eps += de;
                 // Stress power with the mid-step stress (trapezoidal in σ).
                 *e += 0.5 * (before + *sigma).ddot(&de) / *rho;
+                let sv = sigma.0;
+                let mean = (sv[0] + sv[1] + sv[2]) * (1.0 / 3.0);
+                let ss = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2] + 2.0 * (sv[3] * sv[3] + sv[4] * sv[4] + sv[5] * sv[5]);
+                let probe = sv.iter().sum::<f64>() + *rho + *e;
+                StressMeasure {
+                    strain: m / *rho * (mean * mean * inv_2k + (ss - 3.0 * mean * mean) * inv_4g),
+                    work: m * *e,
+                    ratio: *rho * inv_rho0,
+                    finite: probe.is_finite(),
+                }
             };
             let zipped = stress[r.clone()]
                 .par_iter_mut()
@@ -54,14 +76,33 @@ impl<const D: usize> Simulation<D> {
                 .zip(velocity_gradient[r.clone()].par_iter())
                 .zip(density[r.clone()].par_iter_mut())
                 .zip(density_rate[r.clone()].par_iter())
-                .zip(internal_energy[r.clone()].par_iter_mut());
-            if plastic.is_empty() {
-                zipped.for_each(|(((((s, eps), l), rho), rr), e)| update_one(s, eps, l, rho, *rr, e, None));
+                .zip(internal_energy[r.clone()].par_iter_mut())
+                .zip(mass[r.clone()].par_iter());
+            let fold = |mut acc: StressBlock, (k, m): (usize, StressMeasure)| {
+                acc.add(start + k, &m);
+                acc
+            };
+            let mut body_blocks: Vec<StressBlock> = if plastic.is_empty() {
+                zipped
+                    .map(|((((((s, eps), l), rho), rr), e), m)| update_one(s, eps, l, rho, *rr, e, *m, None))
+                    .enumerate()
+                    .fold_chunks(BLOCK, StressBlock::default, fold)
+                    .collect()
             } else {
                 zipped
                     .zip(plastic.par_iter_mut())
-                    .for_each(|((((((s, eps), l), rho), rr), e), p)| update_one(s, eps, l, rho, *rr, e, Some(p)));
+                    .map(|(((((((s, eps), l), rho), rr), e), m), p)| update_one(s, eps, l, rho, *rr, e, *m, Some(p)))
+                    .enumerate()
+                    .fold_chunks(BLOCK, StressBlock::default, fold)
+                    .collect()
+            };
+            if plastic.is_empty() {
+                // Elastic bodies store all their stress work: no plastic dissipation (16.3).
+                for b in body_blocks.iter_mut() {
+                    b.work = b.strain;
+                }
             }
+            blocks.extend(body_blocks);
         }
     }
 }

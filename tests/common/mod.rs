@@ -51,6 +51,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
         boundaries: vec![],
         symmetry: vec![],
         probes: vec![],
+        stability: Default::default(),
     }
 }
 
