@@ -228,8 +228,10 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.status = status;
     let health = sim.health();
     let diagnosis = sim.diagnosis();
+    summary.volume_error = sim.volume_errors().into_iter().collect();
     summary.stability = StabilityRecord {
         largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
+        largest_energy_balance_to_bound: health.largest_balance_to_bound,
         energy_balance_bound: balance_bound,
         cause: diagnosis.map(|d| d.cause.name().to_string()).or(snapshots.cause),
         particle: diagnosis.and_then(|d| d.particle),

@@ -300,6 +300,8 @@ fn cube(reorder: Reorder) -> Simulation<3> {
         // 5 m/s translation and a 20/s shear: strains of 1e-5 over the test.
         sim.state.particles.velocity[i] = sphsolid::math::Vector::<3>::new(5.0 + 20.0 * (x[1] - 0.02), 0.0, 0.0);
     }
+    // The motion was set by hand: the energy balance starts from it.
+    sim.restart_energy_account();
     sim
 }
 

@@ -322,3 +322,31 @@ fn cli_out_of_balance_is_not_completed() {
     assert_eq!(summary["stability"]["cause"], "energy balance");
     assert!(summary["status"].as_str().unwrap().starts_with("unstable"));
 }
+
+/// The volume error beyond elastic compression (15.10): zero for a purely elastic volume change
+/// (ρ = ρ₀(1 + ε) with p = Kε, so V(1 + p/K) = V₀ exactly), and −1 % for a 1 % volume loss at
+/// zero stress; rigid bodies are not listed.
+#[test]
+fn volume_error_is_zero_for_elastic_compression_and_measures_a_loss() {
+    let scene = edited("paper_headon_collision.toml", &[]);
+    let mut sim = Simulation::<3>::new(&scene).unwrap();
+    let b = sim.bodies().iter().position(|b| b.name == "B").unwrap();
+    let e = *sim.material_of(b).elastic();
+    let (rho0, k) = (e.density, e.bulk_modulus());
+    let range = sim.bodies()[b].range.clone();
+    let eps = 1.0e-3;
+    for i in range.clone() {
+        sim.state.particles.density[i] = rho0 * (1.0 + eps);
+        sim.state.particles.stress[i] = sphsolid::math::SymTensor::IDENTITY * (-k * eps);
+    }
+    let v = sim.volume_errors();
+    assert_eq!(v.len(), 1, "the rigid block is not listed: {v:?}");
+    assert_eq!(v[0].0, "B");
+    assert!(v[0].1.abs() < 1e-12, "elastic compression: {}", v[0].1);
+    for i in range {
+        sim.state.particles.density[i] = rho0 / 0.99;
+        sim.state.particles.stress[i] = sphsolid::math::SymTensor::ZERO;
+    }
+    let v = sim.volume_errors();
+    assert!((v[0].1 + 0.01).abs() < 1e-12, "1 % volume loss: {}", v[0].1);
+}

@@ -21,11 +21,13 @@
 //!   "stage_time_s": { "neighbour_search": 3.1, "velocity_gradient": 9.0, "constitutive_update": 6.2,
 //!                     "forces": 17.5, "integration": 2.0, "output": 3.4 },
 //!   "status": "completed",
-//!   "stability": { "largest_energy_balance_error": 0.0013, "energy_balance_bound": 0.05,
+//!   "stability": { "largest_energy_balance_error": 0.0013, "largest_energy_balance_to_bound": 0.03,
+//!                  "energy_balance_bound": 0.05,
 //!                  "cause": null, "particle": null, "body": null,
 //!                  "clumping_checks": 241, "clumping_warnings": 0, "max_clumped_particles": 0,
 //!                  "smallest_distance_over_dx": 0.93,
-//!                  "last_good_snapshot": null, "detection_snapshot": null }
+//!                  "last_good_snapshot": null, "detection_snapshot": null },
+//!   "volume_error": { "block": -0.0004 }
 //! }
 //! ```
 //!
@@ -126,13 +128,18 @@ pub struct Summary {
     pub stage_time_s: StageTimes,
     pub status: RunStatus,
     pub stability: StabilityRecord,
+    /// Per deformable body, the volume error beyond elastic compression at the end,
+    /// (Σ V (1 + p/K) − V₀)/V₀ (docs/theory.md (15.10)).
+    pub volume_error: indexmap::IndexMap<String, f64>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct StabilityRecord {
-    /// Largest |energy-balance error| (16.8) over the checked steps.
+    /// Largest |energy-balance error| (16.8) over the checked steps (start-up included).
     pub largest_energy_balance_error: f64,
+    /// Largest ratio of that error to its bound (15.7) at the same step (< 1: never near).
+    pub largest_energy_balance_to_bound: f64,
     /// The bound (15.7) at the last step (with its start-up allowance).
     pub energy_balance_bound: f64,
     /// The detector that stopped the run (its name), if any.
@@ -175,6 +182,7 @@ impl Summary {
             stage_time_s: StageTimes::default(),
             status: RunStatus::Completed,
             stability: StabilityRecord::default(),
+            volume_error: indexmap::IndexMap::new(),
         }
     }
 
@@ -204,6 +212,8 @@ mod tests {
         assert_eq!(v["status"], "unstable: particle 7 velocity NaN");
         assert!(v["final_energy_balance_error"].is_null());
         assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+        assert!(v["stability"]["cause"].is_null() && v["stability"]["clumping_warnings"] == 0, "{v}");
+        assert!(v["volume_error"].is_object());
         for key in ["neighbour_search", "velocity_gradient", "constitutive_update", "forces", "integration", "output"] {
             assert!(v["stage_time_s"][key].is_number(), "{key}");
         }

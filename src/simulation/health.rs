@@ -133,8 +133,10 @@ pub struct Health {
     bodies: Vec<BodyConstants>,
     /// E_scale of (16.8) as the detector meets it: the largest over every step (J).
     scale: f64,
-    /// Largest |balance error| of the steps checked so far.
+    /// Largest |balance error| of the steps checked so far (start-up steps included).
     pub largest_balance_error: f64,
+    /// Largest |balance error| / its bound ε_E + 2/n over the steps (< 1: never stopped).
+    pub largest_balance_to_bound: f64,
     pub clumping: ClumpingRecord,
     /// The finding that stopped the run, if any.
     pub diagnosis: Option<Diagnosis>,
@@ -439,6 +441,9 @@ impl<const D: usize> Simulation<D> {
         if balance.abs() > self.health.largest_balance_error {
             self.health.largest_balance_error = balance.abs();
         }
+        if let Some(bound) = self.health.balance_bound(n) {
+            self.health.largest_balance_to_bound = self.health.largest_balance_to_bound.max(balance.abs() / bound);
+        }
         let clump_due = n.is_multiple_of(CLUMP_INTERVAL);
         let mut found = None;
         for d in self.health.detectors.clone() {
@@ -511,6 +516,35 @@ impl<const D: usize> Simulation<D> {
             _ => None,
         });
         clumping.and_then(|(distance, fraction)| self.clumping_check(distance, fraction))
+    }
+
+    /// Volume error beyond elastic compression of each deformable body (docs/theory.md
+    /// (15.10)): (Σ_I V_I (1 + p_I/K) − V₀) / V₀ with V = m/ρ, p = −tr σ/3 and V₀ = Σ m/ρ₀;
+    /// zero for an elastic volume change (V = V₀(1 − p/K) to first order), so what remains is
+    /// volume lost or gained by the method (plastic flow is incompressible). In 2D, areas.
+    pub fn volume_errors(&self) -> Vec<(String, f64)> {
+        let p = &self.state.particles;
+        let mut out = Vec::new();
+        for body in &self.model.bodies {
+            if body.rigid {
+                continue;
+            }
+            let e = self.model.scene.materials[body.material].elastic();
+            let (rho0, k) = (e.density, e.bulk_modulus());
+            let now: Vec<f64> = body.range.clone().map(|i| p.mass[i] / p.density[i] * (1.0 - p.stress[i].mean() / k)).collect();
+            let initial: Vec<f64> = body.range.clone().map(|i| p.mass[i] / rho0).collect();
+            let v0 = super::energy::deterministic_sum(&initial);
+            out.push((body.name.clone(), (super::energy::deterministic_sum(&now) - v0) / v0));
+        }
+        out
+    }
+
+    /// Restarts the energy account (16.8) from the current state, for a state set by hand after
+    /// set-up (tests): otherwise the balance detector (15.7) sees the change as an instability.
+    pub fn restart_energy_account(&mut self) {
+        let s = self.energy_state();
+        self.state.energy.start(&s);
+        self.health.scale = self.state.energy.scale();
     }
 
     /// The detector list, to change a bound or drop a detector (tests and studies; a scene sets
