@@ -97,6 +97,9 @@ fn rotate(steps: usize, plastic: bool) -> Outcome {
         scene.materials[0] = m;
     }
     let mut sim = Simulation::<3>::new(&scene).unwrap();
+    // The motion is imposed by hand at every step, outside the energy account: the balance
+    // detector (docs/theory.md (15.7)) would read it as an instability.
+    sim.detectors_mut().retain(|d| !matches!(d, sphsolid::simulation::Detector::EnergyBalance { .. }));
     let n = sim.n_real();
     let s0 = prestress();
     for i in 0..n {

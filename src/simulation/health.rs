@@ -1,8 +1,11 @@
 //! Instability detection after every step (docs/theory.md §15, "Instability detection",
 //! (15.4)–(15.9)). The detectors are data: a list of [`Detector`]s with their bounds, set up
-//! from the scene's `[stability]` table; each looks at one fused pass over the real particles
-//! ([`Sweep`], fixed blocks, so the same for any thread count) and returns an optional
-//! [`Diagnosis`] naming the cause, the particle and its body. The first detector of the list
+//! from the scene's `[stability]` table; each judges the measures of a [`Sweep`] (energies,
+//! extremes, the first non-finite particle; fixed blocks folded in order, so the same for any
+//! thread count) and returns an optional [`Diagnosis`] naming the cause, the particle and its
+//! body. After a step the stress-side measures come folded out of the stress update's loop
+//! (`stress.rs`) and one light pass adds the velocities' ([`Simulation::sweep_after_step`]);
+//! [`Simulation::sweep`] measures any state in one pass. The first detector of the list
 //! that fires stops the run. Clumping needs pairs, so it runs on its own cadence
 //! ([`CLUMP_INTERVAL`]) and also keeps a warning count.
 //!
@@ -21,8 +24,8 @@ use std::ops::Range;
 /// update folds in these blocks, and rayon splits it only at block boundaries).
 pub(super) const BLOCK: usize = 256;
 
-/// Steps between two clumping checks (15.9): a pair check costs about a tenth of a step, so
-/// it runs on this cadence rather than every step (0.2–0.4 % of the step time).
+/// Steps between two clumping checks (15.9): a pair check costs about a third of a step
+/// (`benches/health.rs`), so it runs on this cadence rather than every step (0.3 % of a step).
 pub const CLUMP_INTERVAL: u64 = 100;
 
 /// Start-up allowance c of the energy-balance bound ε_E + c/n at step n (15.7): the powers
