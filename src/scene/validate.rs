@@ -11,7 +11,7 @@
 //! shapes with [`geometry::fill`], exactly as the solver does.
 //!
 //! This file checks the top level, `[run]`, `[sph]` and `[contact]` and holds the shared
-//! checks; the other tables are checked in the submodules.
+//! checks (`[stability]` in `stability.rs`); the other tables are checked in the submodules.
 
 mod body;
 mod boundary;
@@ -20,6 +20,7 @@ mod limits;
 mod material;
 mod overlap;
 mod placement;
+mod stability;
 
 pub(crate) use format::num;
 
@@ -211,6 +212,7 @@ impl Checker<'_> {
         self.snapshot_count(&run, raw.run.max_snapshots)?;
         let sph = self.sph(&raw.sph)?;
         let contact = self.contact(&raw.contact)?;
+        let stability = self.stability(&raw.stability)?;
 
         // Materials, in file order.
         let mut material_names = Vec::new();
@@ -321,6 +323,7 @@ impl Checker<'_> {
             boundaries,
             symmetry,
             probes,
+            stability,
         })
     }
 
