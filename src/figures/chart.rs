@@ -1,0 +1,107 @@
+//! Fig. 7's line chart, drawn with the render module's raster (lines and bitmap text): no
+//! plotting crate and no font files.
+
+use super::StressStrainPoint;
+use crate::error::Result;
+use crate::render::canvas::{Canvas, Rgb, TextSize, BLACK, WHITE};
+use crate::render::colour::format_number;
+use crate::render::Size;
+use std::path::Path;
+
+const GRID: Rgb = [0.88, 0.88, 0.88];
+const RED: Rgb = [0.80, 0.15, 0.12];
+const GREY: Rgb = [0.45, 0.45, 0.45];
+
+/// A round tick step giving about `n` intervals over [0, hi].
+fn tick_step(hi: f64, n: f64) -> f64 {
+    let raw = hi / n;
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag)
+}
+
+/// Von Mises stress (MPa) against the equivalent strain, and the material law (dashed). (−σzz and
+/// −εzz are in the CSV only: once B flows sideways under the punch they no longer follow a law.)
+pub fn stress_strain_chart(path: &Path, points: &[StressStrainPoint], law: Option<&[(f64, f64)]>, title: &str, size: Size) -> Result<()> {
+    let mut c = Canvas::new(size.width, size.height, WHITE);
+    let (w, h) = (size.width as f64, size.height as f64);
+    let (left, right, top, bottom) = (90.0, w - 30.0, 70.0, h - 70.0);
+    let eq: Vec<(f64, f64)> = points.iter().map(|p| (p.strain_eq, p.von_mises / 1e6)).collect();
+    let law: Vec<(f64, f64)> = law.unwrap_or(&[]).iter().map(|&(e, s)| (e, s / 1e6)).collect();
+    let all = eq.iter().chain(&law);
+    let x_hi = all.clone().map(|p| p.0).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
+    let y_hi = all.map(|p| p.1).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
+    let (xs, ys) = (tick_step(x_hi, 6.0), tick_step(y_hi, 6.0));
+    let (x_max, y_max) = ((x_hi / xs).ceil() * xs, (y_hi / ys).ceil() * ys);
+    let px = |x: f64| left + (x / x_max) * (right - left);
+    let py = |y: f64| bottom - (y / y_max) * (bottom - top);
+    let th = TextSize::Small.height() as f64;
+    let mut k = 0.0;
+    while k * xs <= x_max * (1.0 + 1e-9) {
+        let x = px(k * xs);
+        c.line(x, top, x, bottom, 1.0, GRID);
+        let label = format_number(k * xs);
+        c.text(x - 0.5 * Canvas::text_width(&label, TextSize::Small, false) as f64, bottom + 6.0, &label, TextSize::Small, false, BLACK);
+        k += 1.0;
+    }
+    k = 0.0;
+    while k * ys <= y_max * (1.0 + 1e-9) {
+        let y = py(k * ys);
+        c.line(left, y, right, y, 1.0, GRID);
+        let label = format_number(k * ys);
+        c.text(left - 8.0 - Canvas::text_width(&label, TextSize::Small, false) as f64, y - 0.5 * th, &label, TextSize::Small, false, BLACK);
+        k += 1.0;
+    }
+    c.line(left, bottom, right, bottom, 1.5, BLACK);
+    c.line(left, top, left, bottom, 1.5, BLACK);
+    c.text(left, 18.0, title, TextSize::Large, true, BLACK);
+    c.text(left - 60.0, top - 28.0, "stress [MPa]", TextSize::Medium, false, BLACK);
+    let xl = "equivalent strain [-] (of the accumulated strain, integral of D dt)";
+    c.text(
+        0.5 * (left + right) - 0.5 * Canvas::text_width(xl, TextSize::Medium, false) as f64,
+        bottom + 30.0,
+        xl,
+        TextSize::Medium,
+        false,
+        BLACK,
+    );
+
+    // A dashed line draws every other 6-px piece along its length.
+    let polyline = |c: &mut Canvas, pts: &[(f64, f64)], colour: Rgb, dashed: bool| {
+        let mut along = 0.0;
+        for s in pts.windows(2) {
+            let (x0, y0, x1, y1) = (px(s[0].0), py(s[0].1), px(s[1].0), py(s[1].1));
+            if !dashed {
+                c.line(x0, y0, x1, y1, 2.0, colour);
+                continue;
+            }
+            let len = ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt();
+            let pieces = (len / 2.0).ceil().max(1.0) as usize;
+            for k in 0..pieces {
+                let (a, b) = (k as f64 / pieces as f64, (k + 1) as f64 / pieces as f64);
+                if (((along + a * len) / 6.0) as u64).is_multiple_of(2) {
+                    c.line(x0 + a * (x1 - x0), y0 + a * (y1 - y0), x0 + b * (x1 - x0), y0 + b * (y1 - y0), 2.0, colour);
+                }
+            }
+            along += len;
+        }
+    };
+    if !law.is_empty() {
+        polyline(&mut c, &law, GREY, true);
+    }
+    polyline(&mut c, &eq, RED, false);
+    for &(x, y) in &eq {
+        c.disc(px(x), py(y), 2.5, RED, false);
+    }
+    let mut entries = vec![("von Mises against equivalent strain", RED)];
+    if !law.is_empty() {
+        entries.push(("material law, proportional loading", GREY));
+    }
+    let (lx, mut ly) = (right - 370.0, bottom - 20.0 - 24.0 * entries.len() as f64);
+    c.fill_rect(lx - 10.0, ly - 8.0, right - 5.0, ly + 24.0 * entries.len() as f64, WHITE);
+    for (label, colour) in entries {
+        c.line(lx, ly + 0.5 * th, lx + 30.0, ly + 0.5 * th, 2.5, colour);
+        c.text(lx + 40.0, ly, label, TextSize::Small, false, BLACK);
+        ly += 24.0;
+    }
+    c.save_png(path)
+}
