@@ -108,6 +108,7 @@ fn shortened_offset_collision_gives_every_output() {
     for name in pngs.iter().chain(&["fig07_stress_strain_P.csv", "fig07_stress_strain_P.png", "large_deformation.csv"]) {
         assert!(gallery.contains(&format!("]({name})")), "GALLERY.md does not link {name}");
     }
+    assert!(gallery.contains("first snapshot with a yielded particle") || gallery.contains("no particle yields"), "{gallery}");
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&work);
 }

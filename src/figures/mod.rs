@@ -194,10 +194,8 @@ pub fn paper_plan(root: &Path) -> Plan {
                 figure: "fig12",
                 title: "Fig. 12 — pipe penetration".into(),
                 caption: "A rigid steel beam driven side-on at 0.1 m/s into an aluminium pipe; the paper shows the plastic zone spreading \
-                          from the contact at 10, 14 and 16 × 10⁻⁵ s, and ran 500 steps of 10⁻⁶ s. Here the run goes to 5 × 10⁻⁴ s: at the \
-                          paper's times the wall is still elastic in this model (the beam's particles start half a spacing clear of the \
-                          pipe's and the contact stress builds up through the shared SPH sums); it yields under the beam from about \
-                          4 × 10⁻⁴ s. The paper carries the run on until the beam goes through the wall; that needs a failure criterion \
+                          from the contact at 10, 14 and 16 × 10⁻⁵ s, and ran 500 steps of 10⁻⁶ s. Here the run goes to 5 × 10⁻⁴ s, the length of the paper's \
+                          run, since in this model the wall yields later than the paper's pictures show (first yield below). The paper carries the run on until the beam goes through the wall; that needs a failure criterion \
                           the solver does not have yet (issue 15, item 4), so the wall only dents."
                     .into(),
                 scene: scene("paper_pipe_penetration_fig12"),
@@ -238,8 +236,12 @@ pub fn generate(plan: &Plan) -> Result<Report> {
         run::run(&scene, &RunOptions { out_dir: run_dir.clone(), quiet: true, ..Default::default() })?;
         report.run_wall_times.push((scene.name.clone(), started.elapsed().as_secs_f64()));
 
-        let _ = writeln!(gallery, "\n## {}\n\n{}\n\nScene `scenes/{}`.\n", fig.title, fig.caption, file_name(&fig.scene));
         let series = Series::open(&run_dir)?;
+        let yielded = match first_yield(&series)? {
+            Some(t) => format!("first snapshot with a yielded particle: t = {}", time_label(t)),
+            None => "no particle yields in this run".into(),
+        };
+        let _ = writeln!(gallery, "\n## {}\n\n{}\n\nScene `scenes/{}`; {yielded}.\n", fig.title, fig.caption, file_name(&fig.scene));
         let mut header = String::from("|");
         let mut rule = String::from("|");
         for &t in &fig.times {
@@ -380,6 +382,17 @@ fn render_one(run_dir: &Path, out_dir: &Path, name: &str, t: f64, pic: &Picture,
     std::fs::rename(from, &to).map_err(|e| Error::io(&to, e))?;
     std::fs::remove_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
     Ok(to)
+}
+
+/// Time (s) of the first snapshot in which some particle has ε̄p > 0.
+fn first_yield(series: &Series) -> Result<Option<f64>> {
+    for e in &series.entries {
+        let snap = Snapshot::read(&e.file)?;
+        if snap.array("eqps").is_some_and(|a| a.values.iter().any(|&v| v > 0.0)) {
+            return Ok(Some(e.time));
+        }
+    }
+    Ok(None)
 }
 
 /// The first body that is not rigid (B in the collisions).
