@@ -163,8 +163,8 @@ pub fn paper_plan(root: &Path) -> Plan {
                 figure: "fig06",
                 title: "Fig. 6 — offset collision: plastic zone growth".into(),
                 caption: "Steel block A pressed at 0.1 m/s onto aluminium block B off centre; particles that have yielded are black at \
-                          6, 9 and 12 × 10⁻⁵ s. The plastic zone appears on the contact face and grows towards the corner under the punch \
-                          (the second row shows B's top layer from above, which A hides in the first)."
+                          6, 9 and 12 × 10⁻⁵ s. In the paper the plastic zone appears on the contact face and grows towards the corner under \
+                          the punch. The second row shows B's top layer from above, which A hides in the first."
                     .into(),
                 scene: scene("paper_offset_collision"),
                 end_time: None,
@@ -177,8 +177,9 @@ pub fn paper_plan(root: &Path) -> Plan {
             FigureRun {
                 figure: "fig09",
                 title: "Fig. 9 — head-on collision: plastic zone".into(),
-                caption: "The same blocks, A centred on B. Yield starts at the corners of the contact face and spreads round it into a ring \
-                          (first row: B's top layer from above), while a large plastic zone grows inside B under the punch (second row: a cut)."
+                caption: "The same blocks, A centred on B. In the paper, yield starts at the corners of the contact face and spreads round \
+                          it into a ring, while a large plastic zone develops inside B. To compare: B's top layer from above (first row) and a \
+                          cut through B under the punch (second row)."
                     .into(),
                 scene: scene("paper_headon_collision"),
                 end_time: None,
