@@ -21,6 +21,7 @@ mod chart;
 
 use crate::error::{Error, Result};
 use crate::material::Material;
+use crate::math::SymTensor;
 use crate::render::camera::{Slice, View};
 use crate::render::snapshot::{Series, Snapshot};
 use crate::render::{self, RenderOptions, Size};
@@ -465,23 +466,9 @@ pub fn stress_strain(probes_csv: &Path, probe: &str) -> Result<Vec<StressStrainP
     let mut r = csv::Reader::from_path(probes_csv).map_err(|e| bad(e.to_string()))?;
     let headers = r.headers().map_err(|e| bad(e.to_string()))?.clone();
     let col = |name: &str| headers.iter().position(|h| h == name).ok_or_else(|| bad(format!("no column `{name}`")));
-    let names = [
-        "time_s",
-        "sxx_Pa",
-        "syy_Pa",
-        "szz_Pa",
-        "syz_Pa",
-        "szx_Pa",
-        "sxy_Pa",
-        "exx",
-        "eyy",
-        "ezz",
-        "eyz",
-        "ezx",
-        "exy",
-        "eqps",
-        "von_mises_Pa",
-    ];
+    // The columns read, by their names in the writer's header (`output::csv::PROBE_COLUMNS`).
+    let names = ["time_s", "szz_Pa", "exx", "eyy", "ezz", "eyz", "ezx", "exy", "eqps", "von_mises_Pa"];
+    debug_assert!(names.iter().all(|n| crate::output::csv::PROBE_COLUMNS.contains(n)));
     let cols: Vec<usize> = names.iter().map(|n| col(n)).collect::<Result<_>>()?;
     let probe_col = col("probe")?;
     let mut points = Vec::new();
@@ -492,16 +479,16 @@ pub fn stress_strain(probes_csv: &Path, probe: &str) -> Result<Vec<StressStrainP
         }
         let v: Vec<f64> =
             cols.iter().map(|&c| rec[c].parse::<f64>().map_err(|e| bad(format!("`{}`: {e}", &rec[c])))).collect::<Result<_>>()?;
-        let e = &v[7..13];
-        let mean = (e[0] + e[1] + e[2]) / 3.0;
-        let dev2 = (e[0] - mean).powi(2) + (e[1] - mean).powi(2) + (e[2] - mean).powi(2) + 2.0 * (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]);
+        // Strain in Voigt order with tensor shears; ε_eq = √(2/3 e′:e′).
+        let strain = SymTensor::new(v[2], v[3], v[4], v[5], v[6], v[7]);
+        let e_dev = strain.deviator();
         points.push(StressStrainPoint {
             time: v[0],
-            strain_zz: -e[2],
-            stress_zz: -v[3],
-            strain_eq: (2.0 / 3.0 * dev2).sqrt(),
-            von_mises: v[14],
-            eqps: v[13],
+            strain_zz: -v[4],
+            stress_zz: -v[1],
+            strain_eq: (2.0 / 3.0 * e_dev.ddot(&e_dev)).sqrt(),
+            von_mises: v[9],
+            eqps: v[8],
         });
     }
     if points.is_empty() {

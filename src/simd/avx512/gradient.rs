@@ -32,12 +32,7 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
 ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
-    let mut xi = [zero; D];
-    let mut vi = [zero; D];
-    for a in 0..D {
-        xi[a] = _mm512_set1_pd(own[a]);
-        vi[a] = _mm512_set1_pd(own[D + a]);
-    }
+    let (xi, vi) = own_position_velocity::<D>(own);
     let mut l = [[zero; D]; D];
     let mut m = [[zero; D]; D];
     let mut drho = zero;

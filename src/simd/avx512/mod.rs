@@ -268,3 +268,16 @@ pub(super) unsafe fn scaled(idx: __m256i, k: usize) -> __m256i {
         _ => _mm256_mullo_epi32(idx, _mm256_set1_epi32(k as i32)),
     }
 }
+
+/// Particle i's position and velocity from its record, each component broadcast to 8 lanes.
+#[inline(always)]
+pub(super) unsafe fn own_position_velocity<const D: usize>(own: &[f64; 8]) -> ([__m512d; D], [__m512d; D]) {
+    (std::array::from_fn(|a| _mm512_set1_pd(own[a])), std::array::from_fn(|a| _mm512_set1_pd(own[D + a])))
+}
+
+/// The per-component reference gradients of the block of pairs starting at entry `c` (padding
+/// lanes read nothing and hold zero).
+#[inline(always)]
+pub(super) unsafe fn block_gradient<const D: usize>(grad: &[*const f64; D], c: usize, lanes: __mmask8) -> [__m512d; D] {
+    std::array::from_fn(|b| _mm512_maskz_loadu_pd(lanes, grad[b].add(c)))
+}

@@ -35,12 +35,7 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
 ) -> ([f64; D], [f64; D]) {
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
-    let mut xi = [zero; D];
-    let mut vi = [zero; D];
-    for a in 0..D {
-        xi[a] = _mm512_set1_pd(own[a]);
-        vi[a] = _mm512_set1_pd(own[D + a]);
-    }
+    let (xi, vi) = own_position_velocity::<D>(own);
     let rho_i = _mm512_set1_pd(own[2 * D + 1]);
     let c_i = _mm512_set1_pd(*sound.add(i));
     let mut acc = [zero; D];

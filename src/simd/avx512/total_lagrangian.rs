@@ -30,11 +30,7 @@ pub unsafe fn tl_deformation_rate_sums<const D: usize>(
     let mut c = 0;
     while c < list.len() {
         let (idx, lanes) = block_index_vector(list, c, i);
-        let mut g = [zero; D];
-        for b in 0..D {
-            // Padding lanes read no gradient: they add zero.
-            g[b] = _mm512_maskz_loadu_pd(lanes, grad[b].add(c));
-        }
+        let g = block_gradient::<D>(&grad, c, lanes);
         c += 8;
         let vol = gather(idx, volume);
         let idd = scaled(idx, D);
@@ -118,10 +114,7 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
     let mut c = 0;
     while c < list.len() {
         let (idx, lanes) = block_index_vector(list, c, i);
-        let mut g = [zero; D];
-        for b in 0..D {
-            g[b] = _mm512_maskz_loadu_pd(lanes, grad[b].add(c));
-        }
+        let g = block_gradient::<D>(&grad, c, lanes);
         let hw = if HG { _mm512_maskz_loadu_pd(lanes, hg_weight.add(c)) } else { zero };
         c += 8;
         let idd = scaled(idx, D);
