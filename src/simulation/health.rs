@@ -119,9 +119,8 @@ pub struct ClumpingRecord {
 struct BodyConstants {
     /// ρ₀ (kg/m³).
     reference_density: f64,
-    /// 1/(2K), 1/(4G) of the strain energy density (9.4) (1/Pa).
-    inv_2k: f64,
-    inv_4g: f64,
+    /// The elastic constants, for the strain energy density (9.4).
+    elastic: crate::material::Elastic,
     deformable: bool,
     plastic: bool,
 }
@@ -287,8 +286,7 @@ impl<const D: usize> Simulation<D> {
             let e = scene.materials[body.material].elastic();
             health.bodies.push(BodyConstants {
                 reference_density: e.density,
-                inv_2k: 0.5 / e.bulk_modulus(),
-                inv_4g: 0.25 / e.shear_modulus(),
+                elastic: *e,
                 deformable: !body.rigid,
                 plastic: !self.state.plastic[b].is_empty(),
             });
@@ -347,10 +345,8 @@ impl<const D: usize> Simulation<D> {
                         if ratio < out.thinnest.0 {
                             out.thinnest = (ratio, i);
                         }
-                        // u(σ) of (9.4): p²/(2K) + s:s/(4G), with s:s = σ:σ − 3p².
-                        let mean = (sv[0] + sv[1] + sv[2]) * (1.0 / 3.0);
-                        let ss = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2] + 2.0 * (sv[3] * sv[3] + sv[4] * sv[4] + sv[5] * sv[5]);
-                        strain += m / rho * (mean * mean * c.inv_2k + (ss - 3.0 * mean * mean) * c.inv_4g);
+                        // u(σ) of (9.4), as the energy report (energy.rs) forms it.
+                        strain += m / rho * c.elastic.strain_energy_density(s);
                         work += m * e;
                     }
                 }

@@ -30,7 +30,7 @@ impl<const D: usize> Simulation<D> {
             let material = &self.model.scene.materials[body.material];
             let e_consts = material.elastic();
             // u(σ) of (9.4): p²/(2K) + s:s/(4G) (1/Pa), and 1/ρ₀ (m³/kg).
-            let (inv_2k, inv_4g, inv_rho0) = (0.5 / e_consts.bulk_modulus(), 0.25 / e_consts.shear_modulus(), 1.0 / e_consts.density);
+            let inv_rho0 = 1.0 / e_consts.density;
             let r = body.range.clone();
             let start = r.start;
             let update_one = |sigma: &mut SymTensor,
@@ -60,11 +60,10 @@ impl<const D: usize> Simulation<D> {
                 // Stress power with the mid-step stress (trapezoidal in σ).
                 *e += 0.5 * (before + *sigma).ddot(&de) / *rho;
                 let sv = sigma.0;
-                let mean = (sv[0] + sv[1] + sv[2]) * (1.0 / 3.0);
-                let ss = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2] + 2.0 * (sv[3] * sv[3] + sv[4] * sv[4] + sv[5] * sv[5]);
                 let probe = sv.iter().sum::<f64>() + *rho + *e;
                 StressMeasure {
-                    strain: m / *rho * (mean * mean * inv_2k + (ss - 3.0 * mean * mean) * inv_4g),
+                    // The same density as the energy report's (energy.rs), so the two agree.
+                    strain: m / *rho * e_consts.strain_energy_density(sigma),
                     work: m * *e,
                     ratio: *rho * inv_rho0,
                     finite: probe.is_finite(),
