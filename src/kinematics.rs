@@ -20,6 +20,7 @@ use rayon::prelude::*;
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
 ///
+/// With `density_from_strain_rate`, dρ/dt = −ρ_I tr L_I instead (docs/theory.md (4.5)).
 /// Writes L, dρ/dt and B into `fields`. The vectorised loop (`backend` AVX-512) reorders each
 /// list (neighbours inside the support first) and records their number in
 /// `scratch.active_pairs`; the plain loop clears it.
@@ -31,6 +32,7 @@ pub fn velocity_gradient<const D: usize>(
     fields: &mut StepFields<D>,
     kernel: &Kernel<D>,
     gradient_correction: bool,
+    density_from_strain_rate: bool,
     backend: Backend,
     scratch: &mut simd::Scratch,
 ) {
@@ -92,7 +94,9 @@ pub fn velocity_gradient<const D: usize>(
                 l *= *b_out;
             }
             *l_out = l;
-            *rho_rate = drho;
+            // (4.5): the density follows the same (corrected) volumetric rate as the pressure,
+            // so a plastic (deviatoric) flow changes neither.
+            *rho_rate = if density_from_strain_rate { -density[i] * l.trace() } else { drho };
         });
     if !fast {
         active.clear();

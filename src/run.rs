@@ -98,6 +98,11 @@ struct Histories {
     /// Each probe's particle, by id: re-sorts move it, the id follows it.
     probe_particles: Vec<(String, u32)>,
     reactions: csv::Writer<std::fs::File>,
+    /// Per deformable body, the stress roughness (23.1) at the last output time and the
+    /// largest over the output times, and the largest |volume error| (15.10) over them.
+    roughness: indexmap::IndexMap<String, f64>,
+    largest_roughness: indexmap::IndexMap<String, f64>,
+    largest_volume_error: indexmap::IndexMap<String, f64>,
 }
 
 fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
@@ -115,6 +120,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         probes: out.probe_writer()?,
         probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
         reactions,
+        roughness: indexmap::IndexMap::new(),
+        largest_roughness: indexmap::IndexMap::new(),
+        largest_volume_error: indexmap::IndexMap::new(),
     };
     let mut out = out;
 
@@ -234,6 +242,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let health = sim.health();
     let diagnosis = sim.diagnosis();
     summary.volume_error = sim.volume_errors().into_iter().collect();
+    summary.largest_volume_error = hist.largest_volume_error.clone();
+    summary.stress_roughness = hist.roughness.clone();
+    summary.largest_stress_roughness = hist.largest_roughness.clone();
     summary.stability = StabilityRecord {
         largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
         largest_energy_balance_to_bound: health.largest_balance_to_bound,
@@ -372,6 +383,18 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
         })
         .collect();
     hist.probes.write(sim.time(), &samples)?;
+    // Output-time diagnostics (23.1), (15.10): the step never computes them.
+    for (body, r) in sim.stress_roughness() {
+        let largest = hist.largest_roughness.entry(body.clone()).or_insert(0.0);
+        *largest = largest.max(r);
+        hist.roughness.insert(body, r);
+    }
+    for (body, v) in sim.volume_errors() {
+        let largest = hist.largest_volume_error.entry(body).or_insert(0.0);
+        if v.abs() > largest.abs() {
+            *largest = v;
+        }
+    }
     for g in &sim.boundary_groups {
         let kind = match sim.scene().boundaries[g.boundary].kind {
             crate::scene::BoundaryKind::Fixed => "fixed",

@@ -4,7 +4,7 @@
 
 use crate::boundary::Ghosts;
 use crate::forces::ForceWork;
-use crate::math::{Matrix, Vector};
+use crate::math::{Matrix, SymTensor, Vector};
 use crate::neighbours::NeighbourList;
 use crate::simd;
 
@@ -81,4 +81,10 @@ pub struct Workspace<const D: usize> {
     pub simd: simd::Scratch,
     /// Cycles of the last re-sort's permutation (kept so a re-sort allocates nothing).
     pub permute_cycles: Vec<u32>,
+    /// Tangent-scaled hourglass modulus α E_t of each particle (Pa), ghosts included,
+    /// docs/theory.md (12.9); empty unless `sph.hourglass_scaling = "tangent"`.
+    pub hourglass_modulus: Vec<f64>,
+    /// The smoothed stresses of the real particles (`sph.stress_smoothing`, (23.2)) before they
+    /// replace the state's; empty when the smoothing is off.
+    pub smoothed_stress: Vec<SymTensor>,
 }

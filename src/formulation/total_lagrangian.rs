@@ -17,6 +17,8 @@
 //! - hourglass control (Ganzenmüller 2015), (12.7): the corrected F does not see zero-energy modes, so
 //!   each pair is pulled towards the separation F predicts,
 //!   f_I = ½ α E Σ_J V₀_I V₀_J W₀_IJ / |X_IJ|² · [((F_I + F_J) X_IJ − 2 x_IJ) · x̂_IJ] x̂_IJ;
+//!   with `sph.hourglass_scaling = "tangent"` (12.9) α E becomes the smaller of the pair's
+//!   α E_t, the uniaxial tangent of yielded material (α E where ε̄p = 0);
 //! - artificial viscosity (optional), (12.8): Monaghan's Π_IJ from the current x_IJ, v_IJ with the
 //!   reference gradient, a_I −= Σ_J m_J Π_IJ ∇₀W_IJ.
 //!
@@ -54,14 +56,19 @@ pub struct TotalLagrangian<const D: usize> {
     reference_density: Vec<f64>,
     /// α E of each real particle's material (Pa).
     hourglass_modulus: Vec<f64>,
+    /// Whether the hourglass modulus follows the tangent (12.9): then each pair uses the
+    /// smaller of the two particles' α E_t (`Workspace::hourglass_modulus`).
+    tangent: bool,
 }
 
 impl<const D: usize> TotalLagrangian<D> {
     /// Takes the current state as the reference: `neighbours` are the SPH neighbours of the
     /// first `n_real` particles in it (pairs beyond h are dropped), `youngs_modulus` is E of each
-    /// real particle and `alpha` the dimensionless hourglass coefficient. Writes B₀ into
+    /// real particle and `alpha` the dimensionless hourglass coefficient; `tangent` scales it with
+    /// the tangent of yielded material (12.9). Writes B₀ into
     /// `fields.correction` and V₀ into `fields.pair_weight`, where they stay (nothing else
     /// writes them in this formulation).
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         particles: &Particles<D>,
         fields: &mut StepFields<D>,
@@ -70,6 +77,7 @@ impl<const D: usize> TotalLagrangian<D> {
         kernel: &Kernel<D>,
         youngs_modulus: &[f64],
         alpha: f64,
+        tangent: bool,
     ) -> Self {
         let Particles { initial_position: x0, mass, density, .. } = particles;
         let StepFields { correction, pair_weight, .. } = fields;
@@ -116,6 +124,7 @@ impl<const D: usize> TotalLagrangian<D> {
             reference_density: density.clone(),
             volume,
             hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
+            tangent: tangent && alpha > 0.0,
         }
     }
 
@@ -174,6 +183,27 @@ impl<const D: usize> TotalLagrangian<D> {
     }
 }
 
+impl<const D: usize> TotalLagrangian<D> {
+    /// α E_t = α E · E_t/E (12.9) of every particle into `ws.hourglass_modulus` (one branch on
+    /// the material per body), then the ghosts' copies of their sources'.
+    fn tangent_moduli(&self, state: &State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
+        let n_real = state.n_real;
+        let out = &mut ws.hourglass_modulus;
+        out.resize(state.particles.len(), 0.0);
+        out[..n_real].copy_from_slice(&self.hourglass_modulus);
+        for (body, points) in model.bodies.iter().zip(&state.plastic) {
+            if points.is_empty() {
+                continue;
+            }
+            let material = &model.scene.materials[body.material];
+            out[body.range.clone()].par_iter_mut().zip(points.par_iter()).for_each(|(m, p)| *m *= material.tangent_ratio(p));
+        }
+        for (k, &s) in ws.ghosts.source.iter().enumerate() {
+            out[n_real + k] = out[s as usize];
+        }
+    }
+}
+
 impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
     fn neighbours_follow_particles(&self) -> bool {
         false
@@ -194,8 +224,12 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
     }
 
     /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ of every real particle, then the
-    /// ghosts' copies (the pair weight V₀ is set once in `new`).
-    fn stress_factors(&self, state: &mut State<D>, ws: &mut Workspace<D>, _model: &Model<D>) {
+    /// ghosts' copies (the pair weight V₀ is set once in `new`); with tangent scaling, the
+    /// particles' hourglass moduli α E_t (12.9) from the plastic state just updated.
+    fn stress_factors(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
+        if self.tangent {
+            self.tangent_moduli(state, ws, model);
+        }
         let n_real = state.n_real;
         let stress = &state.particles.stress;
         let StepFields { momentum_factor, correction, .. } = &mut ws.fields;
@@ -231,6 +265,10 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         );
         let x0 = &initial_position[..];
         let hg_modulus = &self.hourglass_modulus;
+        // Tangent scaling (12.9): pair modulus min(α E_t,I, α E_t,J), equal to α E_I bit for
+        // bit in elastic material (the pairs are within one body).
+        let pair_modulus: &[f64] = if self.tangent { &ws.hourglass_modulus } else { &[] };
+        let tangent = self.tangent;
         // The current pair geometry is needed only by the hourglass and viscous terms.
         let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
         let with_pair_geometry = hourglass || viscosity.is_some();
@@ -247,6 +285,7 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
             mass: m.as_ptr(),
             density: rho.as_ptr(),
             sound: sound_speed.as_ptr(),
+            hourglass_modulus: if tangent { pair_modulus.as_ptr() } else { std::ptr::null() },
         };
         acceleration[..n_real]
             .par_iter_mut()
@@ -277,7 +316,8 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
                         if hourglass && r > 0.0 {
                             let e = x_ij / r;
                             let predicted = (f[i] + f[j]) * (x0[i] - x0[j]);
-                            f_num += e * (0.5 * hg_modulus[i] * hg[k] * (predicted - 2.0 * x_ij).dot(&e));
+                            let half = if tangent { 0.5 * pair_modulus[i].min(pair_modulus[j]) } else { 0.5 * hg_modulus[i] };
+                            f_num += e * (half * hg[k] * (predicted - 2.0 * x_ij).dot(&e));
                         }
                         if let Some(av) = &viscosity {
                             let pi = av.pi(&x_ij, r, &(v[i] - v[j]), rho[i], rho[j], sound_speed[i], sound_speed[j]);

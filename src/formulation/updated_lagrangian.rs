@@ -6,7 +6,7 @@ use super::Formulation;
 use crate::forces::{self, ForceModel, PenaltyContact};
 use crate::kinematics;
 use crate::math::in_plane;
-use crate::scene::ContactModel;
+use crate::scene::{ContactModel, DensityRate};
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::{StepFields, Workspace};
@@ -38,6 +38,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             &mut ws.fields,
             &model.kernel,
             model.scene.sph.gradient_correction,
+            model.scene.sph.density_rate == DensityRate::StrainRate,
             model.backend,
             &mut ws.simd,
         );

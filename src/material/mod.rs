@@ -46,6 +46,19 @@ impl Material {
         matches!(self, Material::VonMises(_))
     }
 
+    /// E_t/E, the uniaxial elastic-plastic tangent over Young's modulus of yielded material
+    /// (ε̄p > 0), H'(ε̄p)/(E + H') (docs/theory.md (12.9)); 1 for an elastic material or a
+    /// point that has not yielded.
+    pub fn tangent_ratio(&self, point: &PlasticPoint) -> f64 {
+        match self {
+            Material::VonMises(v) if point.plastic_strain_eq > 0.0 => {
+                let h = v.hardening.hardening_modulus(v.yield_stress, point.plastic_strain_eq);
+                h / (v.elastic.youngs_modulus + h)
+            }
+            _ => 1.0,
+        }
+    }
+
     /// Stress update for a strain increment Δε (tensor components). `point` is `None` for
     /// elastic materials.
     #[inline]

@@ -27,7 +27,10 @@
 //!                  "clumping_checks": 241, "clumping_warnings": 0, "max_clumped_particles": 0,
 //!                  "smallest_distance_over_dx": 0.93,
 //!                  "last_good_snapshot": null, "detection_snapshot": null },
-//!   "volume_error": { "block": -0.0004 }
+//!   "volume_error": { "block": -0.0004 },
+//!   "largest_volume_error": { "block": -0.0005 },
+//!   "stress_roughness": { "block": 0.21 },
+//!   "largest_stress_roughness": { "block": 0.35 }
 //! }
 //! ```
 //!
@@ -131,6 +134,12 @@ pub struct Summary {
     /// Per deformable body, the volume error beyond elastic compression at the end,
     /// (Σ V (1 + p/K) − V₀)/V₀ (docs/theory.md (15.10)).
     pub volume_error: indexmap::IndexMap<String, f64>,
+    /// Per deformable body, the volume error (15.10) of largest magnitude over the output times.
+    pub largest_volume_error: indexmap::IndexMap<String, f64>,
+    /// Per deformable body, the stress roughness (docs/theory.md (23.1)) at the last output time.
+    pub stress_roughness: indexmap::IndexMap<String, f64>,
+    /// Per deformable body, the largest stress roughness (23.1) over the output times.
+    pub largest_stress_roughness: indexmap::IndexMap<String, f64>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -183,6 +192,9 @@ impl Summary {
             status: RunStatus::Completed,
             stability: StabilityRecord::default(),
             volume_error: indexmap::IndexMap::new(),
+            largest_volume_error: indexmap::IndexMap::new(),
+            stress_roughness: indexmap::IndexMap::new(),
+            largest_stress_roughness: indexmap::IndexMap::new(),
         }
     }
 

@@ -213,6 +213,44 @@ pub struct SphSettings {
     pub hourglass_control: f64,
     /// When the real particles are re-sorted into spatial order (cache locality).
     pub reorder: Reorder,
+    /// Which modulus the hourglass force uses per particle (total-Lagrangian only).
+    pub hourglass_scaling: HourglassScaling,
+    /// How the density is advanced (updated-Lagrangian only).
+    pub density_rate: DensityRate,
+    /// Shepard smoothing of the stress (updated-Lagrangian only); `None`: off.
+    pub stress_smoothing: Option<StressSmoothing>,
+}
+
+/// `sph.hourglass_scaling`: the modulus of the hourglass force (docs/theory.md (12.7), (12.9)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HourglassScaling {
+    /// α E everywhere (Ganzenmüller 2015).
+    #[default]
+    Elastic,
+    /// α E_t in particles yielding now, E_t the uniaxial elastic-plastic tangent (12.9).
+    Tangent,
+}
+
+/// `sph.density_rate`: how ρ is advanced under the updated-Lagrangian sums (docs/theory.md
+/// (4.4), (4.5)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityRate {
+    /// The paper's SPH continuity sum (4.4).
+    #[default]
+    Continuity,
+    /// dρ/dt = −ρ tr L with the (corrected) velocity gradient the stress update uses (4.5).
+    StrainRate,
+}
+
+/// `[sph.stress_smoothing]`: σ ← (1 − θ) σ + θ ⟨σ⟩ every `interval` steps (docs/theory.md (23.2)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StressSmoothing {
+    /// θ in (0, 1].
+    pub weight: f64,
+    /// Steps between two smoothings, ≥ 1.
+    pub interval: u64,
 }
 
 /// When the solver re-sorts the particles into spatial order at a neighbour rebuild

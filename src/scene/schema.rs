@@ -15,7 +15,7 @@ pub mod shape;
 
 pub use shape::{BoxFile, CylinderFile, ShapeFile, ShapeKind, ShapeTable, SphereFile, TubeFile};
 
-use super::{ContactModel, Formulation, PlaneMode, Reorder};
+use super::{ContactModel, DensityRate, Formulation, HourglassScaling, PlaneMode, Reorder};
 use indexmap::IndexMap;
 use serde::Deserialize;
 
@@ -158,6 +158,29 @@ pub struct SphFile {
     /// spatial order at a neighbour rebuild (see `scene::Reorder`).
     #[serde(default)]
     pub reorder: Reorder,
+    /// `"elastic"` (default) or `"tangent"`: the hourglass modulus (total-Lagrangian only).
+    #[serde(default)]
+    pub hourglass_scaling: HourglassScaling,
+    /// `"continuity"` (default) or `"strain_rate"`: how ρ is advanced (updated-Lagrangian only).
+    #[serde(default)]
+    pub density_rate: DensityRate,
+    /// Present: Shepard smoothing of the stress on (updated-Lagrangian only).
+    pub stress_smoothing: Option<StressSmoothingFile>,
+}
+
+/// `[sph.stress_smoothing]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StressSmoothingFile {
+    /// θ in (0, 1].
+    pub weight: f64,
+    /// Steps between smoothings, ≥ 1; default 1.
+    #[serde(default = "default_smoothing_interval")]
+    pub interval: i64,
+}
+
+fn default_smoothing_interval() -> i64 {
+    1
 }
 
 impl Default for SphFile {
@@ -173,6 +196,9 @@ impl Default for SphFile {
             formulation: Formulation::default(),
             hourglass_control: 0.0,
             reorder: Reorder::default(),
+            hourglass_scaling: HourglassScaling::default(),
+            density_rate: DensityRate::default(),
+            stress_smoothing: None,
         }
     }
 }

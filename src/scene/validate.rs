@@ -28,8 +28,8 @@ use super::geometry;
 use super::read;
 use super::schema::{self, Axis, Kernel, SceneFile};
 use super::{
-    ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, Formulation, PlaneMode, Probe, Reorder, RunControl, Scene,
-    SphSettings, SymmetryPlane,
+    ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, DensityRate, Formulation, HourglassScaling, PlaneMode, Probe,
+    Reorder, RunControl, Scene, SphSettings, StressSmoothing, SymmetryPlane,
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -398,6 +398,26 @@ impl Checker<'_> {
         if reorder == Reorder::Always && formulation == Formulation::TotalLagrangian {
             return Err(self.err("sph.reorder", "got \"always\"; the total-Lagrangian formulation keeps its reference neighbours by index and never re-sorts: use \"auto\" or \"off\" (both keep the set-up order there)"));
         }
+        let total = formulation == Formulation::TotalLagrangian;
+        if s.hourglass_scaling == HourglassScaling::Tangent && !total {
+            return Err(self.err("sph.hourglass_scaling", "got \"tangent\"; the hourglass force exists only with formulation = \"total_lagrangian\": remove it or set the formulation"));
+        }
+        if s.density_rate == DensityRate::StrainRate && total {
+            return Err(self.err("sph.density_rate", "got \"strain_rate\"; the total-Lagrangian formulation takes ρ = ρ₀/det F: use \"continuity\" (the default) or the updated-Lagrangian formulation"));
+        }
+        let stress_smoothing = match &s.stress_smoothing {
+            Some(sm) => {
+                if total {
+                    return Err(self.err("sph.stress_smoothing", "acts on the updated-Lagrangian sums' odd-even modes; the total-Lagrangian formulation has hourglass control instead: remove it"));
+                }
+                let weight = self.interval("sph.stress_smoothing.weight", sm.weight, sm.weight > 0.0 && sm.weight <= 1.0, "(0, 1]")?;
+                if sm.interval < 1 {
+                    return Err(self.err("sph.stress_smoothing.interval", format!("got {}; must be >= 1 (steps)", sm.interval)));
+                }
+                Some(StressSmoothing { weight, interval: sm.interval as u64 })
+            }
+            None => None,
+        };
         Ok(SphSettings {
             kernel,
             support_ratio,
@@ -408,6 +428,9 @@ impl Checker<'_> {
             formulation,
             hourglass_control,
             reorder,
+            hourglass_scaling: s.hourglass_scaling,
+            density_rate: s.density_rate,
+            stress_smoothing,
         })
     }
 

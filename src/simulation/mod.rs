@@ -7,12 +7,16 @@
 //! - `stress.rs` — stage 4, the stress update (strain rate, spin, Jaumann, plasticity, plane stress);
 //! - `resort.rs` — neighbour rebuilds and the re-sort policy;
 //! - `energy.rs` — stored energies, the energy report and the output-time health checks;
-//! - `health.rs` — the instability detectors run after every step.
+//! - `health.rs` — the instability detectors run after every step;
+//! - `roughness.rs` — the stress roughness norm of each body, at output times (23.1);
+//! - `smoothing.rs` — the optional Shepard smoothing of the stress (23.2)–(23.3).
 
 mod energy;
 mod health;
 mod resort;
+mod roughness;
 mod setup;
+mod smoothing;
 mod step;
 mod stress;
 

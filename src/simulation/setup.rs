@@ -166,6 +166,7 @@ impl<const D: usize> Simulation<D> {
             &self.model.kernel,
             &youngs,
             self.model.scene.sph.hourglass_control,
+            self.model.scene.sph.hourglass_scaling == scene::HourglassScaling::Tangent,
         )
     }
 }

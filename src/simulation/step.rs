@@ -79,8 +79,14 @@ impl<const D: usize> Simulation<D> {
         self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, dt);
         self.stage_times.velocity_gradient += t0.elapsed().as_secs_f64();
 
-        // Stress update ((8.2)–(8.3) with the Jaumann rate; plasticity inside the material, §9–§11).
+        // Stress update ((8.2)–(8.3) with the Jaumann rate; plasticity inside the material, §9–§11),
+        // after the optional smoothing of the stress it starts from (23.2).
         let t0 = Instant::now();
+        if let Some(s) = self.model.scene.sph.stress_smoothing {
+            if self.state.steps.is_multiple_of(s.interval) {
+                self.smooth_stress(s.weight);
+            }
+        }
         self.update_stress(dt);
         self.formulation.stress_factors(&mut self.state, &mut self.workspace, &self.model);
         self.stage_times.constitutive_update += t0.elapsed().as_secs_f64();

@@ -70,6 +70,8 @@ pub struct TlArrays {
     pub mass: *const f64,
     pub density: *const f64,
     pub sound: *const f64,
+    /// α E_t per particle (tangent-scaled hourglass, docs/theory.md (12.9)), or null: α E_I.
+    pub hourglass_modulus: *const f64,
 }
 
 // SAFETY: read-only pointers into slices that outlive the parallel loop using them.
@@ -79,7 +81,8 @@ unsafe impl Sync for TlArrays {}
 /// Total-Lagrangian force sums of particle i: (Σ_J V₀_J (X_I + X_J) ∇₀W_IJ, the hourglass
 /// force Σ_J ½ αE_I w_IJ [((F_I + F_J) X_IJ − 2 x_IJ)·x̂_IJ] x̂_IJ, −Σ_J m_J Π_IJ ∇₀W_IJ), the
 /// sums of `total_lagrangian::TotalLagrangian::accelerations` in blocks of 8 pairs.
-/// `hg_weight` is w_IJ per pair (from i's first pair), `hg_modulus` αE_I. Without `HG`
+/// `hg_weight` is w_IJ per pair (from i's first pair), `hg_modulus` αE_I (or, when
+/// `p.hourglass_modulus` is set, the smaller of the pair's entries). Without `HG`
 /// the second sum, without `VISC` the third is zero.
 ///
 /// # Safety
@@ -110,6 +113,9 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
     let rho_i = _mm512_set1_pd(*p.density.add(i));
     let c_i = _mm512_set1_pd(*p.sound.add(i));
     let half_hg = _mm512_set1_pd(0.5 * hg_modulus);
+    // Tangent scaling: the smaller of the pair's per-particle moduli, halved.
+    let pair_modulus = !p.hourglass_modulus.is_null();
+    let m_i = if pair_modulus { _mm512_set1_pd(*p.hourglass_modulus.add(i)) } else { zero };
     let (mut acc, mut gsum, mut f_num, mut a_visc) = ([zero; D], [zero; D], [zero; D], [zero; D]);
     let mut c = 0;
     while c < list.len() {
@@ -158,7 +164,12 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
                 let gap = _mm512_fnmadd_pd(_mm512_set1_pd(2.0), x_ij[a], pred);
                 t = _mm512_fmadd_pd(gap, e[a], t);
             }
-            let coef = _mm512_mul_pd(_mm512_mul_pd(half_hg, hw), t);
+            let half = if pair_modulus {
+                _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_min_pd(m_i, gather(idx, p.hourglass_modulus)))
+            } else {
+                half_hg
+            };
+            let coef = _mm512_mul_pd(_mm512_mul_pd(half, hw), t);
             for a in 0..D {
                 f_num[a] = _mm512_fmadd_pd(e[a], coef, f_num[a]);
             }
