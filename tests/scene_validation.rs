@@ -567,6 +567,36 @@ fn cases() -> Vec<Case> {
             &["got 1", "total_lagrangian"],
         ),
         case(
+            "hourglass_tangent_without_tl.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_scaling = \"tangent\""),
+            "sph.hourglass_scaling",
+            &["tangent", "total_lagrangian"],
+        ),
+        case(
+            "hourglass_scaling_value.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_scaling = \"plastic\""),
+            "sph.hourglass_scaling",
+            &["`plastic`", "`elastic` or `tangent`"],
+        ),
+        case(
+            "density_rate_value.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\ndensity_rate = \"summation\""),
+            "sph.density_rate",
+            &["`summation`", "`continuity` or `strain_rate`"],
+        ),
+        case(
+            "smoothing_weight.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nstress_smoothing = { weight = 0.0 }"),
+            "sph.stress_smoothing.weight",
+            &["got 0", "(0, 1]"],
+        ),
+        case(
+            "smoothing_interval.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nstress_smoothing = { weight = 0.5, interval = 0 }"),
+            "sph.stress_smoothing.interval",
+            &["got 0", ">= 1"],
+        ),
+        case(
             "hourglass_range.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"),
             "sph.hourglass_control",

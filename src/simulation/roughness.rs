@@ -132,6 +132,7 @@ mod tests {
         });
         let linear = particles(12, dx, |x| SymTensor([0.0, -1e8 - 2e8 * x[1] / (12.0 * dx), 0.0, 0.0, 0.0, 0.0]));
         let (r_alt, r_lin) = (measure(&alternating, dx), measure(&linear, dx));
+        eprintln!("roughness: alternating layers {r_alt:.3}, linear field {r_lin:.3}");
         assert!(r_alt > 0.3 && r_alt < 0.6, "alternating {r_alt}");
         assert!(r_lin < 0.05, "linear {r_lin}");
     }

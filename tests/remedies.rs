@@ -1,0 +1,152 @@
+//! The remedies of issue 11 (items 3–4), each measured on the case where it matters
+//! (docs/theory.md (4.6), (12.9), §23):
+//!
+//! - tangent-scaled hourglass control (`sph.hourglass_scaling = "tangent"`): identical to the
+//!   elastic scaling in elastic material (the plate, bit for bit); on the plastic offset punch
+//!   (total-Lagrangian, α = 1, dx = 0.5 mm) the force at 0.1 mm against the FEM;
+//! - the strain-rate density (`sph.density_rate = "strain_rate"`): the volume error beyond
+//!   elastic compression (15.10) of the offset collision over its first 2 ms, default vs remedy;
+//! - Shepard stress smoothing (`[sph.stress_smoothing]`): the stress roughness (23.1) and the
+//!   force of the updated-Lagrangian offset punch with and without it.
+//!
+//! Slow (minutes: punch runs of 4000 particles × 3900 steps and two 2 ms collisions), so not in
+//! `cargo test-fast`; `cargo test --release --test remedies -- --nocapture` prints the numbers.
+
+use sphsolid::scene::{self, Scene};
+use sphsolid::Simulation;
+use std::path::{Path, PathBuf};
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+/// A shipped scene with text edits, each replacing a string that occurs exactly once.
+fn edited(name: &str, edits: &[(&str, &str)]) -> Scene {
+    let mut text = std::fs::read_to_string(scene_path(name)).unwrap();
+    for (from, to) in edits {
+        assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once in {name}");
+        text = text.replacen(from, to, 1);
+    }
+    scene::parse(&text, &scene_path(name)).unwrap_or_else(|e| panic!("edited {name} refused: {e}"))
+}
+
+/// Runs to the scene's end time; `each(sim)` after every step.
+fn run_to_end<const D: usize>(scene: &Scene, mut each: impl FnMut(&Simulation<D>)) -> Simulation<D> {
+    let mut sim = Simulation::<D>::new(scene).unwrap();
+    while sim.time() < scene.run.end_time * (1.0 - 1e-12) {
+        sim.step(scene.run.end_time - sim.time()).unwrap_or_else(|e| panic!("{}: {e}", scene.name));
+        each(&sim);
+    }
+    sim
+}
+
+/// FEM footprint force at 0.1 mm depth of the offset punch (N), from reference/ (the finest
+/// mesh, written by verification/punch.py).
+fn fem_force_at_final_depth() -> f64 {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/punch_offset_force_depth.csv");
+    let text = std::fs::read_to_string(path).unwrap();
+    let last = text.lines().rfind(|l| !l.starts_with('#') && !l.starts_with("depth")).unwrap();
+    let cols: Vec<f64> = last.split(',').map(|c| c.trim().parse().unwrap()).collect();
+    assert!((cols[0] - 1e-4).abs() < 1e-12, "last reference depth {}", cols[0]);
+    cols[1]
+}
+
+/// The footprint's force on the block, −F_z of boundary 1 (N).
+fn footprint_force(sim: &Simulation<3>) -> f64 {
+    -sim.boundary_groups[1].reaction[2]
+}
+
+const TL: &str = "gradient_correction = true\nformulation = \"total_lagrangian\"\nhourglass_control = 1.0";
+
+/// In elastic material E_t = E, so the tangent-scaled plate is the shipped plate bit for bit
+/// (the pair's min(αE, αE) = αE), after 300 steps of its oscillation.
+#[test]
+fn tangent_hourglass_equals_elastic_in_elastic_material() {
+    let plain = edited("oscillating_plate.toml", &[]);
+    let tangent =
+        edited("oscillating_plate.toml", &[("hourglass_control = 1.0", "hourglass_control = 1.0\nhourglass_scaling = \"tangent\"")]);
+    let (mut a, mut b) = (Simulation::<2>::new(&plain).unwrap(), Simulation::<2>::new(&tangent).unwrap());
+    for _ in 0..300 {
+        a.step(f64::INFINITY).unwrap();
+        b.step(f64::INFINITY).unwrap();
+    }
+    assert_eq!(a.particles().position, b.particles().position);
+    assert_eq!(a.particles().stress, b.particles().stress);
+}
+
+/// The plastic offset punch, total-Lagrangian with α = 1, dx = 0.5 mm, at 0.1 mm depth. Measured
+/// (punch_offset, 1 thread): α = 0 5006 N (+5.8 %), α = 1 elastic-scaled 7079 N (+49.7 %),
+/// α = 1 tangent-scaled 5197 N (+9.9 %), against the FEM's 4730 N. Tolerance 10 %: the
+/// discretisation error of the forms without hourglass force at this spacing (updated-Lagrangian
+/// +7.6 %, total-Lagrangian α = 0 +5.8 %) plus the finest FEM mesh's own 2 % (it is 1.95 %
+/// above its Richardson limit); the elastic-scaled force is five times outside it.
+#[test]
+fn tangent_hourglass_punch_force_against_fem() {
+    let scene = edited("punch_offset.toml", &[("gradient_correction = true", &format!("{TL}\nhourglass_scaling = \"tangent\""))]);
+    let sim = run_to_end::<3>(&scene, |_| {});
+    let (f, fem) = (footprint_force(&sim), fem_force_at_final_depth());
+    let e = f / fem - 1.0;
+    eprintln!("TL α = 1 tangent-scaled: {f:.0} N at 0.1 mm, FEM {fem:.0} N: {:+.2} %", 100.0 * e);
+    assert!(e.abs() <= 0.10, "tangent-scaled force {f:.0} N is {:+.1} % from the FEM's {fem:.0} N", 100.0 * e);
+    let balance = sim.health().largest_balance_error;
+    assert!(balance < 0.05, "energy balance {balance}");
+}
+
+/// The 2 ms offset collision (paper_offset_collision_5ms capped): the default continuity density
+/// loses more than 0.5 % of B's volume beyond elastic compression (measured −0.62 % at 2 ms,
+/// −1.39 % at 5 ms); with the strain-rate density it stays below 0.5 % at every 100th step
+/// (measured −1.2e-6 at 5 ms), and the energy balance stays within the detector's 5 %.
+#[test]
+fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
+    let cap = [("end_time = 5.0e-3", "end_time = 2.0e-3")];
+    let base = edited("paper_offset_collision_5ms.toml", &cap);
+    let remedy = edited(
+        "paper_offset_collision_5ms.toml",
+        &[cap[0], ("gradient_correction = true", "gradient_correction = true\ndensity_rate = \"strain_rate\"")],
+    );
+    let b_error = |sim: &Simulation<3>| sim.volume_errors().into_iter().find(|(n, _)| n == "B").unwrap().1;
+    let sim = run_to_end::<3>(&base, |_| {});
+    let before = b_error(&sim);
+    let mut worst: f64 = 0.0;
+    let sim = run_to_end::<3>(&remedy, |s| {
+        if s.steps() % 100 == 0 {
+            worst = worst.max(b_error(s).abs());
+        }
+    });
+    let after = b_error(&sim);
+    let balance = sim.health().largest_balance_error;
+    eprintln!("offset collision at 2 ms: volume error beyond elastic {:+.3} % (continuity), {:+.2e} (strain rate; largest {worst:.2e}); balance {balance:.2e}", 100.0 * before, after);
+    assert!(before.abs() > 0.005, "the default should show the loss: {before}");
+    assert!(worst.max(after.abs()) < 0.005, "remedy: {worst} / {after}");
+    assert!(balance < 0.05, "energy balance {balance}");
+}
+
+/// Updated-Lagrangian offset punch at 0.1 mm with and without the Shepard stress smoothing
+/// (θ = 0.5 every 200 steps). Measured here (stepping straight to the end; the CLI run, whose
+/// steps land on the output times, smooths at other instants): roughness 0.403 → 0.222, force
+/// 5091 → 4814 N (FEM 4730 N: +7.6 % → +1.8 %). The test asserts that the smoothing lowers the roughness by at least a
+/// third and does not stiffen the force, which stays within the 10 % of the tangent test above.
+/// It does not meet the issue's target for the probes as particle values (≤ 10 %): measured
+/// P1 11 %, P2 65 %, P3 32 % (27.8, 118, 40 % without) — the mode grows back between smoothings.
+#[test]
+fn stress_smoothing_lowers_the_roughness_without_stiffening_the_punch() {
+    let plain = edited("punch_offset.toml", &[]);
+    let smoothed = edited(
+        "punch_offset.toml",
+        &[("gradient_correction = true", "gradient_correction = true\n[sph.stress_smoothing]\nweight = 0.5\ninterval = 200")],
+    );
+    let fem = fem_force_at_final_depth();
+    let a = run_to_end::<3>(&plain, |_| {});
+    let b = run_to_end::<3>(&smoothed, |_| {});
+    let (ra, rb) = (a.stress_roughness()[0].1, b.stress_roughness()[0].1);
+    let (fa, fb) = (footprint_force(&a), footprint_force(&b));
+    let balance = b.health().largest_balance_error;
+    eprintln!(
+        "punch_offset roughness {ra:.3} → {rb:.3}; force {fa:.0} → {fb:.0} N (FEM {fem:.0}: {:+.1} → {:+.1} %); balance {balance:.2e}",
+        100.0 * (fa / fem - 1.0),
+        100.0 * (fb / fem - 1.0)
+    );
+    assert!(rb < ra * 2.0 / 3.0, "roughness {ra} → {rb}");
+    assert!(fb <= fa && (fb / fem - 1.0).abs() <= 0.10, "force {fa} → {fb}, FEM {fem}");
+    assert!(balance < 0.05, "energy balance {balance}");
+}
