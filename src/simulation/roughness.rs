@@ -122,7 +122,9 @@ mod tests {
 
     /// Layers alternating between −σ₀ and −σ₀/3 (an odd–even mode, as under the punch) read far
     /// rougher than a linear field of the same range: the Shepard average of the alternation is
-    /// near its mean, so the deviation is about half the jump, ~0.5 σ₀/(2σ₀/3) ≈ 0.4 of the RMS.
+    /// near its mean, so the deviation is near half the jump, σ₀/3 against an RMS of 0.75 σ₀ —
+    /// at most 0.45, less where the kernel's weights do not balance the two sublattices
+    /// (measured 0.361; the linear field 0.009, from the lattice's edges).
     #[test]
     fn alternating_layers_are_rough() {
         let dx = 1e-3;
