@@ -8,7 +8,7 @@
 //! have it).
 
 use sphsolid::kernel::KernelKind;
-use sphsolid::scene::{self, Formulation, Scene};
+use sphsolid::scene::{self, Formulation, HourglassScaling, Scene};
 use sphsolid::simd::{Backend, PACKED_X_MAX_PARTICLES};
 use sphsolid::simulation::SimulationOptions;
 use sphsolid::Simulation;
@@ -138,6 +138,12 @@ fn total_lagrangian() {
     punch.sph.formulation = Formulation::TotalLagrangian;
     punch.sph.hourglass_control = 1.0;
     compare::<3>("punch, total-Lagrangian", &punch, 30);
+    // Tangent-scaled (docs/theory.md (12.9)): 400 steps reach ~10 µm depth, where the plastic
+    // zone under the footprint edge has formed (its IoU is verified there), so the pair minimum
+    // of the per-particle moduli is exercised.
+    punch.sph.hourglass_scaling = HourglassScaling::Tangent;
+    compare::<3>("punch, total-Lagrangian, tangent-scaled hourglass", &punch, 400);
+    punch.sph.hourglass_scaling = HourglassScaling::Elastic;
     punch.sph.hourglass_control = 0.0;
     punch.sph.artificial_viscosity = None;
     compare::<3>("punch, total-Lagrangian, no hourglass or viscosity", &punch, 30);
