@@ -28,6 +28,7 @@ pub mod run;
 pub mod scene;
 pub mod simd;
 pub mod simulation;
+pub mod stability_map;
 pub mod state;
 pub mod study;
 pub mod workspace;
