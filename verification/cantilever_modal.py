@@ -85,7 +85,8 @@ def main(levels=ELEMENTS_THROUGH_THICKNESS, write=True):
     x0, L, ylo, yhi = geometry(scene)
     H = yhi - ylo
     res = [solve(scene, ny) for ny in levels]
-    T_rich, p = vf.richardson([r["h"] for r in res], [r["period"] for r in res])
+    T_rich, p = (vf.richardson([r["h"] for r in res], [r["period"] for r in res]) if len(res) >= 3
+                 else (float("nan"), float("nan")))
     T_thin, w_thin = thin_plate_period(mat, H, L)
     fine = res[-1]
     for r in res:
@@ -105,7 +106,7 @@ def main(levels=ELEMENTS_THROUGH_THICKNESS, write=True):
                        "precision), 3 modes",
             wall_time_s=timer())
         vf.write_csv(
-            vf.REFERENCE / "cantilever_modal.csv", meta, params,
+            vf.OUT / "cantilever_modal.csv", meta, params,
             ["mesh_h", "dofs", "period_s", "wall_s"],
             [(r["h"], r["dofs"], r["period"], r["wall"]) for r in res],
             [
@@ -127,4 +128,8 @@ def main(levels=ELEMENTS_THROUGH_THICKNESS, write=True):
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--meshes", type=int, nargs="*", default=ELEMENTS_THROUGH_THICKNESS,
+                    help="elements through the thickness per mesh (default 2 4 8 16 32)")
+    main(levels=ap.parse_args().meshes)

@@ -331,12 +331,12 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
     meta = dict(script="verification/punch.py", scene=scene["_path"],
                 mesh="see 'levels' below; data rows are the meshes", element=ELEMENT_TEXT,
                 tolerances=vf.TOLERANCE_TEXT, wall_time_s=wall_total)
-    vf.write_csv(vf.REFERENCE / f"{name}_convergence.csv", meta, params, cols, rows, conv_lines)
+    vf.write_csv(vf.OUT / f"{name}_convergence.csv", meta, params, cols, rows, conv_lines)
 
     # force-depth of the finest mesh
     meta_f = dict(meta, mesh=mesh_text(geo, fine["level"]), wall_time_s=fine["wall"])
     rows = [(d, F * force_scale) for d, F in zip(fine["depth"], fine["force"])]
-    vf.write_csv(vf.REFERENCE / f"{name}_force_depth.csv", meta_f, params,
+    vf.write_csv(vf.OUT / f"{name}_force_depth.csv", meta_f, params,
                  ["depth_m", "force_N"], rows,
                  [conv_lines[0], conv_lines[2], conv_lines[3],
                   "finest mesh; the other meshes: " + f"{name}_convergence.csv"])
@@ -357,7 +357,7 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
                 h3, F3 = hs[-3:], Fk[-3:]
                 rich_fixed = F3[2] - (F3[1] - F3[2]) / ((h3[1] / h3[2]) ** p - 1.0)
             rows.append([d, *Fk, rich, pk, rich_fixed])
-        vf.write_csv(vf.REFERENCE / f"{name}_force_depth_levels.csv",
+        vf.write_csv(vf.OUT / f"{name}_force_depth_levels.csv",
                      dict(meta, mesh="levels " + json.dumps(lv) + " (see levels below)"), params,
                      ["depth_m"] + [f"force_level{m}_N" for m in lv]
                      + ["force_richardson_N", "richardson_order", "force_richardson_fixed_order_N"],
@@ -376,7 +376,7 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
             ep, vm, plq = fine["zone"][d][(zone_tag, dx)]
             for (x, y, z), e, s, pq in zip(pts, ep, vm, plq):
                 rows.append((d, dx, x, y, z, max(float(e), 0.0), s, int(pq)))
-    vf.write_csv(vf.REFERENCE / f"{name}_plastic_zone.csv", meta_f, params,
+    vf.write_csv(vf.OUT / f"{name}_plastic_zone.csv", meta_f, params,
                  ["depth_m", "spacing_m", "x", "y", "z", "eqps", "von_mises_Pa", "plastic_qp"],
                  rows,
                  ["zone_depths_m: " + json.dumps([float(f"{d:.6e}") for d in zone_depths]),
@@ -400,7 +400,7 @@ def write_scene_outputs(name, geo, results, force_scale, full_check=None, zone_d
                          comps["eqps"][i], comps["von_mises"][i]]
                         + [comps["stress_" + c][i] for c in ("xx", "yy", "yz", "zx", "xy")]
                         + [comps["strain_" + c][i] for c in ("xx", "yy", "yz", "zx", "xy")])
-    vf.write_csv(vf.REFERENCE / f"{name}_probes.csv", meta_f, params,
+    vf.write_csv(vf.OUT / f"{name}_probes.csv", meta_f, params,
                  ["depth_m", "probe", "x", "y", "z", "strain_zz", "stress_zz_Pa", "eqps",
                   "von_mises_Pa", "stress_xx_Pa", "stress_yy_Pa", "stress_yz_Pa", "stress_zx_Pa",
                   "stress_xy_Pa", "strain_xx", "strain_yy", "strain_yz", "strain_zx",
@@ -443,7 +443,7 @@ def run_levels(geo, levels, zone_points, vtu_name=None, verbose=True):
             continue
         r = solve(geo, m, zone_points=zone_points if last else None,
                   probe_pts=geo.probe_points() if last else None, verbose=verbose,
-                  vtu=(vf.REFERENCE / f"{vtu_name}_field.vtu") if (last and vtu_name) else None)
+                  vtu=(vf.OUT / f"{vtu_name}_field.vtu") if (last and vtu_name) else None)
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             pickle.dump(r, open(path, "wb"))
@@ -494,7 +494,7 @@ def main():
             res = run_levels(geo, a.levels or LEVELS[name], zone_points_for(geo), name, not a.quiet)
             report(name, write_scene_outputs(name, geo, res, 1.0,
                                              solved_as="solved as the half model y >= 5 mm (x2)"))
-            mirror_vtu(vf.REFERENCE / f"{name}_field.vtu", vf.REFERENCE / f"{name}_field.vtu",
+            mirror_vtu(vf.OUT / f"{name}_field.vtu", vf.OUT / f"{name}_field.vtu",
                        geo.reduction)
         elif name in ("punch_centred", "punch_centred_quarter"):
             # one quarter-model solve serves both scenes: punch_centred (reduced by symmetry,
@@ -525,8 +525,8 @@ def main():
                                               "1/4 of punch_centred)")
             report("punch_centred_quarter", s)
             if levels == LEVELS["punch_centred_quarter"] or a.levels is None:
-                mirror_vtu(vf.REFERENCE / "punch_centred_quarter_field.vtu",
-                           vf.REFERENCE / "punch_centred_field.vtu", geo.reduction)
+                mirror_vtu(vf.OUT / "punch_centred_quarter_field.vtu",
+                           vf.OUT / "punch_centred_field.vtu", geo.reduction)
 
 
 if __name__ == "__main__":

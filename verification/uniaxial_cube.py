@@ -88,7 +88,7 @@ def run(law: str, steps: int = 100, write: bool = True, verbose: bool = False):
             element=f"ElementHex2 (27-node triquadratic), intorder={vf.INTORDER} (3x3x3 Gauss)",
             tolerances=vf.TOLERANCE_TEXT, wall_time_s=wall)
         vf.write_csv(
-            vf.REFERENCE / f"uniaxial_cube_{law}.csv", meta, params,
+            vf.OUT / f"uniaxial_cube_{law}.csv", meta, params,
             ["strain", "stress_fem", "stress_closed_form"], rows,
             extra_comments=[
                 "boundary: u_x=0 on x=min, u_y=0 on y=min, u_z=0 on z=min; top z=max: u_z "

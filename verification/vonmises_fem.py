@@ -36,6 +36,10 @@ from skfem import Basis, ElementHex1, ElementHex2, MeshHex
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "scenes"
 REFERENCE = ROOT / "reference"
+# Where the scripts write: reference/ by default; the verification report
+# (examples/verification_report.rs) points SPHSOLID_FEM_OUT at a scratch folder to time the
+# solves without touching reference/.
+OUT = Path(os.environ["SPHSOLID_FEM_OUT"]).resolve() if os.environ.get("SPHSOLID_FEM_OUT") else REFERENCE
 SQ2 = np.sqrt(2.0)
 SQ32 = np.sqrt(1.5)
 INTORDER = 4  # 3x3x3 Gauss-Legendre points on the hexahedron (27 points)
