@@ -30,6 +30,7 @@ pub mod simd;
 pub mod simulation;
 pub mod state;
 pub mod study;
+pub mod verification_report;
 pub mod workspace;
 
 pub use error::{Error, Result};

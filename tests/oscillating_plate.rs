@@ -16,7 +16,7 @@
 //! The paper's updated-Lagrangian sums need the artificial stress ε = 0.3 (and viscosity
 //! α = 0.1 — without a little viscosity a short-wave mode grows after ~0.05 s at dx = 2 mm):
 //! T = 0.316 s at dx = 4 mm (+24.5 %), 0.280 s at dx = 2 mm (+10.4 %) and, not run here
-//! (5 min), 0.271 s at 1 mm (+6.5 %; `cargo run --release --example accuracy_cost`): the
+//! (5 min), 0.271 s at 1 mm (+6.5 %; measured by the earlier `accuracy_cost` example): the
 //! convergence slows (order 1.3, then 0.7). Without the artificial stress the plate is stiffer at dx = 2 mm
 //! (+5.7 %) but at dx = 1.25 mm the tensile instability grows within the first period, so it
 //! stays on; the GMS term cancels up to 30 % of the tensile pair force between nearest
@@ -25,7 +25,7 @@
 //! fails) — the 5 % is met by the total-Lagrangian scene, not by this one.
 //!
 //! The period is read from the modal velocity q̇(t) = Σ m v_y φ(x) with φ the initial mode
-//! shape (`common::modal::first_period_of_initial_mode`): its zero crossings, down then up, are
+//! shape (`sphsolid::verification_report::period::first_period_of_initial_mode`): its zero crossings, down then up, are
 //! half a period apart.
 
 mod common;
@@ -56,7 +56,8 @@ fn measure_period(scene: Scene) -> f64 {
 
 fn measure(scene: Scene) -> (f64, f64) {
     let mut sim = Simulation::<2>::new(&scene).unwrap();
-    let period = common::modal::first_period_of_initial_mode(&mut sim, 0.5).unwrap().expect("the tip did not swing back");
+    let period =
+        sphsolid::verification_report::period::first_period_of_initial_mode(&mut sim, 0.5).unwrap().expect("the tip did not swing back");
     (period, sim.energy_report().balance_error)
 }
 

@@ -260,7 +260,8 @@ pub struct StudyReport {
     pub headline_time: String,
 }
 
-fn cpu_seconds() -> Option<f64> {
+/// CPU seconds (user + system, all threads) of this process so far; `None` where /proc is unreadable.
+pub fn cpu_seconds() -> Option<f64> {
     // Fields 14 and 15 of /proc/self/stat: user and system time of all threads, in clock ticks
     // of USER_HZ = 100 (fixed by the Linux ABI).
     let s = std::fs::read_to_string("/proc/self/stat").ok()?;
