@@ -4,10 +4,11 @@
 //! (`sphsolid::verification_report`).
 //!
 //! ```text
-//! cargo run --release --example verification_report [-- --quick] [--out DIR] [--work DIR] [--python PATH] [--threads N] [--quiet]
+//! cargo run --release --example verification_report [-- --quick] [--out DIR] [--work DIR] [--python PATH] [--threads N] [--quiet] [--update-readme]
 //! ```
 //!
-//! `--quick`: coarse ladders and the coarsest FEM meshes (CI; minutes). Without it: the full
+//! `--update-readme`: afterwards, the README's verification table is replaced by the new
+//! `table.md` (between its markers). `--quick`: coarse ladders and the coarsest FEM meshes (CI; minutes). Without it: the full
 //! ladders (under an hour on two cores). `--out` (default `results/verification`), `--work`
 //! scratch for the level runs and FEM files (default `target/verification_report`), `--python`
 //! the venv of `bash verification/setup.sh` (default `verification/.venv/bin/python`; without
@@ -18,7 +19,7 @@ use sphsolid::verification_report::{self, ReportOptions, Tier};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: cargo run --release --example verification_report [-- --quick] [--out DIR] [--work DIR] [--python PATH] [--threads N] [--quiet]";
+const USAGE: &str = "usage: cargo run --release --example verification_report [-- --quick] [--out DIR] [--work DIR] [--python PATH] [--threads N] [--quiet] [--update-readme]";
 
 fn refuse(m: String) -> ExitCode {
     eprintln!("verification_report: {m}\n{USAGE}");
@@ -36,12 +37,14 @@ fn main() -> ExitCode {
         quiet: false,
     };
     let mut threads = None;
+    let mut update_readme = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |flag: &str| args.next().ok_or_else(|| format!("{flag} needs a value"));
         match a.as_str() {
             "--quick" => o.tier = Tier::Quick,
             "--quiet" => o.quiet = true,
+            "--update-readme" => update_readme = true,
             "--out" => match value("--out") {
                 Ok(v) => o.out_dir = PathBuf::from(v),
                 Err(m) => return refuse(m),
@@ -78,7 +81,16 @@ fn main() -> ExitCode {
     match verification_report::run(&o) {
         Ok(r) => {
             eprintln!("verification report ({:?}): {} in {:.0} s", r.tier, o.out_dir.display(), r.total_wall_s);
-            print!("{}", std::fs::read_to_string(o.out_dir.join("table.md")).unwrap_or_default());
+            let table = std::fs::read_to_string(o.out_dir.join("table.md")).unwrap_or_default();
+            print!("{table}");
+            if update_readme {
+                let readme = o.root.join("README.md");
+                if let Err(e) = verification_report::page::update_readme(&readme, &table) {
+                    eprintln!("verification_report: {e}");
+                    return ExitCode::from(1);
+                }
+                eprintln!("verification report: {}: table replaced", readme.display());
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -53,7 +53,10 @@ fn report_folder_is_well_formed() {
     let problems = ["punch_offset", "punch_centred_quarter", "uniaxial_cube_power", "oscillating_plate"];
     let html = read(&dir.join("index.html"));
     assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
-    assert!(!html.contains("http://") && !html.contains("https://") && !html.contains("<script"), "the page loads nothing");
+    // Nothing to fetch: no scripts, style sheets or remote sources (the SVG namespace URI is a name, not a load).
+    for bad in ["<script", "<link", "src=\"http", "href=\"http", "@import"] {
+        assert!(!html.contains(bad), "the page would load something: `{bad}`");
+    }
     let svgs = html.matches("<svg").count();
     assert!(svgs > 2 * problems.len(), "{svgs} inline charts: the overview and two per problem");
     assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());

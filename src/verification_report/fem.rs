@@ -127,7 +127,12 @@ fn meshes(kind: Kind, t: &Table) -> Result<Vec<(String, usize, f64, f64)>> {
         Kind::Plate => {
             let (h, d, p, w) = (t.column("mesh_h")?, t.column("dofs")?, t.column("period_s")?, t.column("wall_s")?);
             for r in 0..t.rows.len() {
-                out.push((format!("h = {:.4} mm", 1e3 * t.number(r, h)?), t.number(r, d)? as usize, t.number(r, w)?, t.number(r, p)?));
+                out.push((
+                    format!("h = {}", super::problems::mm(t.number(r, h)?)),
+                    t.number(r, d)? as usize,
+                    t.number(r, w)?,
+                    t.number(r, p)?,
+                ));
             }
         }
         Kind::Cube => {

@@ -223,12 +223,12 @@ pub fn run(o: &ReportOptions) -> Result<Report> {
     let t0 = std::time::Instant::now();
     let machine = machine();
     let fem_available = fem_available(o);
+    let python = o.python.strip_prefix(&o.root).unwrap_or(&o.python).display().to_string();
     let fem_note = if fem_available {
-        format!("FEM solved in this run with {} (meshes not rerun are read from reference/, marked †)", o.python.display())
+        format!("FEM solved in this run with {python} (meshes not rerun are read from reference/, marked †)")
     } else {
         let m = format!(
-            "the FEM venv ({}) is absent: no FEM was timed in this run; every FEM number and cost is read from the committed reference/ files (their recorded wall times, marked †). Make it with `bash verification/setup.sh`",
-            o.python.display()
+            "the FEM venv ({python}) is absent: no FEM was timed in this run; every FEM number and cost is read from the committed reference/ files (their recorded wall times, marked †). Make it with `bash verification/setup.sh`"
         );
         eprintln!("verification report: WARNING: {m}");
         m

@@ -197,3 +197,45 @@ fn table_html(md: &str) -> String {
     let _ = writeln!(s, "</table>\n<p>{}</p>", esc(rest.trim()).replace("*extrapolated*", "<i>extrapolated</i>"));
     s
 }
+
+/// The README's markers around the generated table.
+pub const README_BEGIN: &str = "<!-- verification table: results/verification/table.md, generated -->\n";
+pub const README_END: &str = "<!-- end of the generated table -->";
+
+/// Replaces the README's table between the markers with `table` (`--update-readme`).
+pub fn update_readme(readme: &Path, table: &str) -> Result<()> {
+    let text = std::fs::read_to_string(readme).map_err(|e| Error::io(readme, e))?;
+    let missing = || Error::Output(format!("{}: no `{}` … `{README_END}` section", readme.display(), README_BEGIN.trim_end()));
+    let start = text.find(README_BEGIN).ok_or_else(missing)? + README_BEGIN.len();
+    let end = start + text[start..].find(README_END).ok_or_else(missing)?;
+    let new = format!("{}{table}{}", &text[..start], &text[end..]);
+    let dir = readme.parent().unwrap_or(Path::new("."));
+    put(dir, readme.file_name().and_then(|n| n.to_str()).unwrap_or("README.md"), &new)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn readme_section_is_replaced_between_the_markers() {
+        let dir = std::env::temp_dir().join(format!("sphsolid_readme_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let readme = dir.join("README.md");
+        std::fs::write(&readme, format!("intro\n{README_BEGIN}| old |\n{README_END}\nrest\n")).unwrap();
+        update_readme(&readme, "| new |\n| row |\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&readme).unwrap(), format!("intro\n{README_BEGIN}| new |\n| row |\n{README_END}\nrest\n"));
+        std::fs::write(&readme, "no markers\n").unwrap();
+        assert!(update_readme(&readme, "x").unwrap_err().to_string().contains("no `<!-- verification table"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn markdown_table_becomes_an_html_table() {
+        let h = table_html("| a | b |\n| --- | --- |\n| *extrapolated*: 1 mm | ≈ 2 |\n\nlegend *extrapolated*\n");
+        assert_eq!(h.matches("<tr>").count(), 2);
+        assert!(
+            h.contains("<th>a</th>") && h.contains("<td><i>extrapolated</i>: 1 mm</td>") && h.contains("<p>legend <i>extrapolated</i></p>")
+        );
+    }
+}
