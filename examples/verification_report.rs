@@ -81,6 +81,12 @@ fn main() -> ExitCode {
     match verification_report::run(&o) {
         Ok(r) => {
             eprintln!("verification report ({:?}): {} in {:.0} s", r.tier, o.out_dir.display(), r.total_wall_s);
+            if let Some(e) = &r.full_estimate {
+                eprintln!(
+                    "verification report: the full report, estimated from this run: SPH {:.0} CPU s ({:.0} s wall on free cores, {:.0} s at this load) + FEM {:.0} s",
+                    e.sph_cpu_s, e.sph_wall_unloaded_s, e.sph_wall_at_this_load_s, e.fem_wall_s
+                );
+            }
             let table = std::fs::read_to_string(o.out_dir.join("table.md")).unwrap_or_default();
             print!("{table}");
             if update_readme {

@@ -122,6 +122,47 @@ pub struct Report {
     pub date_utc: String,
     pub total_wall_s: f64,
     pub problems: Vec<ProblemResult>,
+    /// A quick report's estimate of the full report's time.
+    pub full_estimate: Option<FullEstimate>,
+}
+
+/// The full report's time, estimated from a quick run: each problem's full ladder in
+/// particle-steps (particles ∝ h^−D, steps ∝ 1/h from its finest quick level) at that level's
+/// measured particle-steps per CPU second; the FEM as the full tier's meshes' wall times (this
+/// run's where solved here, else the committed files').
+#[derive(Clone, Debug, Serialize)]
+pub struct FullEstimate {
+    pub sph_particle_steps: f64,
+    pub sph_cpu_s: f64,
+    /// CPU seconds over the threads: the wall time with every thread on a core of its own.
+    pub sph_wall_unloaded_s: f64,
+    /// CPU seconds × this run's SPH wall/CPU ratio: the wall time at this run's load.
+    pub sph_wall_at_this_load_s: f64,
+    pub fem_wall_s: f64,
+}
+
+fn estimate_full(problems: &[ProblemResult], threads: usize) -> Option<FullEstimate> {
+    let (mut ps, mut cpu, mut wall, mut cpu_here, mut fem) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (p, r) in problems::all().iter().zip(problems) {
+        let f = r.sph.last()?;
+        let f_cpu = f.cpu_s.filter(|c| *c > 0.0)?;
+        let rate = f.particles as f64 * f.steps as f64 / f_cpu;
+        let d = r.dimension as i32;
+        let full: f64 = p.spacings(Tier::Full).iter().map(|h| f.particles as f64 * (f.spacing_m / h).powi(d + 1) * f.steps as f64).sum();
+        ps += full;
+        cpu += full / rate;
+        wall += r.sph.iter().map(|l| l.wall_s).sum::<f64>();
+        cpu_here += r.sph.iter().filter_map(|l| l.cpu_s).sum::<f64>();
+        let punch = matches!(p.kind, problems::Kind::PunchOffset | problems::Kind::PunchCentredQuarter);
+        fem += r.fem.iter().filter(|l| !punch || l.mesh == "level1" || l.mesh == "level2").map(|l| l.wall_s).sum::<f64>();
+    }
+    Some(FullEstimate {
+        sph_particle_steps: ps,
+        sph_cpu_s: cpu,
+        sph_wall_unloaded_s: cpu / threads.max(1) as f64,
+        sph_wall_at_this_load_s: cpu * wall / cpu_here.max(1e-9),
+        fem_wall_s: fem,
+    })
 }
 
 fn refuse(flag: &str, message: impl Into<String>) -> Error {
@@ -249,16 +290,19 @@ pub fn run(o: &ReportOptions) -> Result<Report> {
         }
         problems.push(r);
     }
+    let threads = rayon::current_num_threads();
+    let full_estimate = if o.tier == Tier::Quick { estimate_full(&problems, threads) } else { None };
     let report = Report {
         tier: o.tier,
         version: env!("CARGO_PKG_VERSION").into(),
-        threads: rayon::current_num_threads(),
+        threads,
         fem_available,
         fem_note,
         machine,
         date_utc: now_utc(),
         total_wall_s: t0.elapsed().as_secs_f64(),
         problems,
+        full_estimate,
     };
     page::write_all(&o.out_dir, &report)?;
     Ok(report)

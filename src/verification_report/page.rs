@@ -167,6 +167,13 @@ fn head(r: &Report) -> String {
         r.total_wall_s,
         esc(&r.fem_note)
     );
+    if let Some(e) = &r.full_estimate {
+        let _ = writeln!(
+            s,
+            "<p>The full report, estimated from this run's measured rates (not run): SPH {:.2e} particle-steps, {:.0} CPU s — {:.0} s wall with each of the {} threads on a free core, {:.0} s at this run's load; FEM {:.0} s (the full tier's meshes' wall times, † ones from reference/).</p>",
+            e.sph_particle_steps, e.sph_cpu_s, e.sph_wall_unloaded_s, r.threads, e.sph_wall_at_this_load_s, e.fem_wall_s
+        );
+    }
     s
 }
 
