@@ -74,7 +74,7 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
     if !sph.is_empty() {
         c.draw_series(LineSeries::new(sph.clone(), SPH.stroke_width(2)))
             .map_err(ce)?
-            .label(p.sph_method.clone())
+            .label(p.sph_method.split(" (").next().unwrap_or("SPH").to_string())
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], SPH.stroke_width(2)));
         c.draw_series(sph.iter().map(|&q| Circle::new(q, 4, SPH.filled()))).map_err(ce)?;
     }
@@ -82,7 +82,7 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
         let line: Vec<(f64, f64)> = fem.iter().map(|&(x, y, _)| (x, y)).collect();
         c.draw_series(LineSeries::new(line, FEM.stroke_width(1)))
             .map_err(ce)?
-            .label("FEM (scikit-fem); hollow: wall from reference/")
+            .label("FEM; hollow: time from reference/")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], FEM.stroke_width(1)));
         c.draw_series(fem.iter().map(|&(x, y, here)| {
             let style = if here { FEM.filled() } else { FEM.stroke_width(1) };
@@ -96,14 +96,36 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
             c.draw_series(DashedLineSeries::new(vec![(x0, tol), (x1, tol)], 3, 4, grey.stroke_width(1))).map_err(ce)?;
         }
     }
+    let all: Vec<(f64, f64)> = sph.iter().copied().chain(fem.iter().map(|&(x, y, _)| (x, y))).collect();
     c.configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
         .label_font(("sans-serif", font - 2))
-        .position(SeriesLabelPosition::LowerLeft)
+        .position(emptiest_corner(&all, (x0, x1), (y0, y1)))
         .draw()
         .map_err(ce)?;
     Ok(())
+}
+
+/// The legend's place: the corner whose legend box (about 45 % of the plot's width and 30 % of
+/// its height, in log coordinates) covers the fewest points; lower left on a tie.
+fn emptiest_corner(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let fx = |x: f64| (x / x0).ln() / (x1 / x0).ln();
+    let fy = |y: f64| (y / y0).ln() / (y1 / y0).ln();
+    let count = |left: bool, low: bool| {
+        pts.iter()
+            .filter(|&&(x, y)| (if left { fx(x) < 0.45 } else { fx(x) > 0.55 }) && (if low { fy(y) < 0.3 } else { fy(y) > 0.7 }))
+            .count()
+    };
+    [
+        (count(true, true), SeriesLabelPosition::LowerLeft),
+        (count(false, true), SeriesLabelPosition::LowerRight),
+        (count(true, false), SeriesLabelPosition::UpperLeft),
+        (count(false, false), SeriesLabelPosition::UpperRight),
+    ]
+    .into_iter()
+    .min_by_key(|(n, _)| *n)
+    .map_or(SeriesLabelPosition::LowerLeft, |(_, p)| p)
 }
 
 /// One problem's accuracy chart.

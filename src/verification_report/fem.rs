@@ -66,7 +66,7 @@ impl Table {
         s.parse().map_err(|_| self.bad(format!("row {}: `{s}` is not a number", row + 1)))
     }
 
-    /// A numeric column over the rows `keep` accepts.
+    /// A numeric column, every row.
     pub fn numbers(&self, name: &str) -> Result<Vec<f64>> {
         let c = self.column(name)?;
         (0..self.rows.len()).map(|r| self.number(r, c)).collect()
