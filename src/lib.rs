@@ -31,6 +31,7 @@ pub mod simulation;
 pub mod stability_map;
 pub mod state;
 pub mod study;
+pub mod verification_report;
 pub mod workspace;
 
 pub use error::{Error, Result};

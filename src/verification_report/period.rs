@@ -1,6 +1,7 @@
-//! Modal analysis of a run (the oscillating-plate tests and the accuracy–cost example).
+//! The first period of a vibration started by an initial velocity field (the oscillating
+//! plate): the verification report's plate measure, shared with `tests/oscillating_plate.rs`.
 
-use sphsolid::{Result, Simulation};
+use crate::{Result, Simulation};
 
 /// Steps `sim` until the vibration started by the initial velocity has swung back, and returns
 /// its first period (s): the modal velocity q̇ = Σ m v_y φ, with φ the initial v_y, crosses
