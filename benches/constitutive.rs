@@ -38,6 +38,7 @@ fn aluminium(hardening: Hardening, integrator: PlasticIntegrator) -> VonMises {
         yield_stress: 100e6,
         hardening,
         integrator,
+        failure_strain: f64::INFINITY,
     }
 }
 
@@ -55,7 +56,7 @@ fn batch(m: &VonMises) -> (Vec<SymTensor>, Vec<PlasticPoint>, Vec<SymTensor>) {
         let level = if i % 5 < 3 { 1.0 } else { 0.3 + 0.69 * rng.next() };
         let pressure = (2.0 * rng.next() - 1.0) * sy;
         st.push(dev * (level * sy / dev.von_mises()) + SymTensor::IDENTITY * pressure);
-        pt.push(PlasticPoint { plastic_strain_eq: p, yielding: false });
+        pt.push(PlasticPoint { plastic_strain_eq: p, ..Default::default() });
         let d = rng.sym();
         let size = ey * 10f64.powf(-3.0 + 2.5 * rng.next());
         de.push(d * (size / d.norm()));

@@ -234,6 +234,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     let health = sim.health();
     let diagnosis = sim.diagnosis();
     summary.volume_error = sim.volume_errors().into_iter().collect();
+    summary.failed_particles = sim.failed_counts().into_iter().collect();
     summary.stability = StabilityRecord {
         largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
         largest_energy_balance_to_bound: health.largest_balance_to_bound,
@@ -316,24 +317,25 @@ fn write_snapshot<const D: usize>(sim: &Simulation<D>, out: &mut OutputDir) -> R
     let plastic: Vec<f64> = points_plastic.iter().map(|q| if q.plastic_strain_eq > 0.0 { 1.0 } else { 0.0 }).collect();
     let yielding: Vec<f64> = points_plastic.iter().map(|q| if q.yielding { 1.0 } else { 0.0 }).collect();
     let body: Vec<f64> = p.body[..n].iter().map(|&b| b as f64).collect();
-    out.write_snapshot(
-        sim.time(),
-        &points,
-        &[
-            Field::vector("velocity", &velocity),
-            Field::vector("displacement", &displacement),
-            Field::sym_tensor("stress", &p.stress[..n]),
-            Field::sym_tensor("strain", &p.strain[..n]),
-            Field::scalar("von_mises", &von_mises),
-            Field::scalar("pressure", &pressure),
-            Field::scalar("eqps", &eqps),
-            Field::scalar("plastic", &plastic),
-            Field::scalar("yielding", &yielding),
-            Field::scalar("density", &p.density[..n]),
-            Field::scalar("body", &body),
-            Field::uint32("particle_id", &p.id[..n]),
-        ],
-    )
+    // Written only when a material can fail, so scenes without failure keep their files.
+    let failed: Vec<f64> = points_plastic.iter().map(|q| if q.failed { 1.0 } else { 0.0 }).collect();
+    let failure_field = sim.scene().materials.iter().any(|m| m.can_fail()).then(|| Field::scalar("failed", &failed));
+    let fields = [
+        Field::vector("velocity", &velocity),
+        Field::vector("displacement", &displacement),
+        Field::sym_tensor("stress", &p.stress[..n]),
+        Field::sym_tensor("strain", &p.strain[..n]),
+        Field::scalar("von_mises", &von_mises),
+        Field::scalar("pressure", &pressure),
+        Field::scalar("eqps", &eqps),
+        Field::scalar("plastic", &plastic),
+        Field::scalar("yielding", &yielding),
+        Field::scalar("density", &p.density[..n]),
+        Field::scalar("body", &body),
+        Field::uint32("particle_id", &p.id[..n]),
+    ];
+    let fields: Vec<Field<'_>> = fields.into_iter().chain(failure_field).collect();
+    out.write_snapshot(sim.time(), &points, &fields)
 }
 
 /// A snapshot, an energy row, the probes and the boundary reactions at the current time.

@@ -26,7 +26,13 @@ const DP_STEPS: [f64; 7] = [10.0, 3.0, 1.0, 0.3, 0.1, 0.03, 0.01];
 const RR_STEPS: [f64; 4] = [0.01, 0.1, 1.0, 10.0];
 
 fn vm(hardening: Hardening, integrator: PlasticIntegrator) -> VonMises {
-    VonMises { elastic: Elastic { density: 2700.0, youngs_modulus: E, poisson_ratio: 0.3 }, yield_stress: SY, hardening, integrator }
+    VonMises {
+        elastic: Elastic { density: 2700.0, youngs_modulus: E, poisson_ratio: 0.3 },
+        yield_stress: SY,
+        hardening,
+        integrator,
+        failure_strain: f64::INFINITY,
+    }
 }
 
 fn amax(t: &SymTensor) -> f64 {

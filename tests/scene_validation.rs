@@ -681,6 +681,18 @@ fn cases() -> Vec<Case> {
             &["`euler`", "allowed values: `radial-return`, `radial_return`, `dp-matrix`, `dp_matrix`"],
         ),
         case(
+            "failure_zero.toml",
+            edit(b3, "integrator = \"radial-return\"", "integrator = \"radial-return\"\nfailure_strain = 0.0"),
+            "materials.aluminium.plasticity.failure_strain",
+            &["got 0", "> 0"],
+        ),
+        case(
+            "failure_nan.toml",
+            edit(b3, "integrator = \"radial-return\"", "integrator = \"radial-return\"\nfailure_strain = nan"),
+            "materials.aluminium.plasticity.failure_strain",
+            &["got NaN", "> 0"],
+        ),
+        case(
             "power_needs_n.toml",
             edit(b3, "hardening_n = 10.0", ""),
             "materials.aluminium.plasticity.hardening_n",

@@ -174,6 +174,7 @@ mod tests {
             yield_stress: 100e6,
             hardening,
             integrator: PlasticIntegrator::RadialReturn,
+            failure_strain: f64::INFINITY,
         }
     }
 

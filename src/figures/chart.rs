@@ -1,5 +1,5 @@
-//! Fig. 7's line chart, drawn with the render module's raster (lines and bitmap text): no
-//! plotting crate and no font files.
+//! Line charts (Fig. 7's stress–strain, the perforation's force–displacement), drawn with the
+//! render module's raster (lines and bitmap text): no plotting crate and no font files.
 
 use super::StressStrainPoint;
 use crate::error::Result;
@@ -9,8 +9,9 @@ use crate::render::Size;
 use std::path::Path;
 
 const GRID: Rgb = [0.88, 0.88, 0.88];
-const RED: Rgb = [0.80, 0.15, 0.12];
-const GREY: Rgb = [0.45, 0.45, 0.45];
+pub(super) const RED: Rgb = [0.80, 0.15, 0.12];
+pub(super) const GREY: Rgb = [0.45, 0.45, 0.45];
+pub(super) const BLUE: Rgb = [0.15, 0.35, 0.75];
 
 /// A round tick step giving about `n` intervals over [0, hi].
 fn tick_step(hi: f64, n: f64) -> f64 {
@@ -19,15 +20,45 @@ fn tick_step(hi: f64, n: f64) -> f64 {
     [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag)
 }
 
+/// One line of a [`LineChart`].
+pub struct Line<'a> {
+    pub label: &'a str,
+    pub points: Vec<(f64, f64)>,
+    pub colour: Rgb,
+    pub dashed: bool,
+    /// A disc at every point (the output times of a run).
+    pub markers: bool,
+}
+
+/// A line chart with axes from zero, round ticks, a legend at the lower right.
+pub struct LineChart<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub lines: Vec<Line<'a>>,
+}
+
 /// Von Mises stress (MPa) against the equivalent strain, and the material law (dashed). (−σzz and
 /// −εzz are in the CSV only: once B flows sideways under the punch they no longer follow a law.)
 pub fn stress_strain_chart(path: &Path, points: &[StressStrainPoint], law: Option<&[(f64, f64)]>, title: &str, size: Size) -> Result<()> {
+    let mut lines = Vec::new();
+    if let Some(law) = law.filter(|l| !l.is_empty()) {
+        let points = law.iter().map(|&(e, s)| (e, s / 1e6)).collect();
+        lines.push(Line { label: "material law, proportional loading", points, colour: GREY, dashed: true, markers: false });
+    }
+    let eq = points.iter().map(|p| (p.strain_eq, p.von_mises / 1e6)).collect();
+    lines.push(Line { label: "von Mises against equivalent strain", points: eq, colour: RED, dashed: false, markers: true });
+    let chart =
+        LineChart { title, x_label: "equivalent strain [-] (of the accumulated strain, integral of D dt)", y_label: "stress [MPa]", lines };
+    line_chart(path, &chart, size)
+}
+
+/// Draws `chart` as a PNG of `size`.
+pub fn line_chart(path: &Path, chart: &LineChart<'_>, size: Size) -> Result<()> {
     let mut c = Canvas::new(size.width, size.height, WHITE);
     let (w, h) = (size.width as f64, size.height as f64);
     let (left, right, top, bottom) = (90.0, w - 30.0, 70.0, h - 70.0);
-    let eq: Vec<(f64, f64)> = points.iter().map(|p| (p.strain_eq, p.von_mises / 1e6)).collect();
-    let law: Vec<(f64, f64)> = law.unwrap_or(&[]).iter().map(|&(e, s)| (e, s / 1e6)).collect();
-    let all = eq.iter().chain(&law);
+    let all = chart.lines.iter().flat_map(|l| l.points.iter());
     let x_hi = all.clone().map(|p| p.0).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
     let y_hi = all.map(|p| p.1).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
     let (xs, ys) = (tick_step(x_hi, 6.0), tick_step(y_hi, 6.0));
@@ -53,13 +84,12 @@ pub fn stress_strain_chart(path: &Path, points: &[StressStrainPoint], law: Optio
     }
     c.line(left, bottom, right, bottom, 1.5, BLACK);
     c.line(left, top, left, bottom, 1.5, BLACK);
-    c.text(left, 18.0, title, TextSize::Large, true, BLACK);
-    c.text(left - 60.0, top - 28.0, "stress [MPa]", TextSize::Medium, false, BLACK);
-    let xl = "equivalent strain [-] (of the accumulated strain, integral of D dt)";
+    c.text(left, 18.0, chart.title, TextSize::Large, true, BLACK);
+    c.text(left - 60.0, top - 28.0, chart.y_label, TextSize::Medium, false, BLACK);
     c.text(
-        0.5 * (left + right) - 0.5 * Canvas::text_width(xl, TextSize::Medium, false) as f64,
+        0.5 * (left + right) - 0.5 * Canvas::text_width(chart.x_label, TextSize::Medium, false) as f64,
         bottom + 30.0,
-        xl,
+        chart.x_label,
         TextSize::Medium,
         false,
         BLACK,
@@ -85,22 +115,20 @@ pub fn stress_strain_chart(path: &Path, points: &[StressStrainPoint], law: Optio
             along += len;
         }
     };
-    if !law.is_empty() {
-        polyline(&mut c, &law, GREY, true);
+    for line in &chart.lines {
+        polyline(&mut c, &line.points, line.colour, line.dashed);
+        if line.markers {
+            for &(x, y) in &line.points {
+                c.disc(px(x), py(y), 2.5, line.colour, false);
+            }
+        }
     }
-    polyline(&mut c, &eq, RED, false);
-    for &(x, y) in &eq {
-        c.disc(px(x), py(y), 2.5, RED, false);
-    }
-    let mut entries = vec![("von Mises against equivalent strain", RED)];
-    if !law.is_empty() {
-        entries.push(("material law, proportional loading", GREY));
-    }
-    let (lx, mut ly) = (right - 370.0, bottom - 20.0 - 24.0 * entries.len() as f64);
-    c.fill_rect(lx - 10.0, ly - 8.0, right - 5.0, ly + 24.0 * entries.len() as f64, WHITE);
-    for (label, colour) in entries {
-        c.line(lx, ly + 0.5 * th, lx + 30.0, ly + 0.5 * th, 2.5, colour);
-        c.text(lx + 40.0, ly, label, TextSize::Small, false, BLACK);
+    // Legend, most important line first.
+    let (lx, mut ly) = (right - 370.0, bottom - 20.0 - 24.0 * chart.lines.len() as f64);
+    c.fill_rect(lx - 10.0, ly - 8.0, right - 5.0, ly + 24.0 * chart.lines.len() as f64, WHITE);
+    for line in chart.lines.iter().rev() {
+        c.line(lx, ly + 0.5 * th, lx + 30.0, ly + 0.5 * th, 2.5, line.colour);
+        c.text(lx + 40.0, ly, line.label, TextSize::Small, false, BLACK);
         ly += 24.0;
     }
     c.save_png(path)

@@ -1,6 +1,7 @@
 //! The paper's figures (Figs. 6, 7, 9, 10, 12) regenerated from the shipped scenes: runs, PNG
 //! pictures through [`crate::render`], the stress–strain history at the contact point P (Fig. 7)
-//! as CSV and a chart, the large-deformation numbers of Fig. 10 and a Markdown gallery.
+//! as CSV and a chart, the large-deformation numbers of Fig. 10, the perforation of the pipe
+//! (Fig. 12 carried on, [`perforation`]) and a Markdown gallery.
 //! `cargo run --release --example paper_figures` calls [`generate`] on [`paper_plan`].
 //!
 //! Every output is a deterministic function of the scenes (no wall times in the files), so a
@@ -18,6 +19,7 @@
 //! deviator) with the von Mises stress. For elastic deviatoric loading σ_vM = 3G·ε_eq.
 
 mod chart;
+pub mod perforation;
 
 use crate::error::{Error, Result};
 use crate::material::Material;
@@ -80,6 +82,8 @@ pub struct FigureRun {
     pub stress_strain_probe: Option<String>,
     /// Report B's volume, clumping and energy balance at `times` (Fig. 10).
     pub large_deformation: bool,
+    /// Report the force–displacement curve to perforation ([`perforation`]).
+    pub perforation: bool,
 }
 
 /// Everything [`generate`] does.
@@ -156,6 +160,7 @@ pub fn paper_plan(root: &Path) -> Plan {
         pictures: vec![Picture::plastic(), Picture::slice("eqps_cut", "cut at y = 5.5 mm, coloured by eqps", "eqps", cut(1, 5.5e-3), false)],
         stress_strain_probe: probe.map(String::from),
         large_deformation: true,
+        perforation: false,
     }
     };
     Plan {
@@ -174,6 +179,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 pictures: vec![Picture::plastic(), top_layer.clone()],
                 stress_strain_probe: None,
                 large_deformation: false,
+                perforation: false,
             },
             FigureRun {
                 figure: "fig09",
@@ -189,6 +195,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 pictures: vec![top_layer.clone(), Picture::slice("plastic_cut", "cut at y = 4.5 mm through B, plastic black", "eqps", cut(1, 4.5e-3), true)],
                 stress_strain_probe: None,
                 large_deformation: false,
+                perforation: false,
             },
             large("fig10_offset", "offset", "paper_offset_collision_5ms", Some("P")),
             large("fig10_headon", "head-on", "paper_headon_collision_5ms", None),
@@ -197,8 +204,8 @@ pub fn paper_plan(root: &Path) -> Plan {
                 title: "Fig. 12 — pipe penetration".into(),
                 caption: "A rigid steel beam driven side-on at 0.1 m/s into an aluminium pipe; the paper shows the plastic zone spreading \
                           from the contact at 10, 14 and 16 × 10⁻⁵ s, and ran 500 steps of 10⁻⁶ s. Here the run goes to 5 × 10⁻⁴ s, the length of the paper's \
-                          run, since in this model the wall yields later than the paper's pictures show (first yield below). The paper carries the run on until the beam goes through the wall; that needs a failure criterion \
-                          the solver does not have yet (issue 15, item 4), so the wall only dents."
+                          run, since in this model the wall yields later than the paper's pictures show (first yield below). At 0.1 m/s the beam has \
+                          moved 0.05 mm by then: the wall only dents. The next section carries the run on to perforation."
                     .into(),
                 scene: scene("paper_pipe_penetration_fig12"),
                 end_time: None,
@@ -207,6 +214,30 @@ pub fn paper_plan(root: &Path) -> Plan {
                 pictures: vec![Picture::slice("plastic_cut", "cut at x = 0, 1.2 mm thick (the beam's middle layer and the pipe's two nearest), plastic black", "eqps", Slice { axis: 0, position: 0.0, thickness: Some(1.2e-3) }, true)],
                 stress_strain_probe: None,
                 large_deformation: false,
+                perforation: false,
+            },
+            FigureRun {
+                figure: "fig12_perforation",
+                title: "Fig. 12 carried on — perforation of the pipe".into(),
+                caption: "The same pipe and beam with a failure strain for the aluminium (ε̄f = 0.3, docs/theory.md §23), the beam driven \
+                          at 5 m/s — quasi-static, as tests/failure.rs shows — through 4.5 mm. The crown under the beam's face is sheared off \
+                          along the face's edges and pushed in. Cuts through the pipe's middle (y = 0, seen along y) coloured by failure: red \
+                          particles have failed and carry only pressure."
+                    .into(),
+                scene: scene("pipe_perforation"),
+                end_time: None,
+                output_interval: None,
+                times: vec![2.0e-4, 4.0e-4, 6.0e-4, 9.0e-4],
+                pictures: vec![Picture::slice(
+                    "failed_cut",
+                    "cut at y = 0, 1.2 mm thick, coloured by failure (1 = failed)",
+                    "failed",
+                    Slice { axis: 1, position: 0.0, thickness: Some(1.2e-3) },
+                    false,
+                )],
+                stress_strain_probe: None,
+                large_deformation: false,
+                perforation: true,
             },
         ],
         out_dir: root.join("results").join("figures"),
@@ -284,6 +315,59 @@ pub fn generate(plan: &Plan) -> Result<Report> {
                 );
             }
             report.large_deformation.extend(rows);
+        }
+        if fig.perforation {
+            let spec = perforation::PerforationSpec::of_scene(&scene)?;
+            let result = perforation::analyse(&run_dir, &spec)?;
+            let csv = plan.out_dir.join(format!("{}_force_displacement.csv", fig.figure));
+            perforation::write_csv(&csv, &result)?;
+            let png = csv.with_extension("png");
+            let reaction = result.curve.iter().map(|p| (p.displacement * 1e3, p.force / 1e3)).collect();
+            let mean = result.curve.windows(2).map(|w| (0.5e3 * (w[0].displacement + w[1].displacement), w[1].mean_force / 1e3)).collect();
+            let mut lines = vec![
+                chart::Line { label: "support reaction, sampled", points: reaction, colour: chart::GREY, dashed: true, markers: false },
+                chart::Line { label: "beam force, mean from its work", points: mean, colour: chart::BLUE, dashed: false, markers: true },
+            ];
+            if let Some(k) = result.perforated_at {
+                let (x, top) = (result.curve[k].displacement * 1e3, result.curve[result.peak].force / 1e3);
+                lines.push(chart::Line {
+                    label: "perforation",
+                    points: vec![(x, 0.0), (x, top)],
+                    colour: chart::RED,
+                    dashed: true,
+                    markers: false,
+                });
+            }
+            let title = format!("Perforation of the pipe, {}: force against beam displacement", scene.name);
+            let chart = chart::LineChart { title: &title, x_label: "beam displacement [mm]", y_label: "force [kN]", lines };
+            chart::line_chart(&png, &chart, plan.size)?;
+            let peak = result.curve[result.peak_mean];
+            let perforated = match result.perforated_at.map(|k| result.curve[k]) {
+                Some(at) => format!(
+                    "The crown is perforated (the plug one wall thickness, {:.1} mm, past the wall beside it) at {:.2} mm of travel, t = {}, \
+                     the beam's mean force there {:.2} kN; the largest mean force is {:.2} kN at {:.2} mm. Up to perforation the plastic dissipation \
+                     is {:.2} J, the artificial viscosity's {:.2} J, of {:.2} J of external work.",
+                    spec.wall_thickness * 1e3,
+                    at.displacement * 1e3,
+                    time_label(at.time),
+                    at.mean_force / 1e3,
+                    peak.mean_force / 1e3,
+                    peak.displacement * 1e3,
+                    at.plastic_dissipation,
+                    at.viscous_dissipation,
+                    at.external_work
+                ),
+                None => format!("The crown is not perforated by the end of the run; the largest mean force is {:.2} kN.", peak.mean_force / 1e3),
+            };
+            let _ = writeln!(
+                gallery,
+                "\n### Force against displacement\n\n{perforated} Data: [{}]({}).\n\n![force against beam displacement]({})",
+                file_name(&csv),
+                file_name(&csv),
+                file_name(&png)
+            );
+            report.files.push(csv);
+            report.files.push(png);
         }
         if let Some(probe) = &fig.stress_strain_probe {
             let points = stress_strain(&run_dir.join("probes.csv"), probe)?;

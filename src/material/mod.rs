@@ -7,6 +7,7 @@
 //! the force loops never see it.
 
 pub mod elastic;
+pub mod failure;
 pub mod hardening;
 pub mod point_driver;
 pub mod von_mises;
@@ -24,6 +25,9 @@ pub struct PlasticPoint {
     pub plastic_strain_eq: f64,
     /// True if the last update was plastic loading ("yielding now").
     pub yielding: bool,
+    /// True once ε̄p has reached the material's failure strain (docs/theory.md §23): from then
+    /// on the particle carries pressure in compression only.
+    pub failed: bool,
 }
 
 /// A constitutive model of one named material of a scene.
@@ -44,6 +48,11 @@ impl Material {
 
     pub fn is_plastic(&self) -> bool {
         matches!(self, Material::VonMises(_))
+    }
+
+    /// True for a material with a failure strain (docs/theory.md §23).
+    pub fn can_fail(&self) -> bool {
+        matches!(self, Material::VonMises(v) if v.failure_strain.is_finite())
     }
 
     /// Stress update for a strain increment Δε (tensor components). `point` is `None` for

@@ -16,6 +16,7 @@
 //!     yield_stress: 100e6,
 //!     hardening: Hardening::Perfect,
 //!     integrator: PlasticIntegrator::RadialReturn,
+//!     failure_strain: f64::INFINITY,
 //! });
 //! let path = drive(&m, &StrainPath::UniaxialStress(vec![0.01]), 1e-4);
 //! let last = path.last().unwrap();

@@ -15,7 +15,7 @@
 //!     Δσ  = De:Δε − 2G Δλ n = De:Δε − 9G² / ((H' + 3G) σ̄²) · s (s:Δε)       (10.8)
 //! ```
 
-use super::{Elastic, Hardening, PlasticPoint};
+use super::{failure, Elastic, Hardening, PlasticPoint};
 use crate::math::SymTensor;
 
 /// Relative tolerance of "on the yield surface" for the Dp-matrix integrator: a stress with
@@ -49,6 +49,9 @@ pub struct VonMises {
     pub yield_stress: f64,
     pub hardening: Hardening,
     pub integrator: PlasticIntegrator,
+    /// Equivalent plastic strain at failure ε̄f (dimensionless, > 0); `f64::INFINITY` for a
+    /// material that never fails (docs/theory.md §23).
+    pub failure_strain: f64,
 }
 
 impl VonMises {
@@ -67,11 +70,22 @@ impl VonMises {
     /// Update `stress` by the strain increment `de` (tensor components), advancing the plastic
     /// state `point`. The caller has already applied the Jaumann rotation to `stress`.
     /// Sets `point.yielding` to "this step had plastic loading". No allocation, no panic.
+    /// A point that has failed, or fails in this step (ε̄p ≥ ε̄f), is left with the
+    /// compression-only pressure of docs/theory.md (23.1)–(23.2).
     #[inline]
     pub fn update(&self, stress: &mut SymTensor, de: &SymTensor, point: &mut PlasticPoint) {
+        if point.failed {
+            failure::failed_update(&self.elastic, stress, de);
+            point.yielding = false;
+            return;
+        }
         match self.integrator {
             PlasticIntegrator::DpMatrix => self.update_dp_matrix(stress, de, point),
             PlasticIntegrator::RadialReturn => self.update_radial_return(stress, de, point),
+        }
+        if point.plastic_strain_eq >= self.failure_strain {
+            point.failed = true;
+            *stress = failure::compression_only(stress);
         }
     }
 
@@ -211,6 +225,7 @@ mod tests {
             yield_stress: 100e6,
             hardening,
             integrator,
+            failure_strain: f64::INFINITY,
         }
     }
 
@@ -222,7 +237,7 @@ mod tests {
         let (l, g) = (m.elastic.lame_lambda(), m.elastic.shear_modulus());
         // A stress on the yield surface with all six components non-zero.
         let dir = SymTensor::new(1.0, -0.3, 0.2, 0.4, -0.5, 0.7);
-        let mut point = PlasticPoint { plastic_strain_eq: 0.01, yielding: false };
+        let mut point = PlasticPoint { plastic_strain_eq: 0.01, ..Default::default() };
         let sy = m.flow_stress(point.plastic_strain_eq);
         let sigma = dir * (sy / dir.von_mises()) + SymTensor::IDENTITY * 3e7;
         let h = m.hardening.hardening_modulus(m.yield_stress, point.plastic_strain_eq);

@@ -27,7 +27,8 @@
 //!                  "clumping_checks": 241, "clumping_warnings": 0, "max_clumped_particles": 0,
 //!                  "smallest_distance_over_dx": 0.93,
 //!                  "last_good_snapshot": null, "detection_snapshot": null },
-//!   "volume_error": { "block": -0.0004 }
+//!   "volume_error": { "block": -0.0004 },
+//!   "failed_particles": { "block": 12 }
 //! }
 //! ```
 //!
@@ -35,7 +36,7 @@
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
-//! thickness.
+//! thickness. `failed_particles` appears only when a material has a failure strain.
 
 use crate::error::{Error, Result};
 use serde::{Serialize, Serializer};
@@ -131,6 +132,10 @@ pub struct Summary {
     /// Per deformable body, the volume error beyond elastic compression at the end,
     /// (Σ V (1 + p/K) − V₀)/V₀ (docs/theory.md (15.10)).
     pub volume_error: indexmap::IndexMap<String, f64>,
+    /// Per body whose material can fail, the failed particles at the end (docs/theory.md §23);
+    /// left out of the file when no material can fail.
+    #[serde(skip_serializing_if = "indexmap::IndexMap::is_empty")]
+    pub failed_particles: indexmap::IndexMap<String, u64>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -183,6 +188,7 @@ impl Summary {
             status: RunStatus::Completed,
             stability: StabilityRecord::default(),
             volume_error: indexmap::IndexMap::new(),
+            failed_particles: indexmap::IndexMap::new(),
         }
     }
 

@@ -320,6 +320,8 @@ pub struct PlasticityFile {
     /// `"radial-return"` (default) | `"dp-matrix"`.
     #[serde(default = "default_integrator")]
     pub integrator: Integrator,
+    /// Equivalent plastic strain at failure ε̄f > 0 (docs/theory.md §23); absent: no failure.
+    pub failure_strain: Option<f64>,
 }
 
 /// A coordinate axis named in the file: `"x"`, `"y"` or `"z"` (the validator refuses `"z"` in

@@ -218,4 +218,16 @@ impl<const D: usize> Simulation<D> {
             plastic[i - self.model.bodies[b].range.start]
         }
     }
+
+    /// The number of failed particles (docs/theory.md §23) of each body whose material can fail.
+    pub fn failed_counts(&self) -> Vec<(String, u64)> {
+        let materials = &self.model.scene.materials;
+        self.model
+            .bodies
+            .iter()
+            .zip(&self.state.plastic)
+            .filter(|(body, _)| !body.rigid && materials[body.material].can_fail())
+            .map(|(body, points)| (body.name.clone(), points.iter().filter(|q| q.failed).count() as u64))
+            .collect()
+    }
 }

@@ -40,9 +40,12 @@ impl<const D: usize> Simulation<D> {
                               rho_rate: f64,
                               e: &mut f64,
                               m: f64,
-                              point: Option<&mut PlasticPoint>|
+                              mut point: Option<&mut PlasticPoint>|
              -> StressMeasure {
-                *rho += dt * rho_rate;
+                // A failed particle keeps its density (23.3): around it, ∇·v measures cracks.
+                if !point.as_ref().is_some_and(|q| q.failed) {
+                    *rho += dt * rho_rate;
+                }
                 let l3 = embed_matrix(l);
                 // Strain rate and spin, docs/theory.md (4.3).
                 let rate = SymTensor::sym_part(&l3);
@@ -52,10 +55,11 @@ impl<const D: usize> Simulation<D> {
                 *sigma = sigma.rotated(&cayley_rotation(&spin, dt));
                 let mut de = rate * dt;
                 if plane_stress {
-                    de.0[2] = material.update_plane_stress(sigma, &de, point);
+                    de.0[2] = material.update_plane_stress(sigma, &de, point.as_deref_mut());
                 } else {
-                    material.update(sigma, &de, point);
+                    material.update(sigma, &de, point.as_deref_mut());
                 }
+
                 *eps += de;
                 // Stress power with the mid-step stress (trapezoidal in σ).
                 *e += 0.5 * (before + *sigma).ddot(&de) / *rho;

@@ -62,6 +62,10 @@ impl Checker<'_> {
             Integrator::RadialReturn => PlasticIntegrator::RadialReturn,
             Integrator::DpMatrix => PlasticIntegrator::DpMatrix,
         };
-        Ok(Material::VonMises(VonMises { elastic, yield_stress, hardening, integrator }))
+        let failure_strain = match p.failure_strain {
+            None => f64::INFINITY,
+            Some(v) => self.positive(&format!("{at}.failure_strain"), v)?,
+        };
+        Ok(Material::VonMises(VonMises { elastic, yield_stress, hardening, integrator, failure_strain }))
     }
 }
