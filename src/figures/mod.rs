@@ -219,15 +219,15 @@ pub fn paper_plan(root: &Path) -> Plan {
             FigureRun {
                 figure: "fig12_perforation",
                 title: "Fig. 12 carried on — perforation of the pipe".into(),
-                caption: "The same pipe and beam with a failure strain for the aluminium (ε̄f = 0.3, docs/theory.md §23), the beam driven \
-                          at 5 m/s — quasi-static, as tests/failure.rs shows — through 4.5 mm. The crown under the beam's face is sheared off \
+                caption: "The same pipe and beam with a failure strain for the aluminium (ε̄f = 0.3, docs/theory.md §26), the beam driven \
+                          at 2 m/s with the artificial viscosity at α = 0.05, quasi-static as tests/failure.rs checks, through 4.5 mm. The crown under the beam's face is sheared off \
                           along the face's edges and pushed in. Cuts through the pipe's middle (y = 0, seen along y) coloured by failure: red \
                           particles have failed and carry only pressure."
                     .into(),
                 scene: scene("pipe_perforation"),
                 end_time: None,
                 output_interval: None,
-                times: vec![2.0e-4, 4.0e-4, 6.0e-4, 9.0e-4],
+                times: vec![5.0e-4, 1.0e-3, 1.5e-3, 2.25e-3],
                 pictures: vec![Picture::slice(
                     "failed_cut",
                     "cut at y = 0, 1.2 mm thick, coloured by failure (1 = failed)",

@@ -1,4 +1,4 @@
-//! Perforation of the pipe (docs/theory.md §23): from a run of `scenes/pipe_perforation.toml`
+//! Perforation of the pipe (docs/theory.md §26): from a run of `scenes/pipe_perforation.toml`
 //! (or any scene of the same kind), the force–displacement curve of the drive, the moment of
 //! perforation and the energies that say whether the drive was quasi-static.
 //!
@@ -11,6 +11,7 @@
 //! displacement is speed × time.
 
 use crate::error::{Error, Result};
+use crate::render::snapshot::{Series, Snapshot};
 use crate::scene::{BoundaryKind, InitialVelocity, Scene, Shape};
 use std::collections::HashMap;
 use std::path::Path;
@@ -78,6 +79,8 @@ pub struct CurvePoint {
     pub mean_force: f64,
     /// The plug's depth below the wall beside it, u_z(beside) − u_z(plug) (m).
     pub plug_depth: f64,
+    /// Failed particles in the snapshot of this time.
+    pub failed: usize,
     /// Kinetic energy (J), the rigid beam's constant ½ m v² included.
     pub kinetic: f64,
     pub plastic_dissipation: f64,
@@ -95,6 +98,8 @@ pub struct Perforation {
     pub peak_mean: usize,
     /// Index of the first output time with plug depth ≥ the wall thickness (None: not perforated).
     pub perforated_at: Option<usize>,
+    /// Index of the first output time with a failed particle.
+    pub first_failure_at: Option<usize>,
 }
 
 impl Perforation {
@@ -165,7 +170,13 @@ pub fn analyse(run_dir: &Path, spec: &PerforationSpec) -> Result<Perforation> {
     };
     let (plug, beside) = (probe(&spec.plug_probe)?, probe(&spec.beside_probe)?);
 
-    let n = erows.len().min(forces.len()).min(plug.len()).min(beside.len());
+    let series = Series::open(run_dir)?;
+    let mut failed = Vec::with_capacity(series.entries.len());
+    for entry in &series.entries {
+        let snapshot = Snapshot::read(&entry.file)?;
+        failed.push(snapshot.array("failed").map_or(0, |a| a.values.iter().filter(|&&v| v > 0.5).count()));
+    }
+    let n = erows.len().min(forces.len()).min(plug.len()).min(beside.len()).min(failed.len());
     if n == 0 {
         return Err(Error::Output(format!("{}: no output times to read", run_dir.display())));
     }
@@ -184,6 +195,7 @@ pub fn analyse(run_dir: &Path, spec: &PerforationSpec) -> Result<Perforation> {
             force: forces[i],
             mean_force,
             plug_depth: beside[i] - plug[i],
+            failed: failed[i],
             kinetic: number(&energy_path, &row[k])?,
             plastic_dissipation: number(&energy_path, &row[p])?,
             viscous_dissipation: number(&energy_path, &row[v])?,
@@ -193,7 +205,8 @@ pub fn analyse(run_dir: &Path, spec: &PerforationSpec) -> Result<Perforation> {
     let peak = (0..n).max_by(|&a, &b| curve[a].force.total_cmp(&curve[b].force)).unwrap_or(0);
     let peak_mean = (0..n).max_by(|&a, &b| curve[a].mean_force.total_cmp(&curve[b].mean_force)).unwrap_or(0);
     let perforated_at = curve.iter().position(|c| c.plug_depth >= spec.wall_thickness);
-    Ok(Perforation { curve, peak, peak_mean, perforated_at })
+    let first_failure_at = curve.iter().position(|c| c.failed > 0);
+    Ok(Perforation { curve, peak, peak_mean, perforated_at, first_failure_at })
 }
 
 /// Relative L2 difference of curve `b` from curve `a`, the beam's mean force as a function of
@@ -220,17 +233,18 @@ pub fn relative_l2(a: &[CurvePoint], b: &[CurvePoint], up_to: f64) -> f64 {
 /// The curve as CSV (SI units).
 pub fn write_csv(path: &Path, result: &Perforation) -> Result<()> {
     let mut text = String::from(
-        "time_s,displacement_m,support_reaction_N,mean_beam_force_N,plug_depth_m,kinetic_J,plastic_dissipation_J,viscous_dissipation_J,external_work_J,perforated\n",
+        "time_s,displacement_m,support_reaction_N,mean_beam_force_N,plug_depth_m,failed_particles,kinetic_J,plastic_dissipation_J,viscous_dissipation_J,external_work_J,perforated\n",
     );
     for (i, c) in result.curve.iter().enumerate() {
         let perforated = result.perforated_at.is_some_and(|k| i >= k);
         text.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}\n",
+            "{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{:e},{}\n",
             c.time,
             c.displacement,
             c.force,
             c.mean_force,
             c.plug_depth,
+            c.failed,
             c.kinetic,
             c.plastic_dissipation,
             c.viscous_dissipation,

@@ -1,17 +1,17 @@
-//! Ductile failure by a critical equivalent plastic strain (docs/theory.md §23).
+//! Ductile failure by a critical equivalent plastic strain (docs/theory.md §26).
 //!
 //! A von Mises particle whose ε̄p reaches the material's failure strain ε̄f fails for good: it
 //! keeps its mass and position in the SPH sums, but from then on it carries only a pressure, in
-//! compression only. At failure the deviator and any tension are dropped (23.1); afterwards the
-//! pressure moves with the volumetric strain, Δp = −K tr Δε, cut at zero (23.2), and the
-//! particle keeps the density it had when it failed (23.3). It transmits no shear and no
+//! compression only. At failure the deviator and any tension are dropped (26.1); afterwards the
+//! pressure moves with the volumetric strain, Δp = −K tr Δε, cut at zero (26.2), and the
+//! particle keeps the density it had when it failed (26.3). It transmits no shear and no
 //! tension, so material around it can separate (perforation, cracks), while a failed zone that is
 //! squeezed still pushes back instead of letting bodies pass through each other.
 
 use super::Elastic;
 use crate::math::SymTensor;
 
-/// The compression-only part of a stress, σ = −max(p, 0) I with p = −tr σ / 3 (23.1) (Pa).
+/// The compression-only part of a stress, σ = −max(p, 0) I with p = −tr σ / 3 (26.1) (Pa).
 #[inline]
 pub fn compression_only(stress: &SymTensor) -> SymTensor {
     let pressure = -stress.trace() / 3.0;
@@ -19,7 +19,7 @@ pub fn compression_only(stress: &SymTensor) -> SymTensor {
 }
 
 /// The update of a failed particle's stress by the strain increment `de` (tensor components):
-/// the pressure of (23.2), Δp = −K tr Δε, cut at zero in tension as in (23.1).
+/// the pressure of (26.2), Δp = −K tr Δε, cut at zero in tension as in (26.1).
 #[inline]
 pub fn failed_update(elastic: &Elastic, stress: &mut SymTensor, de: &SymTensor) {
     let pressure = -stress.trace() / 3.0 - elastic.bulk_modulus() * de.trace();
@@ -42,7 +42,7 @@ mod tests {
     }
 
     /// A point sheared past ε̄f under a superposed pressure keeps exactly that pressure and no
-    /// shear (23.1); then it follows Δp = −K tr Δε in compression (23.2), carries nothing in
+    /// shear (26.1); then it follows Δp = −K tr Δε in compression (26.2), carries nothing in
     /// tension, restarts from zero when squeezed again, and never yields again.
     #[test]
     fn failed_point_carries_compression_only() {
@@ -79,7 +79,7 @@ mod tests {
         }
     }
 
-    /// Tension at failure is dropped, compression kept: the two halves of (23.1).
+    /// Tension at failure is dropped, compression kept: the two halves of (26.1).
     #[test]
     fn compression_only_drops_tension_and_shear() {
         let s = SymTensor::new(-30e6, -60e6, -90e6, 5e6, -7e6, 11e6);

@@ -25,7 +25,7 @@ pub struct PlasticPoint {
     pub plastic_strain_eq: f64,
     /// True if the last update was plastic loading ("yielding now").
     pub yielding: bool,
-    /// True once ε̄p has reached the material's failure strain (docs/theory.md §23): from then
+    /// True once ε̄p has reached the material's failure strain (docs/theory.md §26): from then
     /// on the particle carries pressure in compression only.
     pub failed: bool,
 }
@@ -50,7 +50,7 @@ impl Material {
         matches!(self, Material::VonMises(_))
     }
 
-    /// True for a material with a failure strain (docs/theory.md §23).
+    /// True for a material with a failure strain (docs/theory.md §26).
     pub fn can_fail(&self) -> bool {
         matches!(self, Material::VonMises(v) if v.failure_strain.is_finite())
     }

@@ -50,7 +50,7 @@ pub struct VonMises {
     pub hardening: Hardening,
     pub integrator: PlasticIntegrator,
     /// Equivalent plastic strain at failure ε̄f (dimensionless, > 0); `f64::INFINITY` for a
-    /// material that never fails (docs/theory.md §23).
+    /// material that never fails (docs/theory.md §26).
     pub failure_strain: f64,
 }
 
@@ -71,7 +71,7 @@ impl VonMises {
     /// state `point`. The caller has already applied the Jaumann rotation to `stress`.
     /// Sets `point.yielding` to "this step had plastic loading". No allocation, no panic.
     /// A point that has failed, or fails in this step (ε̄p ≥ ε̄f), is left with the
-    /// compression-only pressure of docs/theory.md (23.1)–(23.2).
+    /// compression-only pressure of docs/theory.md (26.1)–(26.2).
     #[inline]
     pub fn update(&self, stress: &mut SymTensor, de: &SymTensor, point: &mut PlasticPoint) {
         if point.failed {

@@ -132,7 +132,7 @@ pub struct Summary {
     /// Per deformable body, the volume error beyond elastic compression at the end,
     /// (Σ V (1 + p/K) − V₀)/V₀ (docs/theory.md (15.10)).
     pub volume_error: indexmap::IndexMap<String, f64>,
-    /// Per body whose material can fail, the failed particles at the end (docs/theory.md §23);
+    /// Per body whose material can fail, the failed particles at the end (docs/theory.md §26);
     /// left out of the file when no material can fail.
     #[serde(skip_serializing_if = "indexmap::IndexMap::is_empty")]
     pub failed_particles: indexmap::IndexMap<String, u64>,

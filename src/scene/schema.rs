@@ -320,7 +320,7 @@ pub struct PlasticityFile {
     /// `"radial-return"` (default) | `"dp-matrix"`.
     #[serde(default = "default_integrator")]
     pub integrator: Integrator,
-    /// Equivalent plastic strain at failure ε̄f > 0 (docs/theory.md §23); absent: no failure.
+    /// Equivalent plastic strain at failure ε̄f > 0 (docs/theory.md §26); absent: no failure.
     pub failure_strain: Option<f64>,
 }
 

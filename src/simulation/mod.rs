@@ -219,7 +219,7 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// The number of failed particles (docs/theory.md §23) of each body whose material can fail.
+    /// The number of failed particles (docs/theory.md §26) of each body whose material can fail.
     pub fn failed_counts(&self) -> Vec<(String, u64)> {
         let materials = &self.model.scene.materials;
         self.model

@@ -42,7 +42,7 @@ impl<const D: usize> Simulation<D> {
                               m: f64,
                               mut point: Option<&mut PlasticPoint>|
              -> StressMeasure {
-                // A failed particle keeps its density (23.3): around it, ∇·v measures cracks.
+                // A failed particle keeps its density (26.3): around it, ∇·v measures cracks.
                 if !point.as_ref().is_some_and(|q| q.failed) {
                     *rho += dt * rho_rate;
                 }
