@@ -30,7 +30,8 @@
 //!   "volume_error": { "block": -0.0004 },
 //!   "largest_volume_error": { "block": -0.0005 },
 //!   "stress_roughness": { "block": 0.21 },
-//!   "largest_stress_roughness": { "block": 0.35 }
+//!   "largest_stress_roughness": { "block": 0.35 },
+//!   "failed_particles": { "block": 12 }
 //! }
 //! ```
 //!
@@ -38,7 +39,7 @@
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
-//! thickness.
+//! thickness. `failed_particles` appears only when a material has a failure strain.
 
 use crate::error::{Error, Result};
 use serde::{Serialize, Serializer};
@@ -140,6 +141,10 @@ pub struct Summary {
     pub stress_roughness: indexmap::IndexMap<String, f64>,
     /// Per deformable body, the largest stress roughness (23.1) over the output times.
     pub largest_stress_roughness: indexmap::IndexMap<String, f64>,
+    /// Per body whose material can fail, the failed particles at the end (docs/theory.md §26);
+    /// left out of the file when no material can fail.
+    #[serde(skip_serializing_if = "indexmap::IndexMap::is_empty")]
+    pub failed_particles: indexmap::IndexMap<String, u64>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -195,6 +200,7 @@ impl Summary {
             largest_volume_error: indexmap::IndexMap::new(),
             stress_roughness: indexmap::IndexMap::new(),
             largest_stress_roughness: indexmap::IndexMap::new(),
+            failed_particles: indexmap::IndexMap::new(),
         }
     }
 

@@ -171,6 +171,7 @@ fn aluminium(which: PlasticIntegrator) -> Material {
         yield_stress: 100e6,
         hardening: Hardening::Power { c: 0.002, n: 10.0 },
         integrator: which,
+        failure_strain: f64::INFINITY,
     })
 }
 
@@ -189,7 +190,7 @@ fn material_point_rows() -> Vec<DriftRow> {
             let points = drive(&m, &path, inc);
             let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0u64);
             for p in points.iter().filter(|p| p.yielding) {
-                let point = crate::material::PlasticPoint { plastic_strain_eq: p.plastic_strain_eq, yielding: true };
+                let point = crate::material::PlasticPoint { plastic_strain_eq: p.plastic_strain_eq, yielding: true, failed: false };
                 let f = vm.yield_function(&p.stress, &point).abs() / vm.yield_stress;
                 max = max.max(f);
                 sum += f;

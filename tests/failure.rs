@@ -1,0 +1,91 @@
+//! Ductile failure (docs/theory.md §26) carried to perforation: the pipe of
+//! `scenes/pipe_perforation.toml` driven by the rigid beam at 2 m/s (the scene) and at 1 m/s.
+//!
+//! What must hold, each against an independent measure:
+//! - the crown is perforated: the plug under the beam moves one wall thickness (2 mm) past the
+//!   wall beside it before the beam has travelled 3 mm (without failure the plug and the wall
+//!   move together; the paper's Fig. 12 run dents the wall by 0.05 mm);
+//! - the drive is quasi-static (issue 15, item 4): the pipe's kinetic energy is under 1 % of the
+//!   plastic dissipation at perforation, and the beam's force–displacement curves at the two
+//!   speeds agree within 2 % (relative L2) while the pipe is dented, up to the first failure — a
+//!   curve that depended on the speed would be dynamics, not the pipe's strength. After the first
+//!   failure the curves are compared and printed but not held to 2 %: with two particles through
+//!   the wall, each failure is one particle's event and the two runs tear the wall in a different
+//!   order (measured: 13 % L2 to 3 mm, perforation at 1.85 and 1.95 mm; docs/theory.md §26);
+//! - the energy balance holds as for every run (the detectors of §15 stop the run otherwise).
+//!
+//! Cost: about 2–3 min on 2 cores (the full tier; not in `cargo test-fast`).
+
+use sphsolid::figures::perforation::{analyse, relative_l2, Perforation, PerforationSpec};
+use sphsolid::run::{run, RunOptions};
+use sphsolid::scene::{self, InitialVelocity};
+use std::path::{Path, PathBuf};
+
+fn scene_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/pipe_perforation.toml")
+}
+
+/// Runs the scene with the beam at `speed` (m/s) until it has travelled `travel` (m).
+fn drive(speed: f64, travel: f64) -> (Perforation, PerforationSpec, PathBuf) {
+    let mut scene = scene::load(&scene_path()).unwrap();
+    for body in scene.bodies.iter_mut().filter(|b| b.rigid) {
+        body.initial_velocity = InitialVelocity::Uniform([0.0, 0.0, -speed]);
+    }
+    scene.run.end_time = travel / speed;
+    // The same output displacements at both speeds: 0.1 mm of travel.
+    scene.run.output_interval = 1.0e-4 / speed;
+    let out = std::env::temp_dir().join(format!("sphsolid-failure-{}-{speed}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let result = run(&scene, &RunOptions { out_dir: out.clone(), quiet: true, ..Default::default() }).unwrap();
+    assert_eq!(result.summary.status, sphsolid::output::summary::RunStatus::Completed);
+    assert!(result.summary.failed_particles["pipe"] > 0);
+    let spec = PerforationSpec::of_scene(&scene).unwrap();
+    assert_eq!(spec.drive_speed, speed);
+    (analyse(&out, &spec).unwrap(), spec, out)
+}
+
+#[test]
+fn pipe_is_perforated_quasi_statically() {
+    let (fast, spec, fast_dir) = drive(2.0, 3.0e-3);
+    let (slow, _, slow_dir) = drive(1.0, 3.0e-3);
+    for (name, r) in [("2 m/s", &fast), ("1 m/s", &slow)] {
+        let k = r.perforated_at.unwrap_or_else(|| panic!("{name}: not perforated by 3 mm; plug depth {:?}", r.curve.last()));
+        let at = r.curve[k];
+        let peak = r.curve[r.peak];
+        // The rigid beam's kinetic energy is constant; the rest is the pipe's.
+        let pipe_kinetic = at.kinetic - r.curve[0].kinetic;
+        eprintln!(
+            "{name}: perforated at {:.2} mm of travel (t = {:.3e} s), force there {:.0} N; peak {:.0} N at {:.2} mm; \
+             pipe kinetic {:.2e} J, plastic {:.3} J, viscous {:.3} J, external {:.3} J",
+            at.displacement * 1e3,
+            at.time,
+            at.force,
+            peak.force,
+            peak.displacement * 1e3,
+            pipe_kinetic,
+            at.plastic_dissipation,
+            at.viscous_dissipation,
+            at.external_work
+        );
+        assert!(at.plug_depth >= spec.wall_thickness);
+        assert!(
+            pipe_kinetic.abs() < 0.01 * at.plastic_dissipation,
+            "{name}: kinetic {pipe_kinetic} J against plastic {} J",
+            at.plastic_dissipation
+        );
+    }
+    let whole = relative_l2(&slow.curve, &fast.curve, 3.0e-3);
+    let first_failure = slow.first_failure_at.unwrap().min(fast.first_failure_at.unwrap());
+    let up_to = slow.curve[first_failure].displacement;
+    let dented = relative_l2(&slow.curve, &fast.curve, up_to);
+    eprintln!(
+        "beam force–displacement, 2 against 1 m/s: relative L2 {:.2} % to the first failure ({:.2} mm), {:.2} % to 3 mm",
+        100.0 * dented,
+        up_to * 1e3,
+        100.0 * whole
+    );
+    assert!(up_to >= 0.5e-3, "the first failure at {:.2} mm leaves too little curve to compare", up_to * 1e3);
+    assert!(dented < 0.02, "the two drive speeds differ by {:.2} % (L2) before failure: not quasi-static", 100.0 * dented);
+    let _ = std::fs::remove_dir_all(fast_dir);
+    let _ = std::fs::remove_dir_all(slow_dir);
+}
