@@ -23,6 +23,7 @@ pub mod monitor;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod pressure;
 pub mod render;
 pub mod run;
 pub mod scene;

@@ -377,6 +377,7 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
             crate::scene::BoundaryKind::Fixed => "fixed",
             crate::scene::BoundaryKind::Velocity { .. } => "velocity",
             crate::scene::BoundaryKind::Traction { .. } => "traction",
+            crate::scene::BoundaryKind::Pressure { .. } => "pressure",
         };
         let f = pad(&g.reaction);
         hist.reactions

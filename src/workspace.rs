@@ -81,4 +81,9 @@ pub struct Workspace<const D: usize> {
     pub simd: simd::Scratch,
     /// Cycles of the last re-sort's permutation (kept so a re-sort allocates nothing).
     pub permute_cycles: Vec<u32>,
+    /// Force on each particle of the pressure loads at the last acceleration pass (N; N/m in
+    /// 2D), loads in order (`crate::pressure`).
+    pub pressure_forces: Vec<Vector<D>>,
+    /// Total force of each pressure load at the last acceleration pass.
+    pub pressure_totals: Vec<Vector<D>>,
 }

@@ -117,7 +117,7 @@ fn scene_at_spacing(mut scene: Scene, dx: f64) -> Scene {
                 assert!((b.region.min[2] - (max[2] - base)).abs() < 1e-9 * base, "footprint region is not the top layer");
                 b.region.min[2] = max[2] - dx;
             }
-            BoundaryKind::Traction { .. } => panic!("punch scenes have no tractions"),
+            BoundaryKind::Traction { .. } | BoundaryKind::Pressure { .. } => panic!("punch scenes have no tractions or pressures"),
         }
     }
     scene.bodies[0].spacing = dx;

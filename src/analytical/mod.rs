@@ -1,4 +1,5 @@
 //! Closed-form solutions shared by the tests and the reports.
 
 pub mod cantilever;
+pub mod lame;
 pub mod uniaxial;

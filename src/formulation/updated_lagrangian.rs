@@ -5,7 +5,7 @@
 use super::Formulation;
 use crate::forces::{self, ForceModel, PenaltyContact};
 use crate::kinematics;
-use crate::math::in_plane;
+use crate::math::{in_plane, Vector};
 use crate::scene::ContactModel;
 use crate::simulation::Model;
 use crate::state::State;
@@ -76,6 +76,20 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
                 .for_each(|((r, sigma), rho)| *r = a.tensor::<D>(&in_plane::<D>(sigma), *rho));
         }
         ws.ghosts.update_state(&mut state.particles, &mut ws.fields, n);
+    }
+
+    /// (14.7) with X̂ = Bᵀ (or 1/ρ² without correction) over the current SPH lists.
+    fn pressure_area_vector(&self, state: &State<D>, ws: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D> {
+        crate::pressure::Surface {
+            particles: &state.particles,
+            fields: &ws.fields,
+            ghosts: &ws.ghosts,
+            n_real: state.n_real,
+            neighbours: &ws.sph_neighbours,
+            kernel: &model.kernel,
+            corrected: model.scene.sph.gradient_correction,
+        }
+        .area_vector(i)
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _kick_dt: f64) {

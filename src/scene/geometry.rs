@@ -73,6 +73,19 @@ pub fn bounding_box(shape: &Shape, dim: usize) -> ([f64; 3], [f64; 3]) {
                 hi[k] = centre[k] + radius;
             }
         }
+        Shape::Shell { centre, outer_radius, .. } => {
+            for k in 0..dim {
+                lo[k] = centre[k] - outer_radius;
+                hi[k] = centre[k] + outer_radius;
+            }
+        }
+    }
+    if let Shape::Tube { centre, keep_positive, .. } | Shape::Shell { centre, keep_positive, .. } = *shape {
+        for k in 0..dim {
+            if keep_positive[k] {
+                lo[k] = centre[k];
+            }
+        }
     }
     for k in dim..3 {
         lo[k] = 0.0;
@@ -95,12 +108,21 @@ pub fn estimated_count(shape: &Shape, spacing: f64, dim: usize) -> f64 {
                 PI * radius * radius * length
             }
         }
-        Shape::Tube { inner_radius, outer_radius, length, .. } => {
+        Shape::Tube { inner_radius, outer_radius, length, keep_positive, .. } => {
             let ring = PI * (outer_radius * outer_radius - inner_radius * inner_radius).abs();
+            let part = kept_fraction(&keep_positive, dim);
             if dim == 2 {
-                ring
+                ring * part
             } else {
-                ring * length
+                ring * length * part
+            }
+        }
+        Shape::Shell { inner_radius, outer_radius, keep_positive, .. } => {
+            let part = kept_fraction(&keep_positive, dim);
+            if dim == 2 {
+                PI * (outer_radius * outer_radius - inner_radius * inner_radius).abs() * part
+            } else {
+                4.0 / 3.0 * PI * (outer_radius.powi(3) - inner_radius.powi(3)).abs() * part
             }
         }
         Shape::Sphere { radius, .. } => {
@@ -112,6 +134,12 @@ pub fn estimated_count(shape: &Shape, spacing: f64, dim: usize) -> f64 {
         }
     };
     volume / cell
+}
+
+/// The share of a round shape that `keep_positive` keeps: ½ per listed axis (the shape is
+/// symmetric about each plane through its centre).
+fn kept_fraction(keep_positive: &[bool; 3], dim: usize) -> f64 {
+    0.5f64.powi(keep_positive[..dim].iter().filter(|&&k| k).count() as i32)
 }
 
 /// Membership test of a lattice site in a shape.
@@ -132,6 +160,14 @@ fn flat_axis(lo: f64, hi: f64, spacing: f64) -> Vec<f64> {
 fn round_axis(centre: f64, radius: f64, spacing: f64) -> Vec<f64> {
     let n = ((2.0 * radius / spacing) - WHOLE_SPACINGS_TOLERANCE).ceil().max(1.0) as usize;
     axis_sites(centre - 0.5 * n as f64 * spacing, n, spacing)
+}
+
+/// As [`round_axis`] with an even number of sites, so that no site lies on the plane through
+/// the centre and the sites on its positive side are a whole half (`keep_positive`): the
+/// mirror images of a symmetry plane there then fall on the lattice.
+fn even_round_axis(centre: f64, radius: f64, spacing: f64) -> Vec<f64> {
+    let half = ((radius / spacing) - WHOLE_SPACINGS_TOLERANCE).ceil().max(1.0) as usize;
+    axis_sites(centre - half as f64 * spacing, 2 * half, spacing)
 }
 
 /// Fills `shape` with particles of spacing `spacing` (m) in `dim` dimensions (2 or 3): the
@@ -165,11 +201,13 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             let r_max = radius + tol;
             Box::new(move |p| radial_distance_squared(p, &centre, axis, dim) <= r_max * r_max)
         }
-        Shape::Tube { centre, axis, inner_radius, outer_radius, length } => {
+        Shape::Tube { centre, axis, inner_radius, outer_radius, length, keep_positive } => {
             let axis = if dim == 2 { 2 } else { axis };
             for k in 0..dim {
                 axes[k] = if k == axis {
                     flat_axis(centre[k] - 0.5 * length, centre[k] + 0.5 * length, spacing)
+                } else if keep_positive[k] {
+                    even_round_axis(centre[k], outer_radius, spacing).into_iter().filter(|&x| x > centre[k]).collect()
                 } else {
                     round_axis(centre[k], outer_radius, spacing)
                 };
@@ -188,6 +226,21 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             let r_max = radius + tol;
             // `axis` 3 is no axis: the distance is taken from the centre point.
             Box::new(move |p| radial_distance_squared(p, &centre, 3, dim) <= r_max * r_max)
+        }
+        Shape::Shell { centre, inner_radius, outer_radius, keep_positive } => {
+            for k in 0..dim {
+                axes[k] = if keep_positive[k] {
+                    even_round_axis(centre[k], outer_radius, spacing).into_iter().filter(|&x| x > centre[k]).collect()
+                } else {
+                    round_axis(centre[k], outer_radius, spacing)
+                };
+            }
+            let r_max = outer_radius + tol;
+            let r_min = (inner_radius - tol).max(0.0);
+            Box::new(move |p| {
+                let r2 = radial_distance_squared(p, &centre, 3, dim);
+                r2 <= r_max * r_max && r2 >= r_min * r_min
+            })
         }
     };
     let mut points = Vec::with_capacity(axes.iter().map(Vec::len).product());
@@ -285,9 +338,17 @@ mod tests {
         assert!(rel(cyl.len(), PI * r * r * 0.03, 3) < tol, "cylinder {}", cyl.len());
         // Along the axis the count is exact: 30 layers of the same disc.
         assert_eq!(cyl.len() % 30, 0);
-        let ring = fill(&Shape::Tube { centre: c, axis: 2, inner_radius: 12.0 * dx, outer_radius: r, length: 0.0 }, dx, 2);
+        let ring = fill(
+            &Shape::Tube { centre: c, axis: 2, inner_radius: 12.0 * dx, outer_radius: r, length: 0.0, keep_positive: [false; 3] },
+            dx,
+            2,
+        );
         assert!(rel(ring.len(), PI * (r * r - 144.0 * dx * dx), 2) < tol, "ring {}", ring.len());
-        let tube = fill(&Shape::Tube { centre: c, axis: 1, inner_radius: 12.0 * dx, outer_radius: r, length: 0.01 }, dx, 3);
+        let tube = fill(
+            &Shape::Tube { centre: c, axis: 1, inner_radius: 12.0 * dx, outer_radius: r, length: 0.01, keep_positive: [false; 3] },
+            dx,
+            3,
+        );
         assert!(rel(tube.len(), PI * (r * r - 144.0 * dx * dx) * 0.01, 3) < tol, "tube {}", tube.len());
         let ball = fill(&Shape::Sphere { centre: c, radius: r }, dx, 3);
         assert!(rel(ball.len(), 4.0 / 3.0 * PI * r.powi(3), 3) < tol, "sphere {}", ball.len());
@@ -303,8 +364,12 @@ mod tests {
             let r = m * dx;
             let disc = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 2).len() as f64 * dx * dx;
             let ball = fill(&Shape::Sphere { centre: [0.0; 3], radius: r }, dx, 3).len() as f64 * dx.powi(3);
-            let ring = fill(&Shape::Tube { centre: [0.0; 3], axis: 2, inner_radius: 0.6 * r, outer_radius: r, length: 0.0 }, dx, 2).len()
-                as f64
+            let ring = fill(
+                &Shape::Tube { centre: [0.0; 3], axis: 2, inner_radius: 0.6 * r, outer_radius: r, length: 0.0, keep_positive: [false; 3] },
+                dx,
+                2,
+            )
+            .len() as f64
                 * dx
                 * dx;
             println!(
@@ -361,9 +426,42 @@ mod tests {
         assert_eq!(select(&plate, &clamp, 2).len(), 20 * 10);
     }
 
+    /// A quarter ring and an octant of a shell: a quarter (an eighth) of the full lattice, with
+    /// every site on the kept side and its mirror images on the lattice (no site on a plane).
+    #[test]
+    fn kept_parts_of_round_shapes() {
+        let dx = 1e-3;
+        let c = [0.0; 3];
+        let full = fill(&Shape::Shell { centre: c, inner_radius: 10.0 * dx, outer_radius: 20.0 * dx, keep_positive: [false; 3] }, dx, 3);
+        let octant = fill(&Shape::Shell { centre: c, inner_radius: 10.0 * dx, outer_radius: 20.0 * dx, keep_positive: [true; 3] }, dx, 3);
+        assert_eq!(full.len(), 8 * octant.len());
+        assert!(octant.iter().all(|p| p.iter().all(|&x| x > 0.0)));
+        let ring = Shape::Tube {
+            centre: c,
+            axis: 2,
+            inner_radius: 10.0 * dx,
+            outer_radius: 20.0 * dx,
+            length: 0.0,
+            keep_positive: [true, true, false],
+        };
+        let quarter = fill(&ring, dx, 2);
+        let whole = fill(
+            &Shape::Tube { centre: c, axis: 2, inner_radius: 10.0 * dx, outer_radius: 20.0 * dx, length: 0.0, keep_positive: [false; 3] },
+            dx,
+            2,
+        );
+        assert_eq!(whole.len(), 4 * quarter.len());
+        assert!((quarter.len() as f64 / estimated_count(&ring, dx, 2) - 1.0).abs() < 0.02);
+        // In 2D a shell is the same ring as a tube.
+        let shell2 =
+            fill(&Shape::Shell { centre: c, inner_radius: 10.0 * dx, outer_radius: 20.0 * dx, keep_positive: [true, true, false] }, dx, 2);
+        assert_eq!(shell2, quarter);
+    }
+
     #[test]
     fn bounding_boxes() {
-        let s = Shape::Tube { centre: [1.0, 2.0, 3.0], axis: 2, inner_radius: 0.1, outer_radius: 0.5, length: 4.0 };
+        let s =
+            Shape::Tube { centre: [1.0, 2.0, 3.0], axis: 2, inner_radius: 0.1, outer_radius: 0.5, length: 4.0, keep_positive: [false; 3] };
         assert_eq!(bounding_box(&s, 3), ([0.5, 1.5, 1.0], [1.5, 2.5, 5.0]));
         assert_eq!(bounding_box(&s, 2), ([0.5, 1.5, 0.0], [1.5, 2.5, 0.0]));
     }

@@ -85,18 +85,27 @@ pub enum Shape {
         length: f64,
     },
     /// A pipe: as the cylinder, between `inner_radius` and `outer_radius` (2D: a ring, axis = 2,
-    /// length = 0).
+    /// length = 0). `keep_positive[k]`: only the sites with x_k > centre_k (never the axis).
     Tube {
         centre: [f64; 3],
         axis: usize,
         inner_radius: f64,
         outer_radius: f64,
         length: f64,
+        keep_positive: [bool; 3],
     },
     /// 2D: a disc; 3D: a ball.
     Sphere {
         centre: [f64; 3],
         radius: f64,
+    },
+    /// 3D: a hollow sphere between `inner_radius` and `outer_radius`; 2D: a ring.
+    /// `keep_positive[k]`: only the sites with x_k > centre_k.
+    Shell {
+        centre: [f64; 3],
+        inner_radius: f64,
+        outer_radius: f64,
+        keep_positive: [bool; 3],
     },
 }
 
@@ -140,6 +149,30 @@ pub enum BoundaryKind {
     /// Surface traction ramp(t)·traction (Pa) on the selected surface particles, each taking a
     /// share dx^(D−1) of the surface.
     Traction { traction: [f64; 3] },
+    /// Pressure ramp(t)·pressure (Pa) along the inward normal of the surface particles in the
+    /// region, normal and area from the particle distribution (docs/theory.md (14.7)–(14.9)).
+    Pressure { pressure: f64, within: Option<Within> },
+}
+
+/// A ball (or, with `axis`, a cylinder about the line through `centre`) that limits a
+/// pressure boundary's region: the bore of a vessel is the part of a box region near its
+/// centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Within {
+    pub centre: [f64; 3],
+    /// Radius (m).
+    pub radius: f64,
+    /// 0, 1, 2, or 3 for none (distance from the point).
+    pub axis: usize,
+}
+
+impl Within {
+    /// True if the first `dim` components of `p` lie within the radius (relative tolerance
+    /// [`geometry::REGION_TOLERANCE`]).
+    pub fn contains(&self, p: &[f64], dim: usize) -> bool {
+        let d2: f64 = (0..dim).filter(|&k| k != self.axis).map(|k| (p[k] - self.centre[k]).powi(2)).sum();
+        d2.sqrt() <= self.radius * (1.0 + geometry::REGION_TOLERANCE)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -13,7 +13,7 @@
 
 pub mod shape;
 
-pub use shape::{BoxFile, CylinderFile, ShapeFile, ShapeKind, ShapeTable, SphereFile, TubeFile};
+pub use shape::{BoxFile, CylinderFile, ShapeFile, ShapeKind, ShapeTable, ShellFile, SphereFile, TubeFile};
 
 use super::{ContactModel, Formulation, PlaneMode, Reorder};
 use indexmap::IndexMap;
@@ -393,13 +393,14 @@ pub enum BoundaryType {
     Fixed,
     Velocity,
     Traction,
+    Pressure,
 }
 
 /// `[[boundaries]]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundaryFile {
-    /// `"fixed"` | `"velocity"` | `"traction"`.
+    /// `"fixed"` | `"velocity"` | `"traction"` | `"pressure"`.
     #[serde(rename = "type")]
     pub kind: BoundaryType,
     /// Name of a body.
@@ -411,7 +412,12 @@ pub struct BoundaryFile {
     pub components: Option<Vec<Axis>>,
     /// traction: surface traction (Pa).
     pub traction: Option<Vec<f64>>,
-    /// velocity, traction: time ramp; default none.
+    /// pressure: pressure on the surface particles in the region, along their inward normal (Pa).
+    pub pressure: Option<f64>,
+    /// pressure: also limit the region to a ball (or, with `axis`, a cylinder) around `centre`;
+    /// default none.
+    pub within: Option<WithinFile>,
+    /// velocity, traction, pressure: time ramp; default none.
     pub ramp: Option<RampFile>,
 }
 
@@ -421,6 +427,18 @@ pub struct BoundaryFile {
 pub struct RegionFile {
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+}
+
+/// `within = { centre = [..], radius = .., axis = ".." }` of a pressure boundary.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WithinFile {
+    /// Centre (m).
+    pub centre: Vec<f64>,
+    /// Radius (m), > 0.
+    pub radius: f64,
+    /// 3D: distance from the line through `centre` along this axis instead of from the point.
+    pub axis: Option<Axis>,
 }
 
 /// `boundaries[i].ramp.shape`.

@@ -28,6 +28,7 @@ use crate::material::{Material, PlasticPoint};
 use crate::math::{Matrix, Vector};
 use crate::output::StageTimes;
 use crate::particles::Particles;
+use crate::pressure::PressureLoad;
 use crate::scene::Scene;
 use crate::simd::Backend;
 use crate::state::State;
@@ -67,6 +68,8 @@ pub struct Model<const D: usize> {
     /// Prescribed velocities (boundaries, then rigid bodies), by particle index.
     pub constraints: Vec<VelocityConstraint<D>>,
     pub surface_forces: Vec<SurfaceForce<D>>,
+    /// Pressure boundaries and their surface particles (docs/theory.md (14.7)–(14.10)).
+    pub pressure_loads: Vec<PressureLoad>,
     /// True for real particles that move freely (not constrained, not rigid): damping acts on
     /// them.
     pub damped: Vec<bool>,

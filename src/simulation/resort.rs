@@ -207,6 +207,9 @@ impl<const D: usize> Simulation<D> {
         for f in model.surface_forces.iter_mut() {
             f.particle = new_index[f.particle] as usize;
         }
+        for i in model.pressure_loads.iter_mut().flat_map(|l| l.particles.iter_mut()) {
+            *i = new_index[*i] as usize;
+        }
         if state.rebuild_position.len() == n {
             state.rebuild_position = gathered(&state.rebuild_position, order);
         }

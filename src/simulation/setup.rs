@@ -11,6 +11,7 @@ use crate::material::PlasticPoint;
 use crate::math::{Matrix, Vector};
 use crate::output::StageTimes;
 use crate::particles::Particles;
+use crate::pressure::{self, PressureLoad};
 use crate::scene::{self, geometry, BoundaryKind, InitialVelocity, Scene};
 use crate::simd::Backend;
 use crate::state::State;
@@ -90,7 +91,7 @@ impl<const D: usize> Simulation<D> {
             point_lists.push(pts);
         }
         let n_real = particles.len();
-        let (constraints, surface_forces, boundary_groups) = boundary_sets(scene, &bodies, &point_lists, &particles)?;
+        let (constraints, surface_forces, pressure_loads, boundary_groups) = boundary_sets(scene, &bodies, &point_lists, &particles)?;
         let mut damped = vec![true; n_real];
         for c in &constraints {
             damped[c.particle] = false;
@@ -115,6 +116,7 @@ impl<const D: usize> Simulation<D> {
             bodies,
             constraints,
             surface_forces,
+            pressure_loads,
             damped,
             viscosity,
             artificial_stress,
@@ -145,12 +147,43 @@ impl<const D: usize> Simulation<D> {
                 return Err(Error::UnstableTimeStep { file: scene.file.clone(), dt, limit });
             }
         }
+        if !sim.model.pressure_loads.is_empty() {
+            sim.find_pressure_surfaces()?;
+        }
         sim.formulation.stress_factors(&mut sim.state, &mut sim.workspace, &sim.model);
         sim.compute_accelerations(0.0);
         let energy = sim.energy_state();
         sim.state.energy.start(&energy);
         sim.set_up_health();
         Ok(sim)
+    }
+
+    /// Keeps of each pressure load's candidates (its region's particles) the surface particles
+    /// (14.8), with B of the initial configuration; refuses a load left with none.
+    fn find_pressure_surfaces(&mut self) -> Result<()> {
+        // B (or F) at the set-up positions (dt = 0 leaves the state alone).
+        self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, 0.0);
+        let (state, ws, formulation) = (&self.state, &self.workspace, &self.formulation);
+        let model = &self.model;
+        let area = |i: usize| formulation.pressure_area_vector(state, ws, model, i);
+        let kept: Vec<Vec<usize>> =
+            model.pressure_loads.iter().map(|l| pressure::surface_particles(area, &state.particles.spacing, &l.particles)).collect();
+        let scene = &self.model.scene;
+        for (load, kept) in self.model.pressure_loads.iter_mut().zip(kept) {
+            load.particles = kept;
+            if load.particles.is_empty() {
+                let bc = &scene.boundaries[load.boundary];
+                return Err(Error::scene(
+                    &scene.file,
+                    format!("boundaries[{}].region", load.boundary),
+                    format!(
+                        "type = \"pressure\": the region holds no surface particle of body \"{}\" (only interior particles, or a face on a symmetry plane, which is no surface); move the region onto the loaded surface, to a depth of twice the support radius",
+                        scene.bodies[bc.body].name
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The total-Lagrangian reference of the current (initial) configuration and lists.
@@ -178,9 +211,10 @@ fn boundary_sets<const D: usize>(
     bodies: &[Body],
     point_lists: &[Vec<[f64; 3]>],
     particles: &Particles<D>,
-) -> Result<(Vec<VelocityConstraint<D>>, Vec<SurfaceForce<D>>, Vec<BoundaryGroup<D>>)> {
+) -> Result<(Vec<VelocityConstraint<D>>, Vec<SurfaceForce<D>>, Vec<PressureLoad>, Vec<BoundaryGroup<D>>)> {
     let mut constraints = Vec::new();
     let mut surface_forces = Vec::new();
+    let mut pressure_loads = Vec::new();
     let mut boundary_groups = Vec::new();
     for (k, bc) in scene.boundaries.iter().enumerate() {
         let body = &bodies[bc.body];
@@ -189,6 +223,13 @@ fn boundary_sets<const D: usize>(
             return Err(Error::scene(&scene.file, format!("boundaries[{k}].region"), "selects no particle of its body"));
         }
         let start = constraints.len();
+        if let BoundaryKind::Pressure { pressure, within } = bc.kind {
+            // Candidates: the region's particles (within the ball, if given); set-up keeps the
+            // surface ones (14.8).
+            let inside = |local: &usize| within.is_none_or(|w| w.contains(&point_lists[bc.body][*local], D));
+            let particles = sel.iter().filter(|l| inside(l)).map(|&local| body.range.start + local).collect();
+            pressure_loads.push(PressureLoad { boundary: k, pressure, ramp: bc.ramp, particles });
+        }
         for &local in &sel {
             let i = body.range.start + local;
             match &bc.kind {
@@ -204,6 +245,7 @@ fn boundary_sets<const D: usize>(
                     let area = scene.bodies[bc.body].spacing.powi(D as i32 - 1);
                     surface_forces.push(SurfaceForce { particle: i, force: vec_d::<D>(traction) * area, ramp: bc.ramp });
                 }
+                BoundaryKind::Pressure { .. } => {}
             }
         }
         boundary_groups.push(BoundaryGroup { boundary: k, constraints: start..constraints.len(), reaction: Vector::<D>::zeros() });
@@ -214,5 +256,5 @@ fn boundary_sets<const D: usize>(
             constraints.push(VelocityConstraint { particle: i, mask: [true; D], velocity: v, ramp: scene::Ramp::None });
         }
     }
-    Ok((constraints, surface_forces, boundary_groups))
+    Ok((constraints, surface_forces, pressure_loads, boundary_groups))
 }

@@ -6,6 +6,7 @@ use super::Simulation;
 use crate::boundary;
 use crate::integrator;
 use crate::math::Vector;
+use crate::pressure;
 use crate::state::State;
 use crate::Result;
 use rayon::prelude::*;
@@ -96,7 +97,9 @@ impl<const D: usize> Simulation<D> {
         let p = &mut self.state.particles;
         integrator::kick(&mut p.velocity[..n], &p.acceleration[..n], 0.5 * dt);
         let w2 = boundary::apply_velocity_constraints(p, &self.model.constraints, t_new, &mut self.workspace.constraint_impulse);
-        for g in self.boundary_groups.iter_mut() {
+        // Velocity-type groups only: a pressure group's reaction is its load's total, set with
+        // the accelerations (a traction group's stays zero).
+        for g in self.boundary_groups.iter_mut().filter(|g| !g.constraints.is_empty()) {
             let mut sum = Vector::<D>::zeros();
             for c in g.constraints.clone() {
                 sum += self.workspace.constraint_impulse[c];
@@ -118,8 +121,9 @@ impl<const D: usize> Simulation<D> {
     /// kicks that will apply them (s; 0 at set-up).
     pub(super) fn compute_accelerations(&mut self, kick_dt: f64) -> (f64, f64) {
         self.formulation.accelerations(&mut self.state, &mut self.workspace, &self.model, kick_dt);
+        let pressure_power = self.pressure_loads();
         let State { particles, n_real, time, .. } = &mut self.state;
-        let traction_power = boundary::apply_surface_forces(particles, &self.model.surface_forces, *time);
+        let traction_power = boundary::apply_surface_forces(particles, &self.model.surface_forces, *time) + pressure_power;
         let zeta = self.model.scene.run.damping;
         let mut damping_power = 0.0;
         if zeta > 0.0 {
@@ -132,5 +136,27 @@ impl<const D: usize> Simulation<D> {
             }
         }
         (traction_power, damping_power)
+    }
+
+    /// The pressure loads at the current time from the current surface (14.10): forces added
+    /// to the accelerations, each load's total as its boundary's reaction; returns their power
+    /// (W). Nothing without pressure boundaries.
+    fn pressure_loads(&mut self) -> f64 {
+        if self.model.pressure_loads.is_empty() {
+            return 0.0;
+        }
+        // The buffers leave the workspace while the area vectors read it.
+        let (mut forces, mut totals) =
+            (std::mem::take(&mut self.workspace.pressure_forces), std::mem::take(&mut self.workspace.pressure_totals));
+        let (state, ws, model, formulation) = (&self.state, &self.workspace, &self.model, &self.formulation);
+        let area = |i: usize| formulation.pressure_area_vector(state, ws, model, i);
+        pressure::pressure_forces(area, &model.pressure_loads, state.time, &mut forces, &mut totals);
+        for (load, total) in self.model.pressure_loads.iter().zip(totals.iter()) {
+            self.boundary_groups[load.boundary].reaction = *total;
+        }
+        let power = pressure::apply_pressure_forces(&mut self.state.particles, &self.model.pressure_loads, &forces);
+        self.workspace.pressure_forces = forces;
+        self.workspace.pressure_totals = totals;
+        power
     }
 }

@@ -71,6 +71,7 @@ fn kind_name(k: &BoundaryKind) -> &'static str {
         BoundaryKind::Fixed => "fixed",
         BoundaryKind::Velocity { .. } => "velocity",
         BoundaryKind::Traction { .. } => "traction",
+        BoundaryKind::Pressure { .. } => "pressure",
     }
 }
 

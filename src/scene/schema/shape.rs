@@ -20,6 +20,7 @@ pub enum ShapeKind {
     Cylinder,
     Tube,
     Sphere,
+    Shell,
 }
 
 impl ShapeKind {
@@ -30,6 +31,7 @@ impl ShapeKind {
             ShapeKind::Cylinder => "cylinder",
             ShapeKind::Tube => "tube",
             ShapeKind::Sphere => "sphere",
+            ShapeKind::Shell => "shell",
         }
     }
 }
@@ -53,6 +55,7 @@ pub enum ShapeFile {
     Cylinder(CylinderFile),
     Tube(TubeFile),
     Sphere(SphereFile),
+    Shell(ShellFile),
 }
 
 impl ShapeFile {
@@ -62,6 +65,7 @@ impl ShapeFile {
             ShapeFile::Cylinder(_) => ShapeKind::Cylinder,
             ShapeFile::Tube(_) => ShapeKind::Tube,
             ShapeFile::Sphere(_) => ShapeKind::Sphere,
+            ShapeFile::Shell(_) => ShapeKind::Shell,
         }
     }
 }
@@ -110,6 +114,9 @@ pub struct TubeFile {
     pub outer_radius: f64,
     /// 3D only (and required there): total length along the axis (m), > 0.
     pub length: Option<f64>,
+    /// Keep only the part on the positive side of `centre` along each listed axis (across
+    /// the section only), for a model cut by symmetry planes through the centre; default none.
+    pub keep_positive: Option<Vec<Axis>>,
 }
 
 /// `type = "sphere"`: 3D a ball, 2D a disc.
@@ -122,6 +129,22 @@ pub struct SphereFile {
     pub centre: Vec<f64>,
     /// Radius (m), > 0.
     pub radius: f64,
+}
+
+/// `type = "shell"`: 3D a hollow sphere, 2D a ring.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellFile {
+    #[serde(rename = "type")]
+    _kind: IgnoredAny,
+    /// Centre (m).
+    pub centre: Vec<f64>,
+    /// Inner radius (m), > 0.
+    pub inner_radius: f64,
+    /// Outer radius (m), > inner radius.
+    pub outer_radius: f64,
+    /// As for the tube: keep only the part with x_k > centre_k for each listed axis.
+    pub keep_positive: Option<Vec<Axis>>,
 }
 
 /// The `type` key alone (the other keys are left for the shape's struct).
@@ -148,6 +171,7 @@ impl ShapeTable {
             ShapeKind::Cylinder => ShapeFile::Cylinder(serde_path_to_error::deserialize(table()).map_err(fail)?),
             ShapeKind::Tube => ShapeFile::Tube(serde_path_to_error::deserialize(table()).map_err(fail)?),
             ShapeKind::Sphere => ShapeFile::Sphere(serde_path_to_error::deserialize(table()).map_err(fail)?),
+            ShapeKind::Shell => ShapeFile::Shell(serde_path_to_error::deserialize(table()).map_err(fail)?),
         })
     }
 }

@@ -78,15 +78,17 @@ impl Checker<'_> {
             ("box", _) => &["type", "min", "max"],
             ("cylinder", true) => &["type", "centre", "axis", "radius", "length"],
             ("cylinder", false) => &["type", "centre", "radius"],
-            ("tube", true) => &["type", "centre", "axis", "inner_radius", "outer_radius", "length"],
-            ("tube", false) => &["type", "centre", "inner_radius", "outer_radius"],
+            ("tube", true) => &["type", "centre", "axis", "inner_radius", "outer_radius", "length", "keep_positive"],
+            ("tube", false) => &["type", "centre", "inner_radius", "outer_radius", "keep_positive"],
+            ("shell", _) => &["type", "centre", "inner_radius", "outer_radius", "keep_positive"],
             _ => &["type", "centre", "radius"],
         };
-        let why = format!("type = \"{kind}\" needs {}", allowed[1..].join(", "));
+        let required: Vec<&str> = allowed[1..].iter().copied().filter(|&k| k != "keep_positive").collect();
+        let why = format!("type = \"{kind}\" needs {}", required.join(", "));
         let (axis, length) = match &file {
             ShapeFile::Cylinder(c) => (c.axis, c.length),
             ShapeFile::Tube(t) => (t.axis, t.length),
-            ShapeFile::Box(_) | ShapeFile::Sphere(_) => (None, None),
+            ShapeFile::Box(_) | ShapeFile::Sphere(_) | ShapeFile::Shell(_) => (None, None),
         };
         if !is3 {
             let given = [("axis", axis.is_some()), ("length", length.is_some())];
@@ -143,7 +145,20 @@ impl Checker<'_> {
                         self.err(f("outer_radius"), format!("got {}; must be > inner_radius = {} (inner < outer)", num(outer), num(inner)))
                     );
                 }
-                Shape::Tube { centre, axis, inner_radius: inner, outer_radius: outer, length }
+                let keep_positive = self.keep_positive(&f("keep_positive"), &t.keep_positive, is3.then_some(axis))?;
+                Shape::Tube { centre, axis, inner_radius: inner, outer_radius: outer, length, keep_positive }
+            }
+            ShapeFile::Shell(t) => {
+                let centre = self.point(&f("centre"), &t.centre)?;
+                let inner = self.positive(&f("inner_radius"), t.inner_radius)?;
+                let outer = self.positive(&f("outer_radius"), t.outer_radius)?;
+                if inner >= outer {
+                    return Err(
+                        self.err(f("outer_radius"), format!("got {}; must be > inner_radius = {} (inner < outer)", num(outer), num(inner)))
+                    );
+                }
+                let keep_positive = self.keep_positive(&f("keep_positive"), &t.keep_positive, None)?;
+                Shape::Shell { centre, inner_radius: inner, outer_radius: outer, keep_positive }
             }
             ShapeFile::Sphere(s) => {
                 let centre = self.point(&f("centre"), &s.centre)?;
@@ -152,6 +167,24 @@ impl Checker<'_> {
             }
         };
         Ok(shape)
+    }
+
+    /// `keep_positive`: axes of this dimension, each once, never a tube's own axis (the cut is
+    /// across the section).
+    fn keep_positive(&self, field: &str, list: &Option<Vec<schema::Axis>>, tube_axis: Option<usize>) -> Result<[bool; 3]> {
+        let mut keep = [false; 3];
+        for (n, &a) in list.iter().flatten().enumerate() {
+            let at = format!("{field}[{n}]");
+            let k = self.axis(&at, a)?;
+            if Some(k) == tube_axis {
+                return Err(self.err(&at, format!("\"{}\" is the tube's axis; keep_positive cuts across the section only", AXES[k])));
+            }
+            if keep[k] {
+                return Err(self.err(&at, format!("\"{}\" is listed twice", AXES[k])));
+            }
+            keep[k] = true;
+        }
+        Ok(keep)
     }
 
     /// A flat extent must be a whole number of spacings (the lattice's cells fill it exactly).

@@ -6,7 +6,7 @@ use super::overlap::BoundingBox;
 use super::{Checker, AXES};
 use crate::error::Result;
 use crate::scene::schema::{self, BoundaryType, RampShape};
-use crate::scene::{geometry, Body, Boundary, BoundaryKind, Ramp, Region};
+use crate::scene::{geometry, Body, Boundary, BoundaryKind, Ramp, Region, Within};
 use std::collections::HashMap;
 
 impl Checker<'_> {
@@ -50,11 +50,13 @@ impl Checker<'_> {
                 self.not_allowed(&f("velocity"), &bc.velocity, why)?;
                 self.not_allowed(&f("components"), &bc.components, why)?;
                 self.not_allowed(&f("traction"), &bc.traction, why)?;
+                self.not_allowed(&f("pressure"), &bc.pressure, why)?;
                 self.not_allowed(&f("ramp"), &bc.ramp, why)?;
                 BoundaryKind::Fixed
             }
             BoundaryType::Velocity => {
                 self.not_allowed(&f("traction"), &bc.traction, "`traction` belongs to type = \"traction\"")?;
+                self.not_allowed(&f("pressure"), &bc.pressure, "`pressure` belongs to type = \"pressure\"")?;
                 let v = self.required_ref(&f("velocity"), &bc.velocity, "type = \"velocity\" needs velocity")?;
                 let velocity = self.physical(&f("velocity"), v)?;
                 let components = match &bc.components {
@@ -99,10 +101,39 @@ impl Checker<'_> {
                 let why = "`velocity` and `components` belong to type = \"velocity\"";
                 self.not_allowed(&f("velocity"), &bc.velocity, why)?;
                 self.not_allowed(&f("components"), &bc.components, why)?;
+                self.not_allowed(&f("pressure"), &bc.pressure, "`pressure` belongs to type = \"pressure\"")?;
                 let tr = self.required_ref(&f("traction"), &bc.traction, "type = \"traction\" needs traction")?;
                 BoundaryKind::Traction { traction: self.physical(&f("traction"), tr)? }
             }
+            BoundaryType::Pressure => {
+                let why = "`velocity` and `components` belong to type = \"velocity\"";
+                self.not_allowed(&f("velocity"), &bc.velocity, why)?;
+                self.not_allowed(&f("components"), &bc.components, why)?;
+                self.not_allowed(
+                    &f("traction"),
+                    &bc.traction,
+                    "`traction` belongs to type = \"traction\"; a pressure acts along the surface normal",
+                )?;
+                let p = self.required(&f("pressure"), bc.pressure, "type = \"pressure\" needs pressure (Pa)")?;
+                let within = match &bc.within {
+                    None => None,
+                    Some(w) => {
+                        let centre = self.point(&f("within.centre"), &w.centre)?;
+                        let radius = self.positive(&f("within.radius"), w.radius)?;
+                        let axis = match w.axis {
+                            None => 3,
+                            Some(a) if self.dim == 3 => self.axis(&f("within.axis"), a)?,
+                            Some(_) => return Err(self.err(f("within.axis"), "3D only (in 2D `within` is a disc)")),
+                        };
+                        Some(Within { centre, radius, axis })
+                    }
+                };
+                BoundaryKind::Pressure { pressure: self.finite(&f("pressure"), p)?, within }
+            }
         };
+        if bc.kind != BoundaryType::Pressure {
+            self.not_allowed(&f("within"), &bc.within, "`within` belongs to type = \"pressure\"")?;
+        }
         let ramp = match &bc.ramp {
             None => Ramp::None,
             Some(r) => match r.shape {
@@ -123,7 +154,10 @@ impl Checker<'_> {
                 }
             },
         };
-        let selected = geometry::select(&particles[body], &region, self.dim);
+        let mut selected = geometry::select(&particles[body], &region, self.dim);
+        if let BoundaryKind::Pressure { within: Some(w), .. } = &kind {
+            selected.retain(|&n| w.contains(&particles[body][n], self.dim));
+        }
         if selected.is_empty() {
             let (lo, hi) = boxes[body];
             return Err(self.err(
@@ -148,7 +182,7 @@ impl Checker<'_> {
             match b.kind {
                 BoundaryKind::Fixed => [true; 3],
                 BoundaryKind::Velocity { components, .. } => components,
-                BoundaryKind::Traction { .. } => [false; 3],
+                BoundaryKind::Traction { .. } | BoundaryKind::Pressure { .. } => [false; 3],
             }
         };
         // The boundaries of each body, in file order (O(bodies + boundaries)).
