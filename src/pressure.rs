@@ -2,23 +2,21 @@
 //! particles along their inward normal, with the normal and the area taken from the particle
 //! distribution and recomputed every step, so that the load follows the surface as it deforms.
 //!
-//! The area vector of a particle is the discrete divergence of the unit tensor in the
-//! momentum sum (5.5), a_I = s_I Σ_J w_J (X_I + X_J)·∇_I W_IJ, evaluated with σ = 1:
-//! g_I = m_I s_I Σ_J w_J (X̂_I + X̂_J) ∇_I W_IJ with X̂ = Bᵀ (corrected) or 1/ρ² (the paper's
-//! form) (14.7). Without correction it is 2 V_I ∇c_I, c the colour function (Shepard sum)
-//! Σ_J V_J W_IJ; g points into the body, is zero inside, and a uniform pressure field −p·1 is an
-//! exact equilibrium of the discrete momentum equation under the load p·g (14.9). Surface
-//! particles are the particles of the region whose |g| exceeds
-//! [`SURFACE_THRESHOLD`]·dx^(D−1) at set-up (14.8); a face on a symmetry plane has none (its
-//! mirror ghosts complete the sums).
+//! The area vector of a particle is g_I = 2 V_I ∇c_I, the kernel gradient of the colour
+//! function (Shepard sum) c = Σ_J V_J W_IJ (14.7); under the total-Lagrangian formulation it
+//! is taken in the reference configuration and carried to the current one by Nanson's formula.
+//! g points into the body and vanishes inside; n = −g/|g| is the outward normal, |g| the area
+//! (14.8); it is the momentum sum (5.5) of a unit stress without the correction, so the loads of
+//! a column of particles add up to the face area that the sums carry a stress across (14.9).
+//! Surface particles are the particles of the region whose |g| exceeds
+//! [`SURFACE_THRESHOLD`]·dx^(D−1) at set-up; a face on a symmetry plane has none (its mirror
+//! ghosts complete the sums).
 
-use crate::boundary::Ghosts;
 use crate::kernel::Kernel;
-use crate::math::{Matrix, Vector};
+use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
 use crate::scene::Ramp;
-use crate::workspace::StepFields;
 
 /// |g_I| / dx^(D−1) above which a particle is a surface particle (14.8): interior particles of
 /// the set-up lattice have |g| at round-off (~1e-15 dx^(D−1)); the deepest surface layers that
@@ -38,43 +36,21 @@ pub struct PressureLoad {
     pub particles: Vec<usize>,
 }
 
-/// What the area vectors are formed from: the current particles, the step's fields (B, w), the
-/// ghosts, the SPH lists and the kernel.
+/// What the area vectors are formed from: the current particles (ghosts included) and the SPH
+/// lists and kernel.
 pub struct Surface<'a, const D: usize> {
     pub particles: &'a Particles<D>,
-    pub fields: &'a StepFields<D>,
-    pub ghosts: &'a Ghosts<D>,
-    pub n_real: usize,
     pub neighbours: &'a NeighbourList,
     pub kernel: &'a Kernel<D>,
-    /// The Bonet–Lok form (5.3) of the momentum sum (X̂ = Bᵀ, w = V, s = 1/ρ).
-    pub corrected: bool,
 }
 
 impl<const D: usize> Surface<'_, D> {
-    /// X̂_J of (14.7): B_Jᵀ (corrected) or 1/ρ_J² (the paper's form); a ghost's is its source's
-    /// mirrored (14.5).
-    #[inline]
-    fn unit_factor(&self, j: usize) -> Matrix<D> {
-        if !self.corrected {
-            let rho = self.particles.density[j];
-            return Matrix::<D>::identity() / (rho * rho);
-        }
-        if j < self.n_real {
-            self.fields.correction[j].transpose()
-        } else {
-            let k = j - self.n_real;
-            let s = self.ghosts.source[k] as usize;
-            self.ghosts.mirror_matrix(k, &self.fields.correction[s].transpose())
-        }
-    }
-
-    /// The area vector g_I (m^(D−1); m in 2D, per metre of thickness): inward, |g_I| the share of
-    /// the surface that particle I carries (14.7). Same-body neighbours only.
+    /// The area vector g_I = 2 V_I Σ_J V_J ∇_I W_IJ (m^(D−1); m per metre in 2D) over the
+    /// same-body neighbours, ghosts included (14.7): inward, |g_I| the share of the surface that
+    /// particle I carries.
     pub fn area_vector(&self, i: usize) -> Vector<D> {
         let p = self.particles;
         let xi = p.position[i];
-        let xh_i = self.unit_factor(i);
         let mut sum = Vector::<D>::zeros();
         for &j in self.neighbours.of(i) {
             let j = j as usize;
@@ -83,22 +59,9 @@ impl<const D: usize> Surface<'_, D> {
             }
             let x_ij = xi - p.position[j];
             let r = x_ij.norm();
-            let grad = self.kernel.gradient(&x_ij, r);
-            sum += ((xh_i + self.unit_factor(j)) * grad) * self.fields.pair_weight[j];
+            sum += self.kernel.gradient(&x_ij, r) * (p.mass[j] / p.density[j]);
         }
-        let s = if self.corrected { 1.0 / p.density[i] } else { 1.0 };
-        sum * (p.mass[i] * s)
-    }
-
-    /// Outward unit normal and area (m^(D−1)) of particle I: n = −g/|g|, A = |g| (14.8).
-    pub fn normal_and_area(&self, i: usize) -> (Vector<D>, f64) {
-        let g = self.area_vector(i);
-        let a = g.norm();
-        if a > 0.0 {
-            (-g / a, a)
-        } else {
-            (Vector::<D>::zeros(), 0.0)
-        }
+        sum * (2.0 * p.mass[i] / p.density[i])
     }
 }
 

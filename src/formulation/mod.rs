@@ -44,9 +44,9 @@ pub trait Formulation<const D: usize>: Send + Sync {
     /// of the kicks that will apply them (s; 0 at set-up).
     fn accelerations(&self, state: &mut State<D>, workspace: &mut Workspace<D>, model: &Model<D>, kick_dt: f64);
 
-    /// The pressure area vector g_I of real particle i (m^(D−1)), docs/theory.md (14.7): the
-    /// momentum sum of this formulation evaluated for a unit Cauchy stress, so that a uniform
-    /// pressure is an exact equilibrium of its discrete momentum equation under the load p·g.
-    /// Reads the current factors (B, F), so it follows the deforming surface.
+    /// The pressure area vector g_I of real particle i (m^(D−1)), docs/theory.md (14.7): twice
+    /// its volume times the kernel gradient of the colour function, in this formulation's
+    /// configuration (the reference one mapped by F under total-Lagrangian), so it follows
+    /// the deforming surface.
     fn pressure_area_vector(&self, state: &State<D>, workspace: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D>;
 }

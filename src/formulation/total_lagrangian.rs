@@ -213,22 +213,15 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
     /// v + ½Δt a: the leapfrog applies a over the interval centred there, and the velocity
     /// before the kick would book the hourglass work with a bias of ½Δt m a_num·a per step.
     /// Particles with a prescribed velocity (`free[i]` false) keep theirs.
-    /// (14.7) in the reference configuration: X̂ = det F F⁻ᵀ B₀ᵀ (P of a unit Cauchy stress),
-    /// w = V₀, s = 1/ρ₀, ∇₀W over the reference lists; a ghost's X̂ is its source's mirrored.
-    fn pressure_area_vector(&self, state: &State<D>, ws: &Workspace<D>, _model: &Model<D>, i: usize) -> Vector<D> {
-        let n_real = state.n_real;
-        let unit = |j: usize| -> Matrix<D> {
-            let (k, s) = if j < n_real { (None, j) } else { (Some(j - n_real), ws.ghosts.source[j - n_real] as usize) };
-            let (f_inv, det) = inverse_and_det(&state.deformation_gradient[s]).unwrap_or((Matrix::<D>::identity(), 1.0));
-            let x = f_inv.transpose() * (det * ws.fields.correction[s].transpose());
-            k.map_or(x, |k| ws.ghosts.mirror_matrix(k, &x))
-        };
-        let xi = unit(i);
-        let mut sum = Vector::<D>::zeros();
+    /// (14.7) in the reference configuration, g₀ = 2 V₀_I Σ_J V₀_J ∇₀W_IJ, carried to the
+    /// current one by Nanson's formula g = det F F⁻ᵀ g₀ (14.7).
+    fn pressure_area_vector(&self, state: &State<D>, _ws: &Workspace<D>, _model: &Model<D>, i: usize) -> Vector<D> {
+        let mut g0 = Vector::<D>::zeros();
         for (k, &j) in pair_range(&self.neighbours, i).zip(self.neighbours.of(i)) {
-            sum += ((xi + unit(j as usize)) * pair_gradient(&self.kernel_gradient, k)) * self.volume[j as usize];
+            g0 += pair_gradient(&self.kernel_gradient, k) * self.volume[j as usize];
         }
-        sum * (state.particles.mass[i] / self.reference_density[i])
+        let (f_inv, det) = inverse_and_det(&state.deformation_gradient[i]).unwrap_or((Matrix::<D>::identity(), 1.0));
+        (f_inv.transpose() * g0) * (2.0 * det * self.volume[i])
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {

@@ -78,18 +78,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         ws.ghosts.update_state(&mut state.particles, &mut ws.fields, n);
     }
 
-    /// (14.7) with X̂ = Bᵀ (or 1/ρ² without correction) over the current SPH lists.
+    /// (14.7) over the current SPH lists and positions.
     fn pressure_area_vector(&self, state: &State<D>, ws: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D> {
-        crate::pressure::Surface {
-            particles: &state.particles,
-            fields: &ws.fields,
-            ghosts: &ws.ghosts,
-            n_real: state.n_real,
-            neighbours: &ws.sph_neighbours,
-            kernel: &model.kernel,
-            corrected: model.scene.sph.gradient_correction,
-        }
-        .area_vector(i)
+        crate::pressure::Surface { particles: &state.particles, neighbours: &ws.sph_neighbours, kernel: &model.kernel }.area_vector(i)
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _kick_dt: f64) {

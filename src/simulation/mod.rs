@@ -211,6 +211,20 @@ impl<const D: usize> Simulation<D> {
             .unwrap_or(0)
     }
 
+    /// The surface of pressure load `k` (in `Model::pressure_loads`) now: each loaded particle
+    /// with its outward unit normal and area (m^(D−1); m per metre in 2D), docs/theory.md (14.8).
+    pub fn pressure_surface(&self, k: usize) -> Vec<(usize, Vector<D>, f64)> {
+        self.model.pressure_loads[k]
+            .particles
+            .iter()
+            .map(|&i| {
+                let g = self.formulation.pressure_area_vector(&self.state, &self.workspace, &self.model, i);
+                let a = g.norm();
+                (i, if a > 0.0 { -g / a } else { g }, a)
+            })
+            .collect()
+    }
+
     /// ε̄p and the plastic flag of a real particle (0, false for elastic bodies).
     pub fn plastic_point(&self, i: usize) -> PlasticPoint {
         let b = self.state.particles.body[i] as usize;

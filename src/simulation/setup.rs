@@ -159,10 +159,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Keeps of each pressure load's candidates (its region's particles) the surface particles
-    /// (14.8), with B of the initial configuration; refuses a load left with none.
+    /// (14.8) in the initial configuration; refuses a load left with none.
     fn find_pressure_surfaces(&mut self) -> Result<()> {
-        // B (or F) at the set-up positions (dt = 0 leaves the state alone).
-        self.formulation.velocity_gradient(&mut self.state, &mut self.workspace, &self.model, 0.0);
         let (state, ws, formulation) = (&self.state, &self.workspace, &self.formulation);
         let model = &self.model;
         let area = |i: usize| formulation.pressure_area_vector(state, ws, model, i);
@@ -177,7 +175,7 @@ impl<const D: usize> Simulation<D> {
                     &scene.file,
                     format!("boundaries[{}].region", load.boundary),
                     format!(
-                        "type = \"pressure\": the region holds no surface particle of body \"{}\" (only interior particles, or a face on a symmetry plane, which is no surface); move the region onto the loaded surface, to a depth of twice the support radius",
+                        "type = \"pressure\": the region holds no surface particle of body \"{}\" (only interior particles, or a face on a symmetry plane, which is no surface); move the region onto the loaded surface, to a depth of one support radius",
                         scene.bodies[bc.body].name
                     ),
                 ));

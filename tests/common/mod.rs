@@ -67,3 +67,4 @@ pub fn relative_error(measured: f64, expected: f64) -> f64 {
 }
 pub mod modal;
 pub mod reference;
+pub mod vessel;
