@@ -881,9 +881,9 @@ fn cases() -> Vec<Case> {
         case("boundary_rigid.toml", edit(b3, "body = \"block\"        # bc2.body", "body = \"ball\""), "boundaries[2].body", &["rigid"]),
         case(
             "boundary_type.toml",
-            edit(b3, "type = \"velocity\"     # bc1.type", "type = \"pressure\""),
+            edit(b3, "type = \"velocity\"     # bc1.type", "type = \"suction\""),
             "boundaries[1].type",
-            &["`pressure`", "allowed values: `fixed`, `velocity`, `traction`"],
+            &["`suction`", "allowed values: `fixed`, `velocity`, `traction`, `pressure`"],
         ),
         case(
             "ramp_shape.toml",
