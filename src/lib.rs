@@ -31,6 +31,7 @@ pub mod simd;
 pub mod simulation;
 pub mod state;
 pub mod study;
+pub mod wall;
 pub mod workspace;
 
 pub use error::{Error, Result};

@@ -348,6 +348,16 @@ pub struct Scene {
     pub symmetry: Vec<SymmetryPlane>,
     pub probes: Vec<Probe>,
     pub stability: Stability,
+    /// Rigid walls (`[[walls]]`), in file order.
+    pub walls: Vec<Wall>,
+}
+
+/// A rigid plane through `point` with unit `normal` towards the bodies, Coulomb coefficient µ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub friction: f64,
 }
 
 impl Scene {

@@ -82,6 +82,9 @@ pub struct SceneFile {
     pub symmetry: Vec<SymmetryFile>,
     #[serde(default)]
     pub probes: Vec<ProbeFile>,
+    /// `[[walls]]`: rigid planes with friction.
+    #[serde(default)]
+    pub walls: Vec<WallFile>,
     /// Optional: the instability detectors' bounds; every key has a default.
     #[serde(default)]
     pub stability: StabilityFile,
@@ -468,6 +471,20 @@ pub struct SymmetryFile {
     pub axis: Axis,
     /// Plane position along the axis (m).
     pub position: f64,
+}
+
+/// `[[walls]]`: a rigid plane that pushes particles back along its normal (docs/theory.md
+/// (14.11)–(14.13)).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallFile {
+    /// A point of the plane (m).
+    pub point: Vec<f64>,
+    /// Normal pointing to the side the bodies are on (any length > 0).
+    pub normal: Vec<f64>,
+    /// Coulomb friction coefficient µ ≥ 0; default 0 (frictionless).
+    #[serde(default)]
+    pub friction: f64,
 }
 
 /// `[[probes]]`.

@@ -29,7 +29,7 @@ use super::read;
 use super::schema::{self, Axis, Kernel, SceneFile};
 use super::{
     ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, Formulation, PlaneMode, Probe, Reorder, RunControl, Scene,
-    SphSettings, SymmetryPlane,
+    SphSettings, SymmetryPlane, Wall,
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -309,6 +309,30 @@ impl Checker<'_> {
             probes.push(probe);
         }
 
+        // Walls: a unit normal, µ ≥ 0, and no particle behind one at the start.
+        let mut walls = Vec::new();
+        for (i, w) in raw.walls.iter().enumerate() {
+            let f = |k: &str| format!("walls[{i}].{k}");
+            let point = self.point(&f("point"), &w.point)?;
+            let mut normal = self.physical(&f("normal"), &w.normal)?;
+            let len = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if len <= 0.0 {
+                return Err(self.err(f("normal"), "must not be zero"));
+            }
+            normal.iter_mut().for_each(|x| *x /= len);
+            let friction = self.non_negative(&f("friction"), w.friction)?;
+            for (b, pts) in bodies.iter().zip(&particles) {
+                if let Some(p) =
+                    pts.iter().find(|p| (0..self.dim).map(|k| (p[k] - point[k]) * normal[k]).sum::<f64>() < 0.5 * b.spacing * (1.0 - 1e-6))
+                {
+                    return Err(self.err(
+                        f("point"),
+                        format!("body \"{}\" has a particle at {} less than half a spacing in front of the wall (or behind it); move the wall or the body", b.name, format::point_str(p, self.dim)),
+                    ));
+                }
+            }
+            walls.push(Wall { point, normal, friction });
+        }
         Ok(Scene {
             file: self.file.to_path_buf(),
             name: name.to_string(),
@@ -324,6 +348,7 @@ impl Checker<'_> {
             symmetry,
             probes,
             stability,
+            walls,
         })
     }
 

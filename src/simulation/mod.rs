@@ -70,6 +70,8 @@ pub struct Model<const D: usize> {
     pub surface_forces: Vec<SurfaceForce<D>>,
     /// Pressure boundaries and their surface particles (docs/theory.md (14.7)–(14.10)).
     pub pressure_loads: Vec<PressureLoad>,
+    /// Rigid walls (docs/theory.md (14.11)–(14.13)).
+    pub walls: Vec<crate::wall::WallPlane<D>>,
     /// True for real particles that move freely (not constrained, not rigid): damping acts on
     /// them.
     pub damped: Vec<bool>,

@@ -117,6 +117,11 @@ impl<const D: usize> Simulation<D> {
             constraints,
             surface_forces,
             pressure_loads,
+            walls: scene
+                .walls
+                .iter()
+                .map(|w| crate::wall::WallPlane { point: vec_d::<D>(&w.point), normal: vec_d::<D>(&w.normal), friction: w.friction })
+                .collect(),
             damped,
             viscosity,
             artificial_stress,

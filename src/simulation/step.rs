@@ -121,6 +121,19 @@ impl<const D: usize> Simulation<D> {
     /// kicks that will apply them (s; 0 at set-up).
     pub(super) fn compute_accelerations(&mut self, kick_dt: f64) -> (f64, f64) {
         self.formulation.accelerations(&mut self.state, &mut self.workspace, &self.model, kick_dt);
+        if !self.model.walls.is_empty() {
+            let n = self.state.n_real;
+            let ws = &mut self.workspace;
+            crate::wall::apply_walls(
+                &mut self.state.particles,
+                &self.model.walls,
+                &self.model.damped[..n],
+                &ws.contact_modulus,
+                kick_dt,
+                &mut ws.force_work.numerical_power,
+                &mut ws.force_work.contact_energy,
+            );
+        }
         let pressure_power = self.pressure_loads();
         let State { particles, n_real, time, .. } = &mut self.state;
         let traction_power = boundary::apply_surface_forces(particles, &self.model.surface_forces, *time) + pressure_power;

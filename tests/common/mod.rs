@@ -52,6 +52,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
         symmetry: vec![],
         probes: vec![],
         stability: Default::default(),
+        walls: vec![],
     }
 }
 

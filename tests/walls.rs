@@ -1,0 +1,83 @@
+//! Rigid walls with Coulomb friction (issue 15, item 6; docs/theory.md (14.11)–(14.13)): an
+//! aluminium block (10 × 5 mm, plane strain, dx = 0.5 mm) sliding at 1 m/s along the wall
+//! y = 0 under a normal load, a traction of 0.1 MPa on its top ramped over 20 µs.
+
+mod common;
+use common::*;
+use sphsolid::scene::*;
+use sphsolid::Simulation;
+
+const L: f64 = 0.01;
+const H: f64 = 0.005;
+const LOAD: f64 = 1e5;
+
+fn sliding_block(friction: f64) -> Scene {
+    let dx = 5e-4;
+    let mut s = box_scene(2, [0.0; 3], [L, H, 0.0], dx, elastic(2700.0, 68.6e9, 0.3));
+    s.bodies[0].initial_velocity = InitialVelocity::Uniform([1.0, 0.0, 0.0]);
+    s.boundaries.push(Boundary {
+        kind: BoundaryKind::Traction { traction: [0.0, -LOAD, 0.0] },
+        body: 0,
+        region: Region { min: [-1.0, H - dx, -1.0], max: [1.0; 3] },
+        ramp: Ramp::Smooth { duration: 2e-5 },
+    });
+    s.walls.push(Wall { point: [0.0; 3], normal: [0.0, 1.0, 0.0], friction });
+    s
+}
+
+fn momentum(sim: &Simulation<2>) -> (f64, f64) {
+    let p = sim.particles();
+    (0..sim.n_real()).fold((0.0, 0.0), |(x, y), i| (x + p.mass[i] * p.velocity[i][0], y + p.mass[i] * p.velocity[i][1]))
+}
+
+/// µ = 0: the wall pushes along its normal only, so the tangential momentum is that of the
+/// start to round-off over 200 µs (bound 1e-6 relative, the issue's), while the wall carries
+/// the load (the block stays in front of it).
+#[test]
+fn frictionless_wall_keeps_tangential_momentum() {
+    let s = sliding_block(0.0);
+    let mut sim = Simulation::<2>::new(&s).unwrap();
+    let (px0, _) = momentum(&sim);
+    while sim.time() < 2e-4 {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    let (px, _) = momentum(&sim);
+    let lowest = (0..sim.n_real()).map(|i| sim.particles().position[i][1]).fold(f64::INFINITY, f64::min);
+    eprintln!("µ = 0: p_x {px:.12e} vs {px0:.12e} (relative {:.2e}); lowest particle y = {lowest:.3e} m", (px - px0).abs() / px0);
+    assert!((px - px0).abs() / px0 < 1e-6);
+    assert!(lowest > 0.0);
+}
+
+/// µ = 0.3: the block decelerates at a = µ N / M (N = LOAD·L, M = ρ L H) while it slides.
+/// Measured from the x-momentum between 50 µs (after the ramp) and 250 µs, corrected by the
+/// y-momentum change over the window (the normal force's part that went into bouncing rather
+/// than balancing the load: ∫ΣF_n dt = N Δt + Δp_y). Tolerance 2 % (the issue's).
+#[test]
+fn coulomb_friction_decelerates_the_block() {
+    let mu = 0.3;
+    let s = sliding_block(mu);
+    let mut sim = Simulation::<2>::new(&s).unwrap();
+    while sim.time() < 5e-5 {
+        sim.step(5e-5 - sim.time()).unwrap();
+    }
+    let (px1, py1, t1) = {
+        let (x, y) = momentum(&sim);
+        (x, y, sim.time())
+    };
+    while sim.time() < 2.5e-4 {
+        sim.step(2.5e-4 - sim.time()).unwrap();
+    }
+    let (px2, py2) = momentum(&sim);
+    let dt = sim.time() - t1;
+    let m = 2700.0 * L * H;
+    let n = LOAD * L;
+    let a = -(px2 - px1) / (m * dt);
+    let expected = mu * (n * dt + (py2 - py1)) / (m * dt);
+    let coulomb = mu * n / m;
+    eprintln!(
+        "µ = 0.3: a = {a:.2} m/s² vs µN/M = {coulomb:.2} ({:+.3} %), with the bounce correction {expected:.2} ({:+.3} %)",
+        100.0 * (a / coulomb - 1.0),
+        100.0 * (a / expected - 1.0)
+    );
+    assert!(relative_error(a, coulomb) < 0.02);
+}
