@@ -23,6 +23,7 @@ pub mod monitor;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod pressure;
 pub mod render;
 pub mod run;
 pub mod scene;
@@ -32,6 +33,7 @@ pub mod stability_map;
 pub mod state;
 pub mod study;
 pub mod verification_report;
+pub mod wall;
 pub mod workspace;
 
 pub use error::{Error, Result};

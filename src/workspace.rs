@@ -87,4 +87,9 @@ pub struct Workspace<const D: usize> {
     /// The smoothed stresses of the real particles (`sph.stress_smoothing`, (23.2)) before they
     /// replace the state's; empty when the smoothing is off.
     pub smoothed_stress: Vec<SymTensor>,
+    /// Force on each particle of the pressure loads at the last acceleration pass (N; N/m in
+    /// 2D), loads in order (`crate::pressure`).
+    pub pressure_forces: Vec<Vector<D>>,
+    /// Total force of each pressure load at the last acceleration pass.
+    pub pressure_totals: Vec<Vector<D>>,
 }

@@ -247,6 +247,17 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
     /// v + ½Δt a: the leapfrog applies a over the interval centred there, and the velocity
     /// before the kick would book the hourglass work with a bias of ½Δt m a_num·a per step.
     /// Particles with a prescribed velocity (`free[i]` false) keep theirs.
+    /// (14.7) in the reference configuration, g₀ = 2 V₀_I Σ_J V₀_J ∇₀W_IJ, carried to the
+    /// current one by Nanson's formula g = det F F⁻ᵀ g₀ (14.7).
+    fn pressure_area_vector(&self, state: &State<D>, _ws: &Workspace<D>, _model: &Model<D>, i: usize) -> Vector<D> {
+        let mut g0 = Vector::<D>::zeros();
+        for (k, &j) in pair_range(&self.neighbours, i).zip(self.neighbours.of(i)) {
+            g0 += pair_gradient(&self.kernel_gradient, k) * self.volume[j as usize];
+        }
+        let (f_inv, det) = inverse_and_det(&state.deformation_gradient[i]).unwrap_or((Matrix::<D>::identity(), 1.0));
+        (f_inv.transpose() * g0) * (2.0 * det * self.volume[i])
+    }
+
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
         let n_real = state.n_real;
         let (viscosity, sound_speed, half_kick, free) = (model.viscosity, &ws.sound_speed[..], 0.5 * kick_dt, &model.damped[..]);

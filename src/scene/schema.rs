@@ -13,7 +13,7 @@
 
 pub mod shape;
 
-pub use shape::{BoxFile, CylinderFile, ShapeFile, ShapeKind, ShapeTable, SphereFile, TubeFile};
+pub use shape::{BoxFile, CylinderFile, ShapeFile, ShapeKind, ShapeTable, ShellFile, SphereFile, TubeFile};
 
 use super::{ContactModel, DensityRate, Formulation, HourglassScaling, PlaneMode, Reorder};
 use indexmap::IndexMap;
@@ -82,6 +82,9 @@ pub struct SceneFile {
     pub symmetry: Vec<SymmetryFile>,
     #[serde(default)]
     pub probes: Vec<ProbeFile>,
+    /// `[[walls]]`: rigid planes with friction.
+    #[serde(default)]
+    pub walls: Vec<WallFile>,
     /// Optional: the instability detectors' bounds; every key has a default.
     #[serde(default)]
     pub stability: StabilityFile,
@@ -421,13 +424,14 @@ pub enum BoundaryType {
     Fixed,
     Velocity,
     Traction,
+    Pressure,
 }
 
 /// `[[boundaries]]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundaryFile {
-    /// `"fixed"` | `"velocity"` | `"traction"`.
+    /// `"fixed"` | `"velocity"` | `"traction"` | `"pressure"`.
     #[serde(rename = "type")]
     pub kind: BoundaryType,
     /// Name of a body.
@@ -439,7 +443,12 @@ pub struct BoundaryFile {
     pub components: Option<Vec<Axis>>,
     /// traction: surface traction (Pa).
     pub traction: Option<Vec<f64>>,
-    /// velocity, traction: time ramp; default none.
+    /// pressure: pressure on the surface particles in the region, along their inward normal (Pa).
+    pub pressure: Option<f64>,
+    /// pressure: also limit the region to a ball (or, with `axis`, a cylinder) around `centre`;
+    /// default none.
+    pub within: Option<WithinFile>,
+    /// velocity, traction, pressure: time ramp; default none.
     pub ramp: Option<RampFile>,
 }
 
@@ -449,6 +458,18 @@ pub struct BoundaryFile {
 pub struct RegionFile {
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+}
+
+/// `within = { centre = [..], radius = .., axis = ".." }` of a pressure boundary.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WithinFile {
+    /// Centre (m).
+    pub centre: Vec<f64>,
+    /// Radius (m), > 0.
+    pub radius: f64,
+    /// 3D: distance from the line through `centre` along this axis instead of from the point.
+    pub axis: Option<Axis>,
 }
 
 /// `boundaries[i].ramp.shape`.
@@ -478,6 +499,20 @@ pub struct SymmetryFile {
     pub axis: Axis,
     /// Plane position along the axis (m).
     pub position: f64,
+}
+
+/// `[[walls]]`: a rigid plane that pushes particles back along its normal (docs/theory.md
+/// (14.11)–(14.13)).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallFile {
+    /// A point of the plane (m).
+    pub point: Vec<f64>,
+    /// Normal pointing to the side the bodies are on (any length > 0).
+    pub normal: Vec<f64>,
+    /// Coulomb friction coefficient µ ≥ 0; default 0 (frictionless).
+    #[serde(default)]
+    pub friction: f64,
 }
 
 /// `[[probes]]`.

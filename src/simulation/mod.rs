@@ -32,6 +32,7 @@ use crate::material::{Material, PlasticPoint};
 use crate::math::{Matrix, Vector};
 use crate::output::StageTimes;
 use crate::particles::Particles;
+use crate::pressure::PressureLoad;
 use crate::scene::Scene;
 use crate::simd::Backend;
 use crate::state::State;
@@ -71,6 +72,10 @@ pub struct Model<const D: usize> {
     /// Prescribed velocities (boundaries, then rigid bodies), by particle index.
     pub constraints: Vec<VelocityConstraint<D>>,
     pub surface_forces: Vec<SurfaceForce<D>>,
+    /// Pressure boundaries and their surface particles (docs/theory.md (14.7)–(14.10)).
+    pub pressure_loads: Vec<PressureLoad>,
+    /// Rigid walls (docs/theory.md (14.11)–(14.13)).
+    pub walls: Vec<crate::wall::WallPlane<D>>,
     /// True for real particles that move freely (not constrained, not rigid): damping acts on
     /// them.
     pub damped: Vec<bool>,
@@ -210,6 +215,20 @@ impl<const D: usize> Simulation<D> {
                 da.total_cmp(&db).then(p.id[a].cmp(&p.id[b]))
             })
             .unwrap_or(0)
+    }
+
+    /// The surface of pressure load `k` (in `Model::pressure_loads`) now: each loaded particle
+    /// with its outward unit normal and area (m^(D−1); m per metre in 2D), docs/theory.md (14.8).
+    pub fn pressure_surface(&self, k: usize) -> Vec<(usize, Vector<D>, f64)> {
+        self.model.pressure_loads[k]
+            .particles
+            .iter()
+            .map(|&i| {
+                let g = self.formulation.pressure_area_vector(&self.state, &self.workspace, &self.model, i);
+                let a = g.norm();
+                (i, if a > 0.0 { -g / a } else { g }, a)
+            })
+            .collect()
     }
 
     /// ε̄p and the plastic flag of a real particle (0, false for elastic bodies).

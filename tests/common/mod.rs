@@ -55,6 +55,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
         symmetry: vec![],
         probes: vec![],
         stability: Default::default(),
+        walls: vec![],
     }
 }
 
@@ -69,3 +70,4 @@ pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
 pub mod reference;
+pub mod vessel;
