@@ -4,7 +4,7 @@
 //! shows as "n/a". Adding a method is adding one entry.
 
 use crate::material::{Material, PlasticIntegrator};
-use crate::scene::{ArtificialStress, ContactModel, Formulation, Reorder, Scene};
+use crate::scene::{ArtificialStress, ContactModel, Formulation, HourglassScaling, Reorder, Scene};
 
 /// One row of the map.
 #[derive(Clone, Copy, Debug)]
@@ -24,6 +24,15 @@ pub const METHODS: &[Method] = &[
     Method { key: "ul_corrected", label: "updated-Lagrangian + kernel correction", apply: ul_corrected },
     Method { key: "tl_hourglass_0", label: "total-Lagrangian, hourglass α = 0", apply: |s| total_lagrangian(s, 0.0) },
     Method { key: "tl_hourglass_1", label: "total-Lagrangian, hourglass α = 1", apply: |s| total_lagrangian(s, 1.0) },
+    Method {
+        key: "tl_hourglass_1_tangent",
+        label: "total-Lagrangian, hourglass α = 1 tangent-scaled",
+        apply: |s| {
+            total_lagrangian(s, 1.0)?;
+            s.sph.hourglass_scaling = HourglassScaling::Tangent;
+            Ok(())
+        },
+    },
     Method { key: "dp_matrix", label: "Dp matrix (case's SPH settings)", apply: |s| integrator(s, PlasticIntegrator::DpMatrix) },
     Method {
         key: "radial_return",
