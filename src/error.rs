@@ -33,6 +33,20 @@ pub enum Error {
     #[error("{0}")]
     Output(String),
 
+    /// An output file could not be written (disk full, permission denied, …): names the file
+    /// and the operating system's error. The files completed before it are kept.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// The output folder holds files that are not an earlier run of the same scene: names the
+    /// folder and (the first few of) those files.
+    #[error("output folder {dir}: {message}")]
+    OutputFolder { dir: PathBuf, message: String },
+
     /// `sphsolid render` refused its input: names the flag or file (`what`) and what is wrong or
     /// allowed.
     #[error("{what}: {message}")]
@@ -55,6 +69,10 @@ impl Error {
     }
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
+    }
+    /// A failed write of an output file.
+    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Write { path: path.into(), source }
     }
 }
 

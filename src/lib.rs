@@ -24,6 +24,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod render;
+pub mod resources;
 pub mod run;
 pub mod scene;
 pub mod simd;

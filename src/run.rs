@@ -5,7 +5,7 @@
 //! every [`LAST_GOOD_INTERVAL`] steps) and the state at detection.
 
 use crate::math::Vector;
-use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, StabilityRecord, Summary};
+use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, ReactionSample, RunStatus, StabilityRecord, Summary};
 use crate::scene::Scene;
 use crate::simulation::Simulation;
 use crate::state::State;
@@ -23,8 +23,11 @@ pub const LAST_GOOD_INTERVAL: u64 = 100;
 /// How to run a scene.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Output folder (created; files in it are overwritten).
+    /// Output folder (created; an earlier run of the same scene in it is removed first, and a
+    /// folder holding anything else refused: [`crate::output::folder`]).
     pub out_dir: PathBuf,
+    /// How the run takes its folder: fresh (default), forced (cleared first), or resumed.
+    pub mode: crate::output::Mode,
     /// No progress bar.
     pub quiet: bool,
     /// The pair loops (default: the fastest this CPU has; results agree to round-off).
@@ -97,7 +100,14 @@ struct Histories {
     probes: crate::output::ProbeWriter,
     /// Each probe's particle, by id: re-sorts move it, the id follows it.
     probe_particles: Vec<(String, u32)>,
-    reactions: csv::Writer<std::fs::File>,
+    reactions: crate::output::ReactionWriter,
+}
+
+/// How the time loop ended: the status, the error to return, the snapshots of a stop.
+struct LoopEnd {
+    status: RunStatus,
+    failure: Option<Error>,
+    snapshots: Snapshots,
 }
 
 fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
@@ -106,23 +116,14 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
-    let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
-    let reactions_path = out.path().join("reactions.csv");
-    let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;
-    reactions.write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"]).map_err(|e| Error::Output(e.to_string()))?;
+    let (mut out, _previous) = OutputDir::prepare(&options.out_dir, scene, options.mode)?;
     let mut hist = Histories {
         energy: out.energy_writer()?,
         probes: out.probe_writer()?,
         probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
-        reactions,
+        reactions: out.reaction_writer()?,
     };
-    let mut out = out;
 
-    let end = scene.run.end_time;
-    let interval = scene.run.output_interval;
-    // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
-    let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut next_tenth = 1;
     let progress = if options.quiet {
         ProgressBar::hidden()
     } else {
@@ -144,39 +145,126 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         );
     }
 
-    write_output(&mut sim, &mut out, &mut hist)?;
+    let mut step_start = Instant::now();
+    // A write error (disk full, permission) ends the run where it happened: the files completed
+    // before it stay, and the summary below records the failure if it can still be written.
+    let LoopEnd { mut status, mut failure, mut snapshots } =
+        match time_loop(&mut sim, &mut out, &mut hist, scene, options, &progress, &mut step_start) {
+            Ok(e) => e,
+            Err(e @ Error::Write { .. }) => {
+                LoopEnd { status: RunStatus::WriteFailed(e.to_string()), failure: Some(e), snapshots: Snapshots::default() }
+            }
+            Err(e) => return Err(e),
+        };
+    progress.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    let step_s = step_start.elapsed().as_secs_f64();
+    let report = sim.energy_report();
+    let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
+    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
+        // (15.7) on the reported error: a run that ends out of balance is not "completed".
+        let d = format!(
+            "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
+            report.balance_error
+        );
+        status = RunStatus::Unstable(format!("run stopped at step {}, t = {:.6e} s: {d}", sim.steps(), sim.time()));
+        failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
+        snapshots.cause = Some("energy balance".into());
+    }
+    let mut summary = Summary::new(scene.name.clone(), D, sim.n_real(), sim.steps(), wall_s);
+    summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real() as f64 * sim.steps() as f64 / step_s } else { 0.0 };
+    summary.simulated_time_s = sim.time();
+    summary.final_energy_balance_error = report.balance_error;
+    summary.neighbour_mean_count = sim.mean_neighbours();
+    summary.neighbour_rebuilds = sim.rebuilds();
+    summary.resorts = sim.resorts();
+    summary.stage_time_s = sim.stage_times;
+    if let RunStatus::WriteFailed(message) = &status {
+        summary.error = Some(message.clone());
+    }
+    summary.status = status;
+    let health = sim.health();
+    let diagnosis = sim.diagnosis();
+    summary.volume_error = sim.volume_errors().into_iter().collect();
+    summary.stability = StabilityRecord {
+        largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
+        largest_energy_balance_to_bound: health.largest_balance_to_bound,
+        energy_balance_bound: balance_bound,
+        cause: diagnosis.map(|d| d.cause.name().to_string()).or(snapshots.cause),
+        particle: diagnosis.and_then(|d| d.particle),
+        body: diagnosis.and_then(|d| d.body.clone()),
+        clumping_checks: health.clumping.checks,
+        clumping_warnings: health.clumping.warnings,
+        max_clumped_particles: health.clumping.max_clumped_particles,
+        smallest_distance_over_dx: health.clumping.smallest_distance_over_dx,
+        last_good_snapshot: snapshots.last_good,
+        detection_snapshot: snapshots.detection,
+    };
+    match (out.write_summary(&summary).and_then(|()| out.finish()), &failure) {
+        // The run already failed to write: report that first error (the summary may be missing).
+        (Err(_), Some(Error::Write { .. })) => {}
+        (Err(e), _) => return Err(e),
+        (Ok(()), _) => {}
+    }
+    if !options.quiet {
+        eprintln!(
+            "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
+            scene.name,
+            sim.steps(),
+            sim.time(),
+            wall_s,
+            summary.particle_steps_per_second,
+            report.balance_error,
+            out.path().display()
+        );
+    }
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(RunResult { summary, out_dir: out.path().to_path_buf() }),
+    }
+}
+
+/// The time loop, from the first output to the end time or a stop; `step_start` is set when the
+/// first step starts.
+fn time_loop<const D: usize>(
+    sim: &mut Simulation<D>,
+    out: &mut OutputDir,
+    hist: &mut Histories,
+    scene: &Scene,
+    options: &RunOptions,
+    progress: &ProgressBar,
+    step_start: &mut Instant,
+) -> Result<LoopEnd> {
+    let end = scene.run.end_time;
+    let interval = scene.run.output_interval;
+    // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
+    let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let mut next_tenth = 1;
+    write_output(sim, out, hist)?;
     // A state that passed the checks, newer than the last snapshot written (none right after
     // one is written).
     let mut last_good: Option<State<D>> = None;
-    let mut snapshots = Snapshots::default();
     let mut next_output = interval;
-    let mut status = RunStatus::Completed;
-    let mut failure = None;
-    let step_start = Instant::now();
+    *step_start = Instant::now();
     let eps = 1e-12 * end;
     while sim.time() < end - eps {
         if sim.steps() >= scene.run.max_steps {
             let d = format!("reached run.max_steps = {} before the end time", scene.run.max_steps);
-            status = RunStatus::Unstable(d.clone());
-            failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
-            break;
+            let failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d.clone() });
+            return Ok(LoopEnd { status: RunStatus::Unstable(d), failure, snapshots: Snapshots::default() });
         }
         let target = next_output.min(end);
         if let Err(e) = sim.step(target - sim.time()) {
-            status = RunStatus::Unstable(e.to_string());
-            failure = Some(e);
-            snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
-            break;
+            let snapshots = write_unstable(sim, out, hist, last_good.take())?;
+            return Ok(LoopEnd { status: RunStatus::Unstable(e.to_string()), failure: Some(e), snapshots });
         }
         if sim.time() >= target - eps {
             if let Err(e) = sim.check_health() {
-                status = RunStatus::Unstable(e.to_string());
-                failure = Some(e);
-                snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
-                break;
+                let snapshots = write_unstable(sim, out, hist, last_good.take())?;
+                return Ok(LoopEnd { status: RunStatus::Unstable(e.to_string()), failure: Some(e), snapshots });
             }
             let t0 = Instant::now();
-            write_output(&mut sim, &mut out, &mut hist)?;
+            write_output(sim, out, hist)?;
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
             last_good = None;
@@ -201,70 +289,13 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             );
             next_tenth += 1;
         }
-        if sim.steps() % 16 == 0 {
+        if sim.steps().is_multiple_of(16) {
             let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             progress.set_position(((sim.time() / end) * 1000.0) as u64);
             progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
         }
     }
-    progress.finish_and_clear();
-    let wall_s = wall.elapsed().as_secs_f64();
-    let step_s = step_start.elapsed().as_secs_f64();
-    let report = sim.energy_report();
-    let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
-    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
-        // (15.7) on the reported error: a run that ends out of balance is not "completed".
-        let d = format!(
-            "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
-            report.balance_error
-        );
-        status = RunStatus::Unstable(format!("run stopped at step {}, t = {:.6e} s: {d}", sim.steps(), sim.time()));
-        failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
-        snapshots.cause = Some("energy balance".into());
-    }
-    let mut summary = Summary::new(scene.name.clone(), D, sim.n_real(), sim.steps(), wall_s);
-    summary.particle_steps_per_second = if step_s > 0.0 { sim.n_real() as f64 * sim.steps() as f64 / step_s } else { 0.0 };
-    summary.simulated_time_s = sim.time();
-    summary.final_energy_balance_error = report.balance_error;
-    summary.neighbour_mean_count = sim.mean_neighbours();
-    summary.neighbour_rebuilds = sim.rebuilds();
-    summary.resorts = sim.resorts();
-    summary.stage_time_s = sim.stage_times;
-    summary.status = status;
-    let health = sim.health();
-    let diagnosis = sim.diagnosis();
-    summary.volume_error = sim.volume_errors().into_iter().collect();
-    summary.stability = StabilityRecord {
-        largest_energy_balance_error: health.largest_balance_error.max(report.balance_error.abs()),
-        largest_energy_balance_to_bound: health.largest_balance_to_bound,
-        energy_balance_bound: balance_bound,
-        cause: diagnosis.map(|d| d.cause.name().to_string()).or(snapshots.cause),
-        particle: diagnosis.and_then(|d| d.particle),
-        body: diagnosis.and_then(|d| d.body.clone()),
-        clumping_checks: health.clumping.checks,
-        clumping_warnings: health.clumping.warnings,
-        max_clumped_particles: health.clumping.max_clumped_particles,
-        smallest_distance_over_dx: health.clumping.smallest_distance_over_dx,
-        last_good_snapshot: snapshots.last_good,
-        detection_snapshot: snapshots.detection,
-    };
-    out.write_summary(&summary)?;
-    if !options.quiet {
-        eprintln!(
-            "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
-            scene.name,
-            sim.steps(),
-            sim.time(),
-            wall_s,
-            summary.particle_steps_per_second,
-            report.balance_error,
-            out.path().display()
-        );
-    }
-    match failure {
-        Some(e) => Err(e),
-        None => Ok(RunResult { summary, out_dir: out.path().to_path_buf() }),
-    }
+    Ok(LoopEnd { status: RunStatus::Completed, failure: None, snapshots: Snapshots::default() })
 }
 
 /// The snapshots written when a run stops unstable (file names), and the cause of a stop that
@@ -336,10 +367,10 @@ fn write_snapshot<const D: usize>(sim: &Simulation<D>, out: &mut OutputDir) -> R
     )
 }
 
-/// A snapshot, an energy row, the probes and the boundary reactions at the current time.
+/// An energy row, the probes and the boundary reactions at the current time, then the snapshot:
+/// the `.pvd` lists a time only once all its rows are written.
 fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
     let r = sim.energy_report();
-    write_snapshot(sim, out)?;
     let p = &sim.particles();
     let points_plastic: Vec<_> = (0..sim.n_real()).map(|i| sim.plastic_point(i)).collect();
     let eqps: Vec<f64> = points_plastic.iter().map(|q| q.plastic_strain_eq).collect();
@@ -372,24 +403,20 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
         })
         .collect();
     hist.probes.write(sim.time(), &samples)?;
-    for g in &sim.boundary_groups {
-        let kind = match sim.scene().boundaries[g.boundary].kind {
-            crate::scene::BoundaryKind::Fixed => "fixed",
-            crate::scene::BoundaryKind::Velocity { .. } => "velocity",
-            crate::scene::BoundaryKind::Traction { .. } => "traction",
-        };
-        let f = pad(&g.reaction);
-        hist.reactions
-            .write_record([
-                format!("{:.9e}", sim.time()),
-                g.boundary.to_string(),
-                kind.to_string(),
-                format!("{:.9e}", f[0]),
-                format!("{:.9e}", f[1]),
-                format!("{:.9e}", f[2]),
-            ])
-            .map_err(|e| Error::Output(e.to_string()))?;
-    }
-    hist.reactions.flush().map_err(|e| Error::Output(e.to_string()))?;
+    let reactions: Vec<ReactionSample> = sim
+        .boundary_groups
+        .iter()
+        .map(|g| ReactionSample {
+            boundary: g.boundary,
+            kind: match sim.scene().boundaries[g.boundary].kind {
+                crate::scene::BoundaryKind::Fixed => "fixed",
+                crate::scene::BoundaryKind::Velocity { .. } => "velocity",
+                crate::scene::BoundaryKind::Traction { .. } => "traction",
+            },
+            force: pad(&g.reaction),
+        })
+        .collect();
+    hist.reactions.write(sim.time(), &reactions)?;
+    write_snapshot(sim, out)?;
     Ok(())
 }

@@ -1,13 +1,20 @@
 //! `sphsolid`: run a scene file, check it without running, or study its convergence.
 
 use clap::{Parser, Subcommand};
+use sphsolid::output::Mode;
 use sphsolid::run::{run, RunOptions};
 use sphsolid::simd::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "sphsolid", version, about = "SPH for 2D and 3D elastic-plastic solids")]
+#[command(
+    name = "sphsolid",
+    version,
+    about = "SPH for 2D and 3D elastic-plastic solids",
+    after_help = "Exit codes: 0 done; 2 refused input (scene, flag, output folder or resources: nothing is run or written); \
+                  3 the run went unstable; 4 an output file could not be written (disk full, permission denied)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,13 +36,26 @@ enum Command {
         /// No progress bar or messages.
         #[arg(long)]
         quiet: bool,
+        /// Clear the output folder first, whatever it holds (without it, only an earlier run of
+        /// the same scene is replaced, and a folder holding anything else is refused).
+        #[arg(long)]
+        force: bool,
+        /// Run even if the memory estimate exceeds this machine's available memory.
+        #[arg(long)]
+        ignore_memory_limit: bool,
         /// Pair loops: auto (AVX-512 where the CPU has it, else plain), plain (the reference
         /// loops), avx512 (refused on a CPU without it). Results agree to round-off.
         #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
         backend: BackendArg,
     },
-    /// Validate a scene file and print what it would simulate.
-    Check { scene: PathBuf },
+    /// Validate a scene file and print what it would simulate and what it would cost (memory,
+    /// wall time, snapshots, output bytes; estimates).
+    Check {
+        scene: PathBuf,
+        /// Accept a scene whose memory estimate exceeds this machine's available memory.
+        #[arg(long)]
+        ignore_memory_limit: bool,
+    },
     /// Render a run's snapshots as PNG pictures: shaded particles coloured by a field, with a
     /// colour bar; written to <OUT_DIR>/render/snapshot_NNNNN_<field>.png.
     Render {
@@ -106,11 +126,24 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     }
 }
 
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The machine's available memory, or no limit with `--ignore-memory-limit`.
+fn memory_budget(ignore: bool) -> sphsolid::resources::Budget {
+    if ignore {
+        sphsolid::resources::Budget { memory_bytes: None, source: "not checked: --ignore-memory-limit".into() }
+    } else {
+        sphsolid::resources::Budget::machine()
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Study(args) => sphsolid::study::cli::main(args),
-        Command::Run { scene, out, threads, quiet, backend } => {
+        Command::Run { scene, out, threads, quiet, force, ignore_memory_limit, backend } => {
             // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
                 if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
@@ -118,19 +151,28 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             }
-            let scene = match sphsolid::scene::load(&scene) {
+            let budget = memory_budget(ignore_memory_limit);
+            let (scene, estimate) = match sphsolid::scene::load_checked(&scene, &budget) {
                 Ok(s) => s,
                 Err(e) => {
                     eprintln!("error: {e}");
                     return ExitCode::from(2);
                 }
             };
+            if !quiet {
+                eprintln!("{}", estimate.describe(&budget, rayon::current_num_threads(), cores()));
+            }
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            match run(&scene, &RunOptions { out_dir, quiet, backend: backend.into() }) {
+            let mode = if force { Mode::Force } else { Mode::Fresh };
+            match run(&scene, &RunOptions { out_dir, quiet, mode, backend: backend.into() }) {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e @ sphsolid::Error::Unstable { .. }) => {
                     eprintln!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)");
                     ExitCode::from(3)
+                }
+                Err(e @ sphsolid::Error::Write { .. }) => {
+                    eprintln!("error: {e}\n(the snapshots completed before this point are kept; summary.json says \"write_failed\" if it could be written)");
+                    ExitCode::from(4)
                 }
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -138,17 +180,17 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Check { scene } => match sphsolid::scene::load(&scene) {
-            Ok(s) => {
-                let n: usize = s.bodies.iter().map(|b| sphsolid::scene::geometry::fill(&b.shape, b.spacing, s.dimension).len()).sum();
+        Command::Check { scene, ignore_memory_limit } => match sphsolid::scene::load_checked(&scene, &memory_budget(ignore_memory_limit)) {
+            Ok((s, estimate)) => {
                 println!(
                     "{}: valid, {}D, {} bodies, {} particles, end time {:e} s",
                     scene.display(),
                     s.dimension,
                     s.bodies.len(),
-                    n,
+                    estimate.particles,
                     s.run.end_time
                 );
+                println!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
                 ExitCode::SUCCESS
             }
             Err(e) => {

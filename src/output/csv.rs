@@ -1,17 +1,18 @@
 //! Spreadsheet output: the energy history (`energy.csv`) and probe histories (`probes.csv`).
 //!
-//! Both are plain comma-separated files with one header line, SI units in the column names, and
-//! are flushed after every row (energy) or every output time (probes), so they can be plotted
-//! while the run goes on and survive an interrupted run. Numbers are printed with the shortest
+//! All three (and `reactions.csv`) are plain comma-separated files with one header line, SI
+//! units in the column names; each output time's rows go to the file in one write of whole
+//! lines ([`AppendFile`]), so they can be plotted while the run goes on and always end with a
+//! complete row, even after a kill or a full disk. Numbers are printed with the shortest
 //! digits that read back to the same f64: plain decimals for 1e-4 ≤ |v| < 1e15 and zero,
 //! scientific notation (`1.5e-7`) otherwise; non-finite values as `NaN`, `inf`, `-inf`.
 //!
 //! **2D runs:** energies and work are per metre of thickness (J/m), although the columns say `J`;
 //! stresses and strains are the full 3D components (plane strain keeps σzz).
 
+use super::atomic::AppendFile;
 use crate::error::{Error, Result};
 use crate::math::SymTensor;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// Header of `energy.csv`.
@@ -78,20 +79,48 @@ pub struct EnergyRecord {
     pub balance_error: f64,
 }
 
-/// Writes `energy.csv`, one flushed row per call.
+/// Header of `reactions.csv`.
+pub const REACTION_COLUMNS: [&str; 6] = ["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"];
+
+/// Rows formatted by the `csv` crate into memory, then appended to the file in one write.
+#[derive(Debug)]
+struct Rows {
+    file: AppendFile,
+    buf: csv::Writer<Vec<u8>>,
+}
+
+impl Rows {
+    fn create(path: PathBuf, header: &[&str]) -> Result<Self> {
+        let mut rows = Rows { file: AppendFile::create(path, b"")?, buf: csv::Writer::from_writer(Vec::new()) };
+        rows.record(header.iter().copied())?;
+        rows.commit()?;
+        Ok(rows)
+    }
+
+    fn record<I: IntoIterator<Item = T>, T: AsRef<[u8]>>(&mut self, fields: I) -> Result<()> {
+        self.buf.write_record(fields).map_err(|e| csv_error(self.file.path(), e))
+    }
+
+    /// Appends the rows recorded since the last commit.
+    fn commit(&mut self) -> Result<()> {
+        let buf = std::mem::replace(&mut self.buf, csv::Writer::from_writer(Vec::new()));
+        let bytes = buf.into_inner().map_err(|e| Error::write(self.file.path(), e.into_error()))?;
+        self.file.append(&bytes)
+    }
+}
+
+/// Writes `energy.csv`, one row per call.
+#[derive(Debug)]
 pub struct EnergyWriter {
     path: PathBuf,
-    w: csv::Writer<File>,
+    w: Rows,
 }
 
 impl EnergyWriter {
     /// Creates (truncates) the file and writes the header.
     pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
         let path = path.into();
-        let mut w = csv::Writer::from_path(&path).map_err(|e| csv_error(&path, e))?;
-        w.write_record(ENERGY_COLUMNS).map_err(|e| csv_error(&path, e))?;
-        w.flush().map_err(|e| Error::io(&path, e))?;
-        Ok(EnergyWriter { path, w })
+        Ok(EnergyWriter { w: Rows::create(path.clone(), &ENERGY_COLUMNS)?, path })
     }
 
     pub fn write(&mut self, r: &EnergyRecord) -> Result<()> {
@@ -105,8 +134,8 @@ impl EnergyWriter {
             r.external_work,
             r.balance_error,
         ];
-        self.w.write_record(row.iter().map(|&v| number(v))).map_err(|e| csv_error(&self.path, e))?;
-        self.w.flush().map_err(|e| Error::io(&self.path, e))
+        self.w.record(row.iter().map(|&v| number(v)))?;
+        self.w.commit()
     }
 
     pub fn path(&self) -> &Path {
@@ -138,21 +167,19 @@ pub struct ProbeSample<'a> {
     pub yielding: bool,
 }
 
-/// Writes `probes.csv`: one row per probe per output time, flushed after each output time.
+/// Writes `probes.csv`: one row per probe per output time, the rows of one time in one write.
 /// The von Mises column is computed here from the stress.
+#[derive(Debug)]
 pub struct ProbeWriter {
     path: PathBuf,
-    w: csv::Writer<File>,
+    w: Rows,
 }
 
 impl ProbeWriter {
     /// Creates (truncates) the file and writes the header.
     pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
         let path = path.into();
-        let mut w = csv::Writer::from_path(&path).map_err(|e| csv_error(&path, e))?;
-        w.write_record(PROBE_COLUMNS).map_err(|e| csv_error(&path, e))?;
-        w.flush().map_err(|e| Error::io(&path, e))?;
-        Ok(ProbeWriter { path, w })
+        Ok(ProbeWriter { w: Rows::create(path.clone(), &PROBE_COLUMNS)?, path })
     }
 
     /// Writes one row per sample at `time` (s), then flushes.
@@ -169,13 +196,53 @@ impl ProbeWriter {
             row.push(number(s.stress.von_mises()));
             row.push(u8::from(s.eqps > 0.0).to_string());
             row.push(u8::from(s.yielding).to_string());
-            self.w.write_record(&row).map_err(|e| csv_error(&self.path, e))?;
+            self.w.record(&row)?;
         }
-        self.w.flush().map_err(|e| Error::io(&self.path, e))
+        self.w.commit()
     }
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+/// One boundary's reaction at one output time: the force it exerts on its body (N; N/m in 2D).
+#[derive(Clone, Copy, Debug)]
+pub struct ReactionSample<'a> {
+    /// Index of the boundary in the scene.
+    pub boundary: usize,
+    /// `fixed`, `velocity` or `traction`.
+    pub kind: &'a str,
+    pub force: [f64; 3],
+}
+
+/// Writes `reactions.csv`: one row per boundary per output time, the rows of one time in one
+/// write.
+#[derive(Debug)]
+pub struct ReactionWriter {
+    w: Rows,
+}
+
+impl ReactionWriter {
+    /// Creates (truncates) the file and writes the header.
+    pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
+        Ok(ReactionWriter { w: Rows::create(path.into(), &REACTION_COLUMNS)? })
+    }
+
+    /// Writes one row per sample at `time` (s).
+    pub fn write(&mut self, time: f64, samples: &[ReactionSample<'_>]) -> Result<()> {
+        for s in samples {
+            let f = s.force;
+            self.w.record([
+                format!("{time:.9e}"),
+                s.boundary.to_string(),
+                s.kind.to_string(),
+                format!("{:.9e}", f[0]),
+                format!("{:.9e}", f[1]),
+                format!("{:.9e}", f[2]),
+            ])?;
+        }
+        self.w.commit()
     }
 }
 
@@ -191,7 +258,7 @@ fn number(v: f64) -> String {
 
 fn csv_error(path: &Path, e: csv::Error) -> Error {
     match e.into_kind() {
-        csv::ErrorKind::Io(io) => Error::io(path, io),
+        csv::ErrorKind::Io(io) => Error::write(path, io),
         other => Error::Output(format!("{}: {:?}", path.display(), other)),
     }
 }

@@ -6,13 +6,17 @@
 //! |---|---|---|
 //! | `snapshot_00000.vtu`, … | [`OutputDir::write_snapshot`] | particles as VTK_VERTEX cells with point data ([`vtu`]) |
 //! | `<name>.pvd` | [`OutputDir::write_snapshot`] | time series of the snapshots, rewritten after each one ([`pvd`]) |
-//! | `energy.csv` | [`EnergyWriter`] | energy history, a flushed row per call ([`csv`](self::csv)) |
+//! | `energy.csv` | [`EnergyWriter`] | energy history, a row per call ([`csv`](self::csv)) |
 //! | `probes.csv` | [`ProbeWriter`] | one row per probe per output time |
+//! | `reactions.csv` | [`ReactionWriter`] | one row per boundary per output time |
 //! | `summary.json` | [`Summary::write`] | run metadata, timings, status ([`summary`]) |
+//! | `.sphsolid-run` | [`OutputDir::prepare`] | the run manifest: scene, hash, files ([`folder`]) |
 //!
-//! Every file is either rewritten through a temporary file and a rename (`.vtu`, `.pvd`,
-//! `.json`) or appended and flushed row by row (`.csv`), so a run that is interrupted or goes
-//! unstable leaves a consistent, readable folder.
+//! Every file is either replaced whole through a temporary file and a rename (`.vtu`, `.pvd`,
+//! `.json`, the manifest) or grown by whole rows (`.csv`) ([`atomic`]), so a run that is killed,
+//! goes unstable or meets a full disk leaves a consistent, readable folder; [`folder`] decides
+//! whether a run may take a folder (an earlier run of the same scene is removed first, anything
+//! else refused), so two runs' files never mix.
 //!
 //! ```no_run
 //! use sphsolid::output::{Field, OutputDir};
@@ -41,12 +45,15 @@
 //! Tensors go to `.vtu` as 9-component row-major arrays (see [`vtu`] for why), and to CSV as the
 //! six Voigt components (xx, yy, zz, yz, zx, xy) with tensor (not engineering) shears.
 
+pub mod atomic;
 pub mod csv;
+pub mod folder;
 pub mod pvd;
 pub mod summary;
 pub mod vtu;
 
-pub use self::csv::{EnergyRecord, EnergyWriter, ProbeSample, ProbeWriter};
+pub use self::csv::{EnergyRecord, EnergyWriter, ProbeSample, ProbeWriter, ReactionSample, ReactionWriter};
+pub use folder::{Manifest, Mode};
 pub use pvd::PvdCollection;
 pub use summary::{RunStatus, StabilityRecord, Stage, StageTimes, Summary};
 pub use vtu::{write_vtu, VtuFormat};
@@ -119,21 +126,64 @@ impl<'a> Field<'a> {
 /// File names inside an output folder.
 pub const ENERGY_FILE: &str = "energy.csv";
 pub const PROBES_FILE: &str = "probes.csv";
+pub const REACTIONS_FILE: &str = "reactions.csv";
 pub const SUMMARY_FILE: &str = "summary.json";
 
 /// An output folder: numbered `.vtu` snapshots, their `.pvd` series, and the paths of the
 /// CSV and JSON files.
 ///
-/// Creating it does not delete anything; the `.pvd` is rewritten empty, so it lists only this
-/// run's snapshots even if an earlier, longer run left more `snapshot_*.vtu` files behind.
+/// A run takes its folder with [`OutputDir::prepare`] (earlier run removed, foreign files
+/// refused, manifest written). [`OutputDir::create`] and [`OutputDir::create_named`] only create
+/// the folder and an empty `.pvd`, deleting nothing (for writing snapshots outside a run).
 #[derive(Debug)]
 pub struct OutputDir {
     dir: PathBuf,
     format: VtuFormat,
     pvd: PvdCollection,
+    /// The run manifest, when the folder was taken by [`OutputDir::prepare`].
+    manifest: Option<Manifest>,
 }
 
 impl OutputDir {
+    /// Takes `dir` for a run of `scene` by the rules of [`folder`] (`mode`: a fresh run, a
+    /// forced one that clears the folder, or a resume), then writes the manifest (before any
+    /// other file) and, unless resuming, an empty `<name>.pvd`. A refused folder is an
+    /// [`Error::OutputFolder`] and nothing in it is touched. Resuming returns the earlier run's
+    /// manifest beside the folder and writes nothing (the resuming run checks that manifest, then
+    /// calls [`OutputDir::mark_running`] and restores the `.pvd` through [`OutputDir::pvd_mut`]).
+    pub fn prepare(dir: impl AsRef<Path>, scene: &crate::scene::Scene, mode: Mode) -> Result<(Self, Option<Manifest>)> {
+        let dir = dir.as_ref().to_path_buf();
+        let previous = folder::prepare(&dir, scene, mode)?;
+        let pvd_path = dir.join(format!("{}.pvd", scene.name));
+        let mut out = OutputDir { dir, format: VtuFormat::Binary, pvd: PvdCollection::unwritten(pvd_path), manifest: None };
+        if mode != Mode::Resume {
+            out.mark_running(scene)?;
+            out.pvd.restore(Vec::new())?;
+        }
+        Ok((out, previous))
+    }
+
+    /// Writes the manifest of a run of `scene` that is going on (done by [`OutputDir::prepare`]
+    /// for a new run; a resumed run calls it once it has checked the earlier run's manifest).
+    pub fn mark_running(&mut self, scene: &crate::scene::Scene) -> Result<()> {
+        let manifest = Manifest::starting(scene);
+        manifest.write(&self.dir)?;
+        self.manifest = Some(manifest);
+        Ok(())
+    }
+
+    /// Rewrites the manifest as `finished`, listing every file written (the snapshots too).
+    pub fn finish(&mut self) -> Result<()> {
+        let Some(m) = &mut self.manifest else { return Ok(()) };
+        m.state = "finished".into();
+        for (_, f) in self.pvd.entries() {
+            if !m.files.contains(f) {
+                m.files.push(f.clone());
+            }
+        }
+        m.write(&self.dir)
+    }
+
     /// Creates `dir` (and parents) with the series named after the folder: `out/cube` gives
     /// `out/cube/cube.pvd`.
     pub fn create(dir: impl AsRef<Path>) -> Result<Self> {
@@ -149,9 +199,9 @@ impl OutputDir {
         if name.is_empty() || name.contains(['/', '\\']) {
             return Err(Error::Output(format!("output series name `{name}` must be a plain, non-empty file name")));
         }
-        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        std::fs::create_dir_all(&dir).map_err(|e| Error::write(&dir, e))?;
         let pvd = PvdCollection::create(dir.join(format!("{name}.pvd")))?;
-        Ok(OutputDir { dir, format: VtuFormat::Binary, pvd })
+        Ok(OutputDir { dir, format: VtuFormat::Binary, pvd, manifest: None })
     }
 
     /// Chooses the `.vtu` encoding (default [`VtuFormat::Binary`]).
@@ -193,6 +243,16 @@ impl OutputDir {
     /// Creates `probes.csv` with its header.
     pub fn probe_writer(&self) -> Result<ProbeWriter> {
         ProbeWriter::create(self.dir.join(PROBES_FILE))
+    }
+
+    /// Creates `reactions.csv` with its header.
+    pub fn reaction_writer(&self) -> Result<ReactionWriter> {
+        ReactionWriter::create(self.dir.join(REACTIONS_FILE))
+    }
+
+    /// The `.pvd` series, e.g. for a resumed run to restore its entries.
+    pub fn pvd_mut(&mut self) -> &mut PvdCollection {
+        &mut self.pvd
     }
 
     /// Writes `summary.json`.

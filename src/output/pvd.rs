@@ -15,7 +15,7 @@
 //! Times are written in shortest round-trip scientific notation (`{:e}`), in seconds.
 
 use super::vtu::xml_escape;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -32,6 +32,18 @@ impl PvdCollection {
         let pvd = PvdCollection { path: path.into(), entries: Vec::new() };
         pvd.write()?;
         Ok(pvd)
+    }
+
+    /// The collection at `path` with no entries, not written yet (a resumed run fills in the
+    /// earlier run's entries with [`PvdCollection::restore`]).
+    pub fn unwritten(path: impl Into<PathBuf>) -> Self {
+        PvdCollection { path: path.into(), entries: Vec::new() }
+    }
+
+    /// Sets the entries (time, file) and rewrites the collection.
+    pub fn restore(&mut self, entries: Vec<(f64, String)>) -> Result<()> {
+        self.entries = entries;
+        self.write()
     }
 
     /// Appends `file` (relative to the `.pvd`'s folder) at `time` and rewrites the collection.
@@ -59,10 +71,6 @@ impl PvdCollection {
         }
         text.push_str("  </Collection>\n");
         text.push_str("</VTKFile>\n");
-        let tmp = self.path.with_extension("pvd.tmp");
-        let mut file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        file.write_all(text.as_bytes()).map_err(|e| Error::io(&tmp, e))?;
-        drop(file);
-        std::fs::rename(&tmp, &self.path).map_err(|e| Error::io(&self.path, e))
+        super::atomic::write_replace(&self.path, |w| w.write_all(text.as_bytes()))
     }
 }

@@ -31,7 +31,8 @@
 //! }
 //! ```
 //!
-//! `status` is `"completed"` or `"unstable: <diagnosis>"`; `stability` is what the detectors
+//! `status` is `"completed"`, `"unstable: <diagnosis>"` or `"write_failed"` (an output file
+//! could not be written: `error` names it and the OS error; `null` otherwise); `stability` is what the detectors
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
@@ -94,6 +95,9 @@ pub enum RunStatus {
     Completed,
     /// Stopped because the state went unstable; the diagnosis says what and where.
     Unstable(String),
+    /// Stopped because an output file could not be written; the message names the file and
+    /// the OS error (also in `error`).
+    WriteFailed(String),
 }
 
 impl Serialize for RunStatus {
@@ -101,6 +105,7 @@ impl Serialize for RunStatus {
         match self {
             RunStatus::Completed => s.serialize_str("completed"),
             RunStatus::Unstable(d) => s.serialize_str(&format!("unstable: {d}")),
+            RunStatus::WriteFailed(_) => s.serialize_str("write_failed"),
         }
     }
 }
@@ -131,6 +136,8 @@ pub struct Summary {
     /// Per deformable body, the volume error beyond elastic compression at the end,
     /// (Σ V (1 + p/K) − V₀)/V₀ (docs/theory.md (15.10)).
     pub volume_error: indexmap::IndexMap<String, f64>,
+    /// Why the run stopped, when an output file could not be written (status `write_failed`).
+    pub error: Option<String>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -183,6 +190,7 @@ impl Summary {
             status: RunStatus::Completed,
             stability: StabilityRecord::default(),
             volume_error: indexmap::IndexMap::new(),
+            error: None,
         }
     }
 
@@ -190,9 +198,7 @@ impl Summary {
     pub fn write(&self, path: &Path) -> Result<()> {
         let mut text = serde_json::to_string_pretty(self).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         text.push('\n');
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+        super::atomic::write_replace(path, |w| std::io::Write::write_all(w, text.as_bytes()))
     }
 }
 

@@ -41,8 +41,7 @@
 
 use super::{Field, FieldData};
 use crate::error::{Error, Result};
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// How array data is written inside the `.vtu` file.
@@ -78,13 +77,7 @@ pub fn write_vtu(path: &Path, points: &[[f64; 3]], fields: &[Field<'_>], format:
             return Err(Error::Output(format!("{}: field `{}` has {} values for {} particles", path.display(), f.name, f.data.len(), n)));
         }
     }
-    let tmp = path.with_extension("vtu.tmp");
-    let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-    let mut w = BufWriter::with_capacity(1 << 16, file);
-    write_body(&mut w, points, fields, format).map_err(|e| Error::io(&tmp, e))?;
-    w.flush().map_err(|e| Error::io(&tmp, e))?;
-    drop(w);
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    super::atomic::write_replace(path, |w| write_body(w, points, fields, format))
 }
 
 fn write_body<W: Write>(w: &mut W, points: &[[f64; 3]], fields: &[Field<'_>], format: VtuFormat) -> std::io::Result<()> {

@@ -13,7 +13,7 @@ use crate::material::Material;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-pub use validate::{load, parse, parse_bytes};
+pub use validate::{load, load_checked, parse, parse_bytes, parse_checked};
 
 /// 2D kinematic assumption (ignored in 3D); `plane = "strain"` or `"stress"` in the file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

@@ -113,6 +113,14 @@ pub struct RunFile {
     /// default [`DEFAULT_MAX_SNAPSHOTS`]. A validation limit only (not kept in the scene).
     #[serde(default = "default_max_snapshots")]
     pub max_snapshots: i64,
+    /// Largest estimated output (bytes: snapshots and CSV rows), > 0; default
+    /// [`crate::resources::DEFAULT_MAX_OUTPUT_BYTES`]. A validation limit only.
+    #[serde(default = "default_max_output_bytes")]
+    pub max_output_bytes: f64,
+}
+
+fn default_max_output_bytes() -> f64 {
+    crate::resources::DEFAULT_MAX_OUTPUT_BYTES
 }
 
 /// `sph.kernel` (the file's names of [`crate::kernel::KernelKind`]).

@@ -20,6 +20,7 @@ mod limits;
 mod material;
 mod overlap;
 mod placement;
+mod resources;
 mod stability;
 
 pub(crate) use format::num;
@@ -33,6 +34,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
+use crate::resources::{Budget, Estimate};
 use format::{quoted_list, vec_str};
 use std::collections::HashMap;
 use std::path::Path;
@@ -50,15 +52,25 @@ pub const MAX_VOLUME_ERROR: f64 = 0.5;
 
 /// Reads and validates a scene file. An unreadable file is an [`Error::Io`] naming the path.
 pub fn load(path: &Path) -> Result<Scene> {
+    load_checked(path, &Budget::unchecked()).map(|(s, _)| s)
+}
+
+/// As [`load`], with the scene's resource [`Estimate`]; a scene whose memory estimate exceeds
+/// `budget` is refused before any particle is made (docs/theory.md §23).
+pub fn load_checked(path: &Path, budget: &Budget) -> Result<(Scene, Estimate)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    parse_bytes(&bytes, path)
+    parse_bytes_checked(&bytes, path, budget)
 }
 
 /// Validates the bytes of a scene file: as [`parse`], after refusing text that is not UTF-8
 /// with the byte offset, line and column of the first bad byte.
 pub fn parse_bytes(bytes: &[u8], file: &Path) -> Result<Scene> {
+    parse_bytes_checked(bytes, file, &Budget::unchecked()).map(|(s, _)| s)
+}
+
+fn parse_bytes_checked(bytes: &[u8], file: &Path, budget: &Budget) -> Result<(Scene, Estimate)> {
     match std::str::from_utf8(bytes) {
-        Ok(text) => parse(text, file),
+        Ok(text) => parse_checked(text, file, budget),
         Err(e) => {
             let offset = e.valid_up_to();
             // The text before the bad byte is valid: count its lines and characters.
@@ -79,8 +91,13 @@ pub fn parse_bytes(bytes: &[u8], file: &Path) -> Result<Scene> {
 
 /// Validates scene text; `file` is the name used in messages (and stored in [`Scene::file`]).
 pub fn parse(text: &str, file: &Path) -> Result<Scene> {
+    parse_checked(text, file, &Budget::unchecked()).map(|(s, _)| s)
+}
+
+/// As [`parse`], with the resource estimate and the memory check of [`load_checked`].
+pub fn parse_checked(text: &str, file: &Path, budget: &Budget) -> Result<(Scene, Estimate)> {
     let raw = read::scene_file(text, file)?;
-    Checker { file, text, dim: 2 }.scene(raw)
+    Checker { file, text, dim: 2 }.scene(raw, budget)
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -184,7 +201,7 @@ impl Checker<'_> {
         Ok(out)
     }
 
-    fn scene(mut self, raw: SceneFile) -> Result<Scene> {
+    fn scene(mut self, raw: SceneFile, budget: &Budget) -> Result<(Scene, Estimate)> {
         // Top level.
         let name = raw.name.trim();
         if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
@@ -266,6 +283,7 @@ impl Checker<'_> {
         }
         // Before the lattices are filled: a scene that would hang the solver is refused at once.
         self.neighbour_estimate(&bodies, &sph, raw.sph.max_neighbours)?;
+        let neighbours = self.memory_estimate(&bodies, &sph, budget)?;
         let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| geometry::fill(&b.shape, b.spacing, self.dim)).collect();
         for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
             self.resolution(i, b, p)?;
@@ -281,7 +299,11 @@ impl Checker<'_> {
         self.boundary_conflicts(&boundaries, &bodies, &particles)?;
         let elastic: Vec<_> = bodies.iter().map(|b| *materials[b.material].elastic()).collect();
         let sound_speed: Vec<f64> = elastic.iter().map(|e| e.sound_speed()).collect();
-        self.fixed_time_step(&run, &bodies, &particles, &boundaries, &sound_speed, &elastic)?;
+        let stable_step = self.fixed_time_step(&run, &bodies, &particles, &boundaries, &sound_speed, &elastic)?;
+        let count = particles.iter().map(Vec::len).sum();
+        let estimate =
+            self.output_estimate(&run, raw.run.max_output_bytes, &sph, count, neighbours, stable_step, raw.probes.len(), boundaries.len())?;
+        drop(particles);
 
         // Symmetry planes.
         let mut symmetry: Vec<SymmetryPlane> = Vec::new();
@@ -309,7 +331,7 @@ impl Checker<'_> {
             probes.push(probe);
         }
 
-        Ok(Scene {
+        let scene = Scene {
             file: self.file.to_path_buf(),
             name: name.to_string(),
             dimension: self.dim,
@@ -324,7 +346,8 @@ impl Checker<'_> {
             symmetry,
             probes,
             stability,
-        })
+        };
+        Ok((scene, estimate))
     }
 
     fn run(&self, r: &schema::RunFile) -> Result<RunControl> {

@@ -103,7 +103,7 @@ impl Checker<'_> {
     /// A fixed `run.dt` against the stable step cfl · min_I dx_I / (c_I + |v_I|) of the
     /// initial state, as `Simulation::with_options` computes it (the same expression and the
     /// same velocities: the initial ones with the prescribed components at t = 0), so that
-    /// `check` refuses what `run` would.
+    /// `check` refuses what `run` would. Returns the stable step (for the resource estimate).
     pub(super) fn fixed_time_step(
         &self,
         run: &RunControl,
@@ -112,19 +112,15 @@ impl Checker<'_> {
         boundaries: &[Boundary],
         sound_speed: &[f64],
         elastic: &[crate::material::Elastic],
-    ) -> Result<()> {
-        let Some(dt) = run.dt else { return Ok(()) };
-        if run.allow_unstable_dt {
-            return Ok(());
-        }
+    ) -> Result<f64> {
         let limit = match self.dim {
             2 => stable_step::<2>(run.cfl, bodies, particles, boundaries, sound_speed, elastic),
             _ => stable_step::<3>(run.cfl, bodies, particles, boundaries, sound_speed, elastic),
         };
-        if dt > limit {
-            return Err(Error::UnstableTimeStep { file: self.file.to_path_buf(), dt, limit });
+        match run.dt {
+            Some(dt) if dt > limit && !run.allow_unstable_dt => Err(Error::UnstableTimeStep { file: self.file.to_path_buf(), dt, limit }),
+            _ => Ok(limit),
         }
-        Ok(())
     }
 }
 
