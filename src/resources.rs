@@ -4,26 +4,37 @@
 //! available memory (a [`Budget`]) or whose output would exceed `run.max_output_bytes`.
 //!
 //! The constants are measurements on this project's reference machine (2-core AVX-512 KVM
-//! guest, 15 Dec), by `cargo run --release --example step_memory` (peak resident set per
-//! particle at two neighbour counts per dimension and formulation, fitted by a line) and the
-//! criterion step benchmarks (particle-steps per second); see README "Resources".
+//! guest, 15 Dec): `cargo run --release --example step_memory` (peak resident set per particle
+//! at three neighbour counts per dimension and formulation, fitted by a line), whole runs under
+//! `/usr/bin/time`, and the criterion step benchmarks (particle-steps per second); see README
+//! "Resources". Ghost particles of symmetry planes are not counted (a few layers per plane).
 
-/// Peak resident bytes per particle (theory (23.1)): `[fixed, per expected neighbour]`, indexed
-/// `[dimension - 2][0 updated-, 1 total-Lagrangian]`. Fitted to `examples/step_memory` at the
-/// default support ratio 2.4 (20 / 80 expected neighbours in 2D / 3D) and at 1.6 and 3.2.
-pub const BYTES_PER_PARTICLE: [[[f64; 2]; 2]; 2] = [[[560.0, 14.0], [560.0, 40.0]], [[780.0, 12.0], [780.0, 50.0]]];
+/// Peak resident bytes per particle of `sphsolid run` (theory (23.1)): `[fixed, per expected
+/// neighbour]`, indexed `[dimension - 2][0 updated-, 1 total-Lagrangian]`. The per-neighbour
+/// slope and the stepping part of the fixed term are least-squares lines through
+/// `examples/step_memory` at support ratios 1.6, 2.4, 3.2 (2D: the plate at dx = 0.16 mm,
+/// 187 500 particles; 3D: bench_3d, 103 823; every point within 4.4 % of its line); the fixed
+/// term adds what a run holds beside the step (the output buffers of a snapshot and the
+/// in-memory last good state), measured by `/usr/bin/time` on whole runs: 260 B (2D) and 415 B
+/// (3D) per particle.
+pub const BYTES_PER_PARTICLE: [[[f64; 2]; 2]; 2] = [[[830.0, 3.8], [740.0, 30.3]], [[1170.0, 3.5], [1150.0, 30.2]]];
 
-/// Memory of the process before any particle (B): code, the thread pool, buffers.
-pub const BASE_BYTES: f64 = 16.0e6;
+/// Memory of the process before any particle (B): code, the thread pool, buffers (measured
+/// 9.2–9.4 MB before set-up).
+pub const BASE_BYTES: f64 = 10.0e6;
 
-/// Particle-steps per second of one thread at the default neighbour counts (theory (23.2)):
-/// criterion `step` 1 thread 0.96–1.34 × 10⁶ (3D, 80 neighbours); the paper-size run 2.1 × 10⁶.
-/// The lower figure, so that the estimate errs long.
-pub const STEPS_PER_SECOND_PER_THREAD: f64 = 0.95e6;
+/// Particle-steps per second of one thread at [`RATE_NEIGHBOURS`] expected neighbours, on this
+/// project's reference machine unloaded (theory (23.2)): criterion `step`, 1 thread, 3D at
+/// h = 2.4 dx: 1.02 / 0.96 / 1.34 × 10⁶ at 10 k / 100 k / 1 M particles (README "Benchmarks").
+pub const STEPS_PER_SECOND_PER_THREAD: f64 = 1.0e6;
 
-/// Neighbours at which [`STEPS_PER_SECOND_PER_THREAD`] holds; the cost of a particle-step is
-/// taken proportional to its neighbour count above a floor of a quarter of this.
+/// The expected-neighbour count at which [`STEPS_PER_SECOND_PER_THREAD`] holds.
 pub const RATE_NEIGHBOURS: f64 = 80.0;
+
+/// The cost of a particle-step is taken ∝ (this + expected neighbours): a line through
+/// `examples/step_memory`'s 3D step times at 23, 77 and 183 neighbours in one sitting (1.69,
+/// 2.52, 4.96 µs: intercept / slope = 53).
+pub const RATE_OFFSET_NEIGHBOURS: f64 = 50.0;
 
 /// Exponent of the thread speed-up t^e up to the core count (criterion at 2 threads: 1.6–1.95×,
 /// the paper-size run 1.67×: 2^0.75 = 1.68).
@@ -119,10 +130,10 @@ pub struct Estimate {
 
 impl Estimate {
     /// Wall seconds of the stepping on `threads` threads of `cores` (23.2): particle-steps over
-    /// the rate, the rate scaled down by neighbours above the reference count and up by
-    /// threads^[`THREAD_EXPONENT`] (no gain past the cores).
+    /// the rate, scaled by the neighbour count and by threads^[`THREAD_EXPONENT`] (no gain past
+    /// the cores).
     pub fn wall_seconds(&self, threads: usize, cores: usize) -> f64 {
-        let cost = (self.neighbours / RATE_NEIGHBOURS).max(0.25);
+        let cost = (RATE_OFFSET_NEIGHBOURS + self.neighbours) / (RATE_OFFSET_NEIGHBOURS + RATE_NEIGHBOURS);
         let speedup = (threads.min(cores).max(1) as f64).powf(THREAD_EXPONENT);
         self.particles * self.steps * cost / (STEPS_PER_SECOND_PER_THREAD * speedup)
     }
@@ -135,9 +146,9 @@ impl Estimate {
         };
         let dt = if self.fixed_time_step { "the fixed run.dt" } else { "the initial stable step; the solver's step varies" };
         format!(
-            "estimate: memory ≈ {}{of}, from {:.3e} particles × {:.0} B ({:.0} expected neighbours each)\n\
+            "estimate: memory ≈ {}{of}, from {:.0} particles × {:.0} B ({:.0} expected neighbours each)\n\
              estimate: ≈ {:.3e} steps of {:.3e} s ({dt}), wall time ≈ {} on {threads} thread{} \
-             (at {:.2e} particle-steps/s per thread, this project's reference 2-core machine; an estimate, often off by 2×); \
+             (at {:.2e} particle-steps/s per thread at {RATE_NEIGHBOURS} neighbours, this project's 2-core reference machine unloaded; an estimate, a shared or other machine differs); \
              {:.0} snapshots, ≈ {} of output",
             gigabytes(self.memory_bytes),
             self.particles,
@@ -202,6 +213,8 @@ mod tests {
             output_bytes: 0.0,
         };
         assert!((e.wall_seconds(1, 2) - 1e8 / STEPS_PER_SECOND_PER_THREAD).abs() < 1e-6);
+        let double = Estimate { neighbours: 2.0 * RATE_NEIGHBOURS + RATE_OFFSET_NEIGHBOURS, ..e.clone() };
+        assert!((double.wall_seconds(1, 2) / e.wall_seconds(1, 2) - 2.0).abs() < 1e-12);
         assert_eq!(e.wall_seconds(4, 2), e.wall_seconds(2, 2));
         assert!((e.wall_seconds(1, 2) / e.wall_seconds(2, 2) - 2f64.powf(THREAD_EXPONENT)).abs() < 1e-12);
     }

@@ -31,11 +31,10 @@ impl Checker<'_> {
         Err(self.err(
             format!("bodies[{i}].spacing"),
             format!(
-                "spacing {} m makes about {:.3e} particles (body \"{}\" {:.3e}), which need an estimated {} of memory ({:.0} B per particle at {:.0} expected neighbours, README \"Resources\"), more than the {} this machine has available ({}); use a coarser spacing, or pass --ignore-memory-limit to try anyway",
+                "spacing {} m makes about {:.3e} particles{}, which need an estimated {} of memory ({:.0} B per particle at {:.0} expected neighbours, README \"Resources\"), more than the {} this machine has available ({}); use a coarser spacing, or pass --ignore-memory-limit to try anyway",
                 num(b.spacing),
                 total,
-                b.name,
-                counts[i],
+                if bodies.len() > 1 { format!(" ({:.3e} in body \"{}\")", counts[i], b.name) } else { String::new() },
                 resources::gigabytes(need),
                 per,
                 neighbours,
