@@ -116,6 +116,15 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
+    if options.mode == crate::output::Mode::Resume {
+        // The hook for continuing from a checkpoint: `OutputDir::prepare` checks the folder and
+        // returns the earlier run's manifest; restoring the state, the .pvd entries and the CSV
+        // lengths (`AppendFile::continue_after`) belongs to the checkpoint code, not here.
+        return Err(Error::Unsupported {
+            setting: "resume".into(),
+            message: "this build cannot continue a run from a checkpoint yet".into(),
+        });
+    }
     let (mut out, _previous) = OutputDir::prepare(&options.out_dir, scene, options.mode)?;
     let mut hist = Histories {
         energy: out.energy_writer()?,

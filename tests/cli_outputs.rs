@@ -97,12 +97,23 @@ fn what_a_killed_run_left_is_removed_by_the_rerun() {
     assert_eq!(run(&s, &out, &[]).status.code(), Some(0));
     // As a kill leaves it: a half-written snapshot, a later snapshot, the manifest "running".
     std::fs::write(out.join("snapshot_00003.vtu.tmp"), "<?xml").unwrap();
+    // And pictures of the earlier run drawn by `sphsolid render` into its default render/.
+    std::fs::create_dir_all(out.join("render")).unwrap();
+    std::fs::write(out.join("render/snapshot_00000_eqps.png"), "png").unwrap();
     std::fs::copy(out.join("snapshot_00002.vtu"), out.join("snapshot_00017.vtu")).unwrap();
     let m = std::fs::read_to_string(out.join(".sphsolid-run")).unwrap().replace("\"finished\"", "\"running\"");
     std::fs::write(out.join(".sphsolid-run"), m).unwrap();
     let o = run(&s, &out, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(snapshots(&out), ["snapshot_00000.vtu", "snapshot_00001.vtu", "snapshot_00002.vtu"]);
+    assert!(!out.join("render").exists(), "the earlier run's pictures go with it");
+    // A render/ holding something else than pictures is not the program's.
+    std::fs::create_dir_all(out.join("render")).unwrap();
+    std::fs::write(out.join("render/notes.txt"), "mine").unwrap();
+    let o = run(&s, &out, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("\"render\""), "{}", stderr(&o));
+    std::fs::remove_dir_all(out.join("render")).unwrap();
     // A folder from before manifests (the same file names, this scene's .pvd) counts as this
     // scene's earlier run.
     std::fs::remove_file(out.join(".sphsolid-run")).unwrap();

@@ -254,6 +254,25 @@ mod tests {
     }
 
     #[test]
+    fn resume_keeps_the_same_scene_and_refuses_others() {
+        let text = include_str!("../../scenes/two_blocks_2d.toml");
+        let scene = crate::scene::parse(text, Path::new("two_blocks_2d.toml")).unwrap();
+        let other = crate::scene::parse(&text.replacen("name = \"two_blocks_2d\"", "name = \"other\"", 1), Path::new("o.toml")).unwrap();
+        let dir = std::env::temp_dir().join(format!("sphsolid-folder-resume-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(prepare(&dir, &scene, Mode::Resume).unwrap_err().to_string().contains("no run to resume"));
+        std::fs::create_dir_all(&dir).unwrap();
+        Manifest::starting(&scene).write(&dir).unwrap();
+        std::fs::write(dir.join("snapshot_00000.vtu"), "x").unwrap();
+        let m = prepare(&dir, &scene, Mode::Resume).unwrap().expect("the earlier manifest");
+        assert_eq!(m.scene_hash, scene_hash(&scene));
+        assert!(dir.join("snapshot_00000.vtu").exists(), "a resume removes nothing");
+        assert!(prepare(&dir, &other, Mode::Resume).unwrap_err().to_string().contains("another scene"));
+        assert_ne!(scene_hash(&scene), scene_hash(&other));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
     fn listing_cuts_after_five() {
         let names = ["a", "b", "c", "d", "e", "f", "g"];
         assert_eq!(listing(&names), "\"a\", \"b\", \"c\", \"d\", \"e\" and 2 more");
