@@ -179,7 +179,6 @@ pub fn prepare(dir: &Path, scene: &Scene, mode: Mode) -> Result<Option<Manifest>
         std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
         return Ok(None);
     }
-    let manifest = Manifest::read(dir)?;
     let entries = survey(dir, &scene.name)?;
     if mode == Mode::Force {
         guard_force(dir, scene).map_err(refuse)?;
@@ -188,6 +187,8 @@ pub fn prepare(dir: &Path, scene: &Scene, mode: Mode) -> Result<Option<Manifest>
         }
         return Ok(None);
     }
+    // (after --force, which clears a folder whose manifest is unreadable too)
+    let manifest = Manifest::read(dir)?;
     let foreign: Vec<&str> = entries.iter().filter(|(_, owned)| !owned).map(|(n, _)| n.as_str()).collect();
     let other_scene = manifest.as_ref().filter(|m| m.scene != scene.name);
     if let Some(m) = other_scene {
@@ -268,6 +269,11 @@ mod tests {
         assert_eq!(m.scene_hash, scene_hash(&scene));
         assert!(dir.join("snapshot_00000.vtu").exists(), "a resume removes nothing");
         assert!(prepare(&dir, &other, Mode::Resume).unwrap_err().to_string().contains("another scene"));
+        // A manifest that cannot be read is refused, and cleared by Force.
+        std::fs::write(dir.join(MANIFEST_FILE), "{").unwrap();
+        assert!(prepare(&dir, &scene, Mode::Fresh).unwrap_err().to_string().contains("cannot be read"));
+        assert!(prepare(&dir, &scene, Mode::Force).unwrap().is_none());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         assert_ne!(scene_hash(&scene), scene_hash(&other));
         std::fs::remove_dir_all(&dir).ok();
     }
