@@ -33,6 +33,11 @@ pub enum Error {
     #[error("{0}")]
     Output(String),
 
+    /// A checkpoint or resume refused: a missing, corrupt or foreign checkpoint, a changed
+    /// scene, an output folder changed since the checkpoint. Names the file and the fault.
+    #[error("{path}: {message}")]
+    Checkpoint { path: PathBuf, message: String },
+
     /// `sphsolid render` refused its input: names the flag or file (`what`) and what is wrong or
     /// allowed.
     #[error("{what}: {message}")]

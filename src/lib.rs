@@ -10,6 +10,7 @@
 
 pub mod analytical;
 pub mod boundary;
+pub mod checkpoint;
 pub mod error;
 pub mod figures;
 pub mod forces;

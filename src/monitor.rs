@@ -60,6 +60,17 @@ impl EnergyAccount {
         self.scale = s.kinetic.abs().max(s.strain.abs()).max(s.stored().abs());
     }
 
+    /// Every field, for a checkpoint: initial bracket, external work, numerical and damping
+    /// dissipation, scale (J).
+    pub fn to_parts(&self) -> [f64; 5] {
+        [self.initial, self.external_work, self.numerical_dissipation, self.damping_dissipation, self.scale]
+    }
+
+    /// The account [`Self::to_parts`] gave.
+    pub fn from_parts(p: [f64; 5]) -> Self {
+        EnergyAccount { initial: p[0], external_work: p[1], numerical_dissipation: p[2], damping_dissipation: p[3], scale: p[4] }
+    }
+
     /// The bracket of (16.8) at t = 0 (J).
     pub fn initial(&self) -> f64 {
         self.initial

@@ -3,7 +3,14 @@
 //! stops with a diagnosis (docs/theory.md (15.4)–(15.9)); everything written before stays, and
 //! two more snapshots are written: the last state that passed every check (kept in memory
 //! every [`LAST_GOOD_INTERVAL`] steps) and the state at detection.
+//!
+//! Checkpoints ([`crate::checkpoint`]): every `checkpoint_every` simulated seconds, and when
+//! the `stop` flag is raised (SIGINT/SIGTERM in the CLI), the loop writes a checkpoint at the
+//! end of the step, after that step's outputs; an interrupted run then writes a final output
+//! row (snapshot and CSV rows) and `summary.json` with the status "interrupted". A resumed run
+//! takes its folder back to the checkpoint (cutting off that final row) and goes on.
 
+use crate::checkpoint::{self, SceneIdentity};
 use crate::math::Vector;
 use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, StabilityRecord, Summary};
 use crate::scene::Scene;
@@ -11,8 +18,9 @@ use crate::simulation::Simulation;
 use crate::state::State;
 use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Steps between two in-memory copies of a state that passed the checks (the "last good"
@@ -29,6 +37,16 @@ pub struct RunOptions {
     pub quiet: bool,
     /// The pair loops (default: the fastest this CPU has; results agree to round-off).
     pub backend: crate::simd::Backend,
+    /// Write a checkpoint each time the simulated time passes a multiple of this (s).
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run in `out_dir` from its checkpoint, appending to its outputs.
+    pub resume: bool,
+    /// Raised from outside (a signal handler): the run stops at the end of the current step
+    /// with a checkpoint, a final output row and the status "interrupted".
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Stop as [`RunOptions::stop`] does once this many steps are taken (a run cut into
+    /// sessions at a known step; the checkpoint tests).
+    pub stop_at_step: Option<u64>,
 }
 
 /// What a finished (or stopped) run reports.
@@ -100,29 +118,73 @@ struct Histories {
     reactions: csv::Writer<std::fs::File>,
 }
 
+fn reactions_header(path: &Path) -> Result<csv::Writer<std::fs::File>> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
+    w.write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"]).map_err(|e| Error::Output(e.to_string()))?;
+    Ok(w)
+}
+
 fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
     let wall = Instant::now();
     let mut sim = Simulation::<D>::with_options(
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
-    let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
-    let reactions_path = out.path().join("reactions.csv");
-    let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;
-    reactions.write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"]).map_err(|e| Error::Output(e.to_string()))?;
-    let mut hist = Histories {
-        energy: out.energy_writer()?,
-        probes: out.probe_writer()?,
-        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
-        reactions,
+    // The scene's identity for checkpoints; needed (and so refused if unreadable) only when
+    // checkpointing or resuming.
+    let identity = match SceneIdentity::of_file(&scene.file) {
+        Ok(i) => Some(i),
+        Err(e) if options.checkpoint_every.is_some() || options.resume => return Err(e),
+        Err(_) => None,
     };
-    let mut out = out;
+    let probe_particles: Vec<(String, u32)> =
+        scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect();
+    let mut ckpt = checkpoint::Cadence { identity, every: options.checkpoint_every, next: 0.0, wall_before: 0.0, step_before: 0.0 };
+    let mut next_output = scene.run.output_interval;
+    let mut next_tenth = 1;
+    let mut last_good: Option<State<D>> = None;
+    let (mut out, mut hist) = if options.resume {
+        // Everything is checked before the folder is touched: the checkpoint, the scene, the
+        // fit of the state, the outputs' recorded prefixes.
+        let ck = checkpoint::read::<D>(&options.out_dir)?;
+        checkpoint::check_compatible(
+            &ck,
+            &options.out_dir,
+            &scene.file,
+            ckpt.identity.as_ref().expect("read above"),
+            sim.backend().name(),
+        )?;
+        let path = checkpoint::path_in(&options.out_dir);
+        let misfit = |m: String| Error::Checkpoint { path: path.clone(), message: format!("does not fit the scene: {m}") };
+        if let Some(g) = &ck.last_good {
+            if g.n_real != ck.state.n_real
+                || g.particles.len() < g.n_real
+                || g.plastic.iter().map(Vec::len).ne(ck.state.plastic.iter().map(Vec::len))
+            {
+                return Err(misfit("its last good state does not fit its state".into()));
+            }
+        }
+        sim.restore(ck.state, ck.carried).map_err(misfit)?;
+        let out = OutputDir::resume_named(&options.out_dir, &scene.name, &ck.progress.outputs)?;
+        next_output = ck.progress.next_output;
+        next_tenth = ck.progress.next_tenth;
+        last_good = ck.last_good;
+        (ckpt.wall_before, ckpt.step_before) = (ck.progress.wall_s, ck.progress.step_s);
+        let reactions = crate::output::csv::append_writer(&out.path().join(checkpoint::REACTIONS_FILE))?;
+        let hist = Histories { energy: out.energy_appender()?, probes: out.probe_appender()?, probe_particles, reactions };
+        (out, hist)
+    } else {
+        let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
+        let reactions = reactions_header(&out.path().join(checkpoint::REACTIONS_FILE))?;
+        let hist = Histories { energy: out.energy_writer()?, probes: out.probe_writer()?, probe_particles, reactions };
+        (out, hist)
+    };
+    ckpt.next = ckpt.next_after(sim.time());
 
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
     // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
     let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut next_tenth = 1;
     let progress = if options.quiet {
         ProgressBar::hidden()
     } else {
@@ -144,12 +206,13 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         );
     }
 
-    write_output(&mut sim, &mut out, &mut hist)?;
-    // A state that passed the checks, newer than the last snapshot written (none right after
-    // one is written).
-    let mut last_good: Option<State<D>> = None;
+    if !options.resume {
+        write_output(&mut sim, &mut out, &mut hist)?;
+    }
+    // `last_good`: a state that passed the checks, newer than the last snapshot written (none
+    // right after one is written).
     let mut snapshots = Snapshots::default();
-    let mut next_output = interval;
+    let steps_before = sim.steps();
     let mut status = RunStatus::Completed;
     let mut failure = None;
     let step_start = Instant::now();
@@ -162,6 +225,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             break;
         }
         let target = next_output.min(end);
+        let mut output_now = false;
         if let Err(e) = sim.step(target - sim.time()) {
             status = RunStatus::Unstable(e.to_string());
             failure = Some(e);
@@ -180,6 +244,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
             last_good = None;
+            output_now = true;
         } else if sim.steps().is_multiple_of(LAST_GOOD_INTERVAL) {
             match &mut last_good {
                 Some(g) => g.clone_from(&sim.state),
@@ -187,7 +252,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             }
         }
         if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             let elapsed = step_start.elapsed().as_secs_f64();
             let eta = elapsed * (end - sim.time()) / sim.time().max(1e-300);
             eprintln!(
@@ -202,17 +267,33 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             next_tenth += 1;
         }
         if sim.steps() % 16 == 0 {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             progress.set_position(((sim.time() / end) * 1000.0) as u64);
             progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
         }
+        // After everything this step wrote and kept, so a resume starts at the next step.
+        if sim.time() >= ckpt.next - eps {
+            ckpt.write(&sim, &out, last_good.as_ref(), next_output, next_tenth, &wall, &step_start)?;
+            ckpt.next = ckpt.next_after(sim.time());
+        }
+        if options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n) {
+            // The checkpoint before the final output row: that row's energy report would enter
+            // the state (the energy scale), which an uninterrupted run never sees.
+            ckpt.write(&sim, &out, last_good.as_ref(), next_output, next_tenth, &wall, &step_start)?;
+            if !output_now {
+                write_output(&mut sim, &mut out, &mut hist)?;
+            }
+            status = RunStatus::Interrupted;
+            break;
+        }
     }
     progress.finish_and_clear();
-    let wall_s = wall.elapsed().as_secs_f64();
-    let step_s = step_start.elapsed().as_secs_f64();
+    let wall_s = ckpt.wall_before + wall.elapsed().as_secs_f64();
+    let step_s = ckpt.step_before + step_start.elapsed().as_secs_f64();
     let report = sim.energy_report();
     let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
-    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
+    let interrupted = status == RunStatus::Interrupted;
+    if failure.is_none() && !interrupted && !(report.balance_error.abs() <= balance_bound) {
         // (15.7) on the reported error: a run that ends out of balance is not "completed".
         let d = format!(
             "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
@@ -249,7 +330,17 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         detection_snapshot: snapshots.detection,
     };
     out.write_summary(&summary)?;
-    if !options.quiet {
+    if !options.quiet && interrupted {
+        eprintln!(
+            "{}: interrupted at step {}, t = {:.6e} s; final snapshot and checkpoint in {} (continue with `sphsolid run {} --resume {}`)",
+            scene.name,
+            sim.steps(),
+            sim.time(),
+            out.path().display(),
+            scene.file.display(),
+            out.path().display()
+        );
+    } else if !options.quiet {
         eprintln!(
             "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
             scene.name,

@@ -21,7 +21,7 @@ fn run_dir() -> &'static Path {
     DIR.get_or_init(|| {
         let dir = temp_dir("run");
         let scene = sphsolid::scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/paper_offset_collision.toml")).unwrap();
-        let opts = sphsolid::run::RunOptions { out_dir: dir.clone(), quiet: true, backend: sphsolid::simd::Backend::Auto };
+        let opts = sphsolid::run::RunOptions { out_dir: dir.clone(), quiet: true, ..Default::default() };
         sphsolid::run::run(&scene, &opts).unwrap();
         dir
     })

@@ -7,7 +7,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "sphsolid", version, about = "SPH for 2D and 3D elastic-plastic solids")]
+#[command(
+    name = "sphsolid",
+    version,
+    about = "SPH for 2D and 3D elastic-plastic solids",
+    after_help = "Exit codes: 0 done; 2 refused input (file, field or flag named; nothing written); 3 the run went unstable; 130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,12 +21,22 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: VTU snapshots + .pvd, energy.csv, probes.csv, reactions.csv, summary.json.
+    /// SIGINT/SIGTERM (Ctrl-C) stop it at the end of the step with a final snapshot, a
+    /// checkpoint and the status "interrupted" (exit 130); a second signal exits at once.
     Run {
         /// Scene file (TOML), e.g. scenes/punch_offset.toml.
         scene: PathBuf,
         /// Output folder [default: out/<scene name>].
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Write a checkpoint (DIR/checkpoint.bin, replaced each time) whenever the simulated
+        /// time passes a multiple of T seconds.
+        #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = parse_checkpoint_every)]
+        checkpoint_every: Option<f64>,
+        /// Continue the run whose output folder is DIR from its checkpoint, appending to its
+        /// outputs (the scene must be the one it was run with).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
         /// Worker threads, 1 to 4 × the available cores [default: all cores]. Results are
         /// identical for any count.
         #[arg(long, allow_hyphen_values = true, value_parser = parse_threads)]
@@ -106,11 +121,36 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     }
 }
 
+/// `--checkpoint-every`: a positive, finite number of simulated seconds.
+fn parse_checkpoint_every(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(t) if t > 0.0 && t.is_finite() => Ok(t),
+        _ => Err("must be a positive number of simulated seconds, e.g. 1e-4".into()),
+    }
+}
+
+/// Exit code of a run stopped by SIGINT/SIGTERM (128 + SIGINT, the shell's convention), also
+/// the code of the immediate exit on a second signal.
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// SIGINT and SIGTERM raise the returned flag, which the run polls after every step; a
+/// second signal, once the flag is up, exits at once with [`EXIT_INTERRUPTED`]. (The shutdown
+/// action is registered first, so on the first signal it sees the flag still down.)
+fn stop_on_signals() -> std::io::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, EXIT_INTERRUPTED as i32, flag.clone())?;
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Study(args) => sphsolid::study::cli::main(args),
-        Command::Run { scene, out, threads, quiet, backend } => {
+        Command::Run { scene, out, threads, quiet, backend, checkpoint_every, resume } => {
             // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
                 if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
@@ -125,8 +165,25 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            match run(&scene, &RunOptions { out_dir, quiet, backend: backend.into() }) {
+            let stop = match stop_on_signals() {
+                Ok(f) => Some(f),
+                Err(e) => {
+                    eprintln!("warning: SIGINT/SIGTERM handlers could not be installed ({e}): a signal kills the run without a checkpoint");
+                    None
+                }
+            };
+            let out_dir = resume.clone().or(out).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let options = RunOptions {
+                out_dir,
+                quiet,
+                backend: backend.into(),
+                checkpoint_every,
+                resume: resume.is_some(),
+                stop,
+                stop_at_step: None,
+            };
+            match run(&scene, &options) {
+                Ok(r) if r.summary.status == sphsolid::output::RunStatus::Interrupted => ExitCode::from(EXIT_INTERRUPTED),
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e @ sphsolid::Error::Unstable { .. }) => {
                     eprintln!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)");

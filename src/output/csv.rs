@@ -94,6 +94,12 @@ impl EnergyWriter {
         Ok(EnergyWriter { path, w })
     }
 
+    /// Opens an existing file to append rows after its last one (no header): a resumed run.
+    pub fn append(path: impl Into<PathBuf>) -> Result<Self> {
+        let path = path.into();
+        Ok(EnergyWriter { w: append_writer(&path)?, path })
+    }
+
     pub fn write(&mut self, r: &EnergyRecord) -> Result<()> {
         let row = [
             r.time,
@@ -155,6 +161,12 @@ impl ProbeWriter {
         Ok(ProbeWriter { path, w })
     }
 
+    /// Opens an existing file to append rows after its last one (no header): a resumed run.
+    pub fn append(path: impl Into<PathBuf>) -> Result<Self> {
+        let path = path.into();
+        Ok(ProbeWriter { w: append_writer(&path)?, path })
+    }
+
     /// Writes one row per sample at `time` (s), then flushes.
     pub fn write(&mut self, time: f64, samples: &[ProbeSample<'_>]) -> Result<()> {
         for s in samples {
@@ -187,6 +199,12 @@ fn number(v: f64) -> String {
     } else {
         format!("{v:e}")
     }
+}
+
+/// A CSV writer that appends to the existing file at `path`.
+pub fn append_writer(path: &Path) -> Result<csv::Writer<File>> {
+    let file = std::fs::OpenOptions::new().append(true).open(path).map_err(|e| Error::io(path, e))?;
+    Ok(csv::Writer::from_writer(file))
 }
 
 fn csv_error(path: &Path, e: csv::Error) -> Error {

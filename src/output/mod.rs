@@ -10,6 +10,9 @@
 //! | `probes.csv` | [`ProbeWriter`] | one row per probe per output time |
 //! | `summary.json` | [`Summary::write`] | run metadata, timings, status ([`summary`]) |
 //!
+//! A resumed run ([`OutputDir::resume_named`], [`resume`]) takes the folder back to where its
+//! checkpoint saw it and appends from there.
+//!
 //! Every file is either rewritten through a temporary file and a rename (`.vtu`, `.pvd`,
 //! `.json`) or appended and flushed row by row (`.csv`), so a run that is interrupted or goes
 //! unstable leaves a consistent, readable folder.
@@ -43,11 +46,13 @@
 
 pub mod csv;
 pub mod pvd;
+pub mod resume;
 pub mod summary;
 pub mod vtu;
 
 pub use self::csv::{EnergyRecord, EnergyWriter, ProbeSample, ProbeWriter};
 pub use pvd::PvdCollection;
+pub use resume::{FilePrefix, OutputPositions};
 pub use summary::{RunStatus, StabilityRecord, Stage, StageTimes, Summary};
 pub use vtu::{write_vtu, VtuFormat};
 
@@ -193,6 +198,16 @@ impl OutputDir {
     /// Creates `probes.csv` with its header.
     pub fn probe_writer(&self) -> Result<ProbeWriter> {
         ProbeWriter::create(self.dir.join(PROBES_FILE))
+    }
+
+    /// Opens `energy.csv` to append rows (a resumed run).
+    pub fn energy_appender(&self) -> Result<EnergyWriter> {
+        EnergyWriter::append(self.dir.join(ENERGY_FILE))
+    }
+
+    /// Opens `probes.csv` to append rows (a resumed run).
+    pub fn probe_appender(&self) -> Result<ProbeWriter> {
+        ProbeWriter::append(self.dir.join(PROBES_FILE))
     }
 
     /// Writes `summary.json`.

@@ -34,6 +34,13 @@ impl PvdCollection {
         Ok(pvd)
     }
 
+    /// The collection at `path` listing `entries` (a resumed run's snapshots so far), written.
+    pub fn with_entries(path: impl Into<PathBuf>, entries: Vec<(f64, String)>) -> Result<Self> {
+        let pvd = PvdCollection { path: path.into(), entries };
+        pvd.write()?;
+        Ok(pvd)
+    }
+
     /// Appends `file` (relative to the `.pvd`'s folder) at `time` and rewrites the collection.
     pub fn push(&mut self, time: f64, file: &str) -> Result<()> {
         self.entries.push((time, file.to_owned()));

@@ -31,7 +31,8 @@
 //! }
 //! ```
 //!
-//! `status` is `"completed"` or `"unstable: <diagnosis>"`; `stability` is what the detectors
+//! `status` is `"completed"`, `"unstable: <diagnosis>"` or `"interrupted"` (SIGINT/SIGTERM;
+//! `simulated_time_s` is the time reached); `stability` is what the detectors
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
@@ -94,6 +95,9 @@ pub enum RunStatus {
     Completed,
     /// Stopped because the state went unstable; the diagnosis says what and where.
     Unstable(String),
+    /// Stopped by SIGINT/SIGTERM at the end of a step (`simulated_time_s` is the time
+    /// reached); a final snapshot and a checkpoint were written.
+    Interrupted,
 }
 
 impl Serialize for RunStatus {
@@ -101,6 +105,7 @@ impl Serialize for RunStatus {
         match self {
             RunStatus::Completed => s.serialize_str("completed"),
             RunStatus::Unstable(d) => s.serialize_str(&format!("unstable: {d}")),
+            RunStatus::Interrupted => s.serialize_str("interrupted"),
         }
     }
 }

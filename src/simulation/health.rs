@@ -147,6 +147,37 @@ pub struct Health {
     pub(super) stress_blocks: Vec<StressBlock>,
 }
 
+/// What the detectors remember across steps (besides their bounds, which come from the
+/// scene): what a restart must carry for the run to go on as if never stopped.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HealthRecord {
+    /// E_scale of (16.8) as the detector met it (J).
+    pub scale: f64,
+    pub largest_balance_error: f64,
+    pub largest_balance_to_bound: f64,
+    pub clumping: ClumpingRecord,
+}
+
+impl Health {
+    /// What a checkpoint stores of the detectors.
+    pub fn record(&self) -> HealthRecord {
+        HealthRecord {
+            scale: self.scale,
+            largest_balance_error: self.largest_balance_error,
+            largest_balance_to_bound: self.largest_balance_to_bound,
+            clumping: self.clumping,
+        }
+    }
+
+    /// Takes over a checkpoint's record (the detectors and bounds stay those of the scene).
+    pub(super) fn set_record(&mut self, r: HealthRecord) {
+        self.scale = r.scale;
+        self.largest_balance_error = r.largest_balance_error;
+        self.largest_balance_to_bound = r.largest_balance_to_bound;
+        self.clumping = r.clumping;
+    }
+}
+
 /// What the stress update measures of one particle for the detectors.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct StressMeasure {

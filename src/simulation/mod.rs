@@ -6,18 +6,21 @@
 //! - `step.rs` — one time step and the stable step;
 //! - `stress.rs` — stage 4, the stress update (strain rate, spin, Jaumann, plasticity, plane stress);
 //! - `resort.rs` — neighbour rebuilds and the re-sort policy;
+//! - `restart.rs` — a simulation set up from the scene takes over a checkpoint's state and carried workspace;
 //! - `energy.rs` — stored energies, the energy report and the output-time health checks;
 //! - `health.rs` — the instability detectors run after every step.
 
 mod energy;
 mod health;
 mod resort;
+mod restart;
 mod setup;
 mod step;
 mod stress;
 
-pub use health::{Cause, ClumpingRecord, Detector, Diagnosis, Health, Sweep, BALANCE_STARTUP_ALLOWANCE, CLUMP_INTERVAL};
+pub use health::{Cause, ClumpingRecord, Detector, Diagnosis, Health, HealthRecord, Sweep, BALANCE_STARTUP_ALLOWANCE, CLUMP_INTERVAL};
 pub use resort::{spatial_keys, RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};
+pub use restart::Carried;
 pub use setup::SimulationOptions;
 
 use crate::boundary::{SurfaceForce, VelocityConstraint};

@@ -31,14 +31,7 @@ impl<const D: usize> Simulation<D> {
         let n_real = self.state.n_real;
         let (model, state, ws) = (&self.model, &mut self.state, &mut self.workspace);
         ws.ghosts = Ghosts::generate(&mut state.particles, &mut ws.fields, n_real, &model.scene.symmetry, model.search_radius);
-        let n_all = state.particles.len();
-        ws.sound_speed.clear();
-        ws.contact_modulus.clear();
-        for i in 0..n_all {
-            let m = model.material_of(state.particles.body[i] as usize).elastic();
-            ws.sound_speed.push(m.sound_speed());
-            ws.contact_modulus.push(model.scene.contact.stiffness * m.p_wave_modulus());
-        }
+        material_constants(model, state, ws);
         // Free the old lists first: the rebuild's peak is then one set of lists.
         ws.sph_neighbours = NeighbourList::default();
         ws.contact_neighbours = NeighbourList::default();
@@ -230,6 +223,22 @@ impl<const D: usize> Simulation<D> {
             return;
         }
         self.rebuild_neighbours();
+    }
+}
+
+/// Sound speed and penalty modulus of every particle (ghosts included), from its body's
+/// material: set at every rebuild, and after a restart.
+pub(super) fn material_constants<const D: usize>(
+    model: &crate::simulation::Model<D>,
+    state: &crate::state::State<D>,
+    ws: &mut crate::workspace::Workspace<D>,
+) {
+    ws.sound_speed.clear();
+    ws.contact_modulus.clear();
+    for &b in &state.particles.body {
+        let m = model.material_of(b as usize).elastic();
+        ws.sound_speed.push(m.sound_speed());
+        ws.contact_modulus.push(model.scene.contact.stiffness * m.p_wave_modulus());
     }
 }
 
