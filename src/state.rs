@@ -1,6 +1,8 @@
 //! The simulation state: everything a restart needs and nothing that can be recomputed from
-//! it (ARCHITECTURE.md, "State and workspace"). Checkpoints and halo exchange move exactly
-//! this; the [`crate::workspace::Workspace`] is rebuilt from it.
+//! it (ARCHITECTURE.md, "State and workspace"). Halo exchange moves exactly this; the
+//! [`crate::workspace::Workspace`] is rebuilt from it, but for the order pass 1 leaves its
+//! neighbour lists in, which is why a checkpoint also carries the lists
+//! (`crate::simulation::Carried`).
 
 use crate::material::PlasticPoint;
 use crate::math::{Matrix, Vector};

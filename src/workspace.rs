@@ -1,6 +1,8 @@
 //! The workspace of a step: neighbour lists, mirror-ghost maps, the per-step by-products of
 //! the passes and the backend's scratch — everything that can be rebuilt from the
-//! [`crate::state::State`] (ARCHITECTURE.md, "State and workspace").
+//! [`crate::state::State`] (ARCHITECTURE.md, "State and workspace") — up to the order of the
+//! neighbour lists, which pass 1 changes in place, so a checkpoint stores them
+//! (`crate::simulation::Carried`).
 
 use crate::boundary::Ghosts;
 use crate::forces::ForceWork;

@@ -260,7 +260,7 @@ fn resume_refuses_a_changed_scene_and_bad_checkpoints() {
     let run_arg = std::ffi::OsStr::new("run");
     let resume = |scene: &Path| refused(&[run_arg, scene.as_os_str(), "--resume".as_ref(), cut.as_os_str(), "--quiet".as_ref()]);
 
-    // A changed scene: a value, and a body's spacing. Comments and layout alone do not count.
+    // A changed scene: the end time and a body's (and its boundary's) velocity.
     let changed = dir.join("changed.toml");
     std::fs::write(
         &changed,
@@ -268,8 +268,8 @@ fn resume_refuses_a_changed_scene_and_bad_checkpoints() {
     )
     .unwrap();
     let msg = resume(&changed);
-    assert!(msg.contains("run.end_time (2e-5 → 3e-5)") || msg.contains("run.end_time"), "{msg}");
-    assert!(msg.contains("bodies[1].velocity"), "{msg}");
+    assert!(msg.contains("run.end_time (0.00002 → 0.00003)"), "{msg}");
+    assert!(msg.contains("bodies[1].velocity ([-100.0, 0.0] → [-90.0, 0.0])"), "{msg}");
     assert!(msg.contains("checkpoint.bin"), "{msg}");
     assert_eq!(folder(&cut), before, "a refusal writes nothing");
 
@@ -294,7 +294,8 @@ fn resume_refuses_a_changed_scene_and_bad_checkpoints() {
     // An output file changed since the checkpoint.
     std::fs::write(&ckpt, &good).unwrap();
     let energy = cut.join("energy.csv");
-    let mut text = std::fs::read(&energy).unwrap();
+    let good_energy = std::fs::read(&energy).unwrap();
+    let mut text = good_energy.clone();
     text[40] = if text[40] == b'1' { b'2' } else { b'1' };
     std::fs::write(&energy, &text).unwrap();
     let msg = resume(&scene);
@@ -302,6 +303,17 @@ fn resume_refuses_a_changed_scene_and_bad_checkpoints() {
     // --checkpoint-every must be a positive time.
     let msg = refused(&[run_arg, scene.as_os_str(), "--checkpoint-every".as_ref(), "-1".as_ref()]);
     assert!(msg.contains("--checkpoint-every") && msg.contains("positive"), "{msg}");
+
+    // Comments, blank lines and key order are not the scene: that resume goes through.
+    std::fs::write(&energy, &good_energy).unwrap();
+    let relaid = dir.join("relaid.toml");
+    let text = BLOCKS
+        .replace("cfl = 0.3\n", "# a comment\n\ncfl   =   0.3 # the Courant number\n")
+        .replace("end_time = 2.0e-5\noutput_interval = 2.5e-6", "output_interval = 2.5e-6\nend_time = 2.0e-5");
+    assert_ne!(text, BLOCKS);
+    std::fs::write(&relaid, text).unwrap();
+    let out = sphsolid_bin().arg("run").arg(&relaid).arg("--resume").arg(&cut).arg("--quiet").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -322,12 +334,13 @@ fn assert_whole_rows(path: &Path) -> usize {
 #[test]
 fn sigint_stops_cleanly_with_exit_130_and_resume_finishes_the_run() {
     let dir = scratch("sigint");
-    // Long enough to be caught midway (about 30 000 steps, seconds of stepping).
+    // Long enough to be caught midway: about 20 000 steps, 1–2 s of stepping; the signal goes at
+    // t = 4e-5 s, 4 % of the run.
     // Without the pushing boundary, which would drive the right block 0.2 m in that time.
     let push = BLOCKS.find("[[boundaries]]").unwrap()..BLOCKS.find("[[symmetry]]").unwrap();
     let mut text = BLOCKS.to_string();
     text.replace_range(push, "");
-    let text = text.replace("end_time = 2.0e-5", "end_time = 2.0e-3").replace("output_interval = 2.5e-6", "output_interval = 2.0e-5");
+    let text = text.replace("end_time = 2.0e-5", "end_time = 1.0e-3").replace("output_interval = 2.5e-6", "output_interval = 2.0e-5");
     let (scene, _) = scene_file(&dir, "ckpt_blocks", &text);
     let cut = dir.join("cut");
     let mut child = sphsolid_bin().arg("run").arg(&scene).arg("--out").arg(&cut).arg("--quiet").arg("--threads").arg("1").spawn().unwrap();
@@ -346,7 +359,7 @@ fn sigint_stops_cleanly_with_exit_130_and_resume_finishes_the_run() {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(cut.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "interrupted");
     let reached = summary["simulated_time_s"].as_f64().unwrap();
-    assert!(reached > 2.0e-5 && reached < 2.0e-3, "stopped midway: t = {reached}");
+    assert!(reached > 2.0e-5 && reached < 1.0e-3, "stopped midway: t = {reached}");
     // Consistent folder: whole CSV rows, one energy row per listed snapshot, every listed
     // snapshot present and no other, no temporary files.
     let energy_rows = assert_whole_rows(&cut.join("energy.csv"));
