@@ -276,7 +276,10 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             ckpt.write(&sim, &out, last_good.as_ref(), next_output, next_tenth, &wall, &step_start)?;
             ckpt.next = ckpt.next_after(sim.time());
         }
-        if options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n) {
+        let stop_asked =
+            options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n);
+        // A request during the last step changes nothing: the run has completed.
+        if stop_asked && sim.time() < end - eps {
             // The checkpoint before the final output row: that row's energy report would enter
             // the state (the energy scale), which an uninterrupted run never sees.
             ckpt.write(&sim, &out, last_good.as_ref(), next_output, next_tenth, &wall, &step_start)?;

@@ -19,7 +19,13 @@ pub const FORMAT_VERSION: u32 = 1;
 /// FNV-1a, 64 bits: the checksum of the file, the hash of the scene text and of the output
 /// files' prefixes. Not cryptographic: it detects corruption and changes, not forgery.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    fnv1a64_from(FNV_OFFSET, bytes)
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a continued from the hash `h` of the bytes before.
+fn fnv1a64_from(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
@@ -27,42 +33,53 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Appends values to a byte buffer.
-#[derive(Default)]
-pub struct Writer {
-    buf: Vec<u8>,
+/// Writes values to a stream (a buffered file), hashing them on the way: nothing of the size of
+/// the state is held in memory (a checkpoint of 1 M particles is about 0.8 GB). The first I/O
+/// error is kept and returned by [`Writer::finish`].
+pub struct Writer<W: std::io::Write> {
+    out: W,
+    hash: u64,
+    error: Option<std::io::Error>,
 }
 
-impl Writer {
-    /// A buffer that starts with the header for dimension `d`.
-    pub fn with_header(d: usize) -> Self {
-        let mut w = Writer::default();
-        w.buf.extend_from_slice(MAGIC);
+impl<W: std::io::Write> Writer<W> {
+    /// A writer that starts with the header for dimension `d`.
+    pub fn with_header(out: W, d: usize) -> Self {
+        let mut w = Writer { out, hash: FNV_OFFSET, error: None };
+        w.bytes(MAGIC);
         w.u32(FORMAT_VERSION);
         w.u32(d as u32);
         w
     }
+    fn bytes(&mut self, b: &[u8]) {
+        self.hash = fnv1a64_from(self.hash, b);
+        if self.error.is_none() {
+            if let Err(e) = self.out.write_all(b) {
+                self.error = Some(e);
+            }
+        }
+    }
     pub fn u8(&mut self, v: u8) {
-        self.buf.push(v);
+        self.bytes(&[v]);
     }
     pub fn bool(&mut self, v: bool) {
         self.u8(u8::from(v));
     }
     pub fn u32(&mut self, v: u32) {
-        self.buf.extend_from_slice(&v.to_le_bytes());
+        self.bytes(&v.to_le_bytes());
     }
     pub fn u64(&mut self, v: u64) {
-        self.buf.extend_from_slice(&v.to_le_bytes());
+        self.bytes(&v.to_le_bytes());
     }
     pub fn f64(&mut self, v: f64) {
-        self.buf.extend_from_slice(&v.to_bits().to_le_bytes());
+        self.bytes(&v.to_bits().to_le_bytes());
     }
     pub fn len(&mut self, n: usize) {
         self.u64(n as u64);
     }
     pub fn str(&mut self, s: &str) {
         self.len(s.len());
-        self.buf.extend_from_slice(s.as_bytes());
+        self.bytes(s.as_bytes());
     }
     pub fn f64s(&mut self, v: &[f64]) {
         self.len(v.len());
@@ -88,11 +105,15 @@ impl Writer {
         self.len(v.len());
         v.iter().flat_map(|t| t.0.iter()).for_each(|&x| self.f64(x));
     }
-    /// The bytes with the checksum appended.
-    pub fn finish(mut self) -> Vec<u8> {
-        let sum = fnv1a64(&self.buf);
+    /// Appends the checksum and flushes; returns the stream, or the first I/O error.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        let sum = self.hash;
         self.u64(sum);
-        self.buf
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
@@ -214,7 +235,7 @@ mod tests {
 
     #[test]
     fn values_round_trip_bit_for_bit_and_damage_is_named() {
-        let mut w = Writer::with_header(2);
+        let mut w = Writer::with_header(Vec::new(), 2);
         w.f64(-0.0);
         w.f64(f64::NAN);
         w.f64s(&[1.0 / 3.0, 1e-300]);
@@ -222,7 +243,7 @@ mod tests {
         w.matrices(&[Matrix::<2>::new(1.0, 2.0, 3.0, 4.0)]);
         w.str("blocks");
         w.bool(true);
-        let bytes = w.finish();
+        let bytes = w.finish().unwrap();
         let (mut r, d) = Reader::open(&bytes).unwrap();
         assert_eq!(d, 2);
         assert_eq!(r.f64().unwrap().to_bits(), (-0.0f64).to_bits());

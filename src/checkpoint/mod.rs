@@ -35,7 +35,6 @@ use crate::simulation::{Carried, ClumpingRecord, HealthRecord, Simulation};
 use crate::state::{ParticleOrder, State};
 use crate::workspace::StepFields;
 use format::{ReadResult, Reader, Writer};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The checkpoint's file name in an output folder.
@@ -100,7 +99,10 @@ pub fn write<const D: usize>(
     progress: &RunProgress,
     scene: &SceneIdentity,
 ) -> Result<PathBuf> {
-    let mut w = Writer::with_header(D);
+    let path = path_in(dir);
+    let tmp = dir.join(format!("{FILE_NAME}.tmp"));
+    let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+    let mut w = Writer::with_header(std::io::BufWriter::with_capacity(1 << 20, file), D);
     w.str(env!("CARGO_PKG_VERSION"));
     w.str(sim.backend().name());
     w.u64(scene.hash);
@@ -152,13 +154,12 @@ pub fn write<const D: usize>(
     if let Some(g) = last_good {
         write_state(&mut w, g);
     }
-    let bytes = w.finish();
-
-    let path = path_in(dir);
-    let tmp = dir.join(format!("{FILE_NAME}.tmp"));
-    let mut file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-    file.write_all(&bytes).and_then(|_| file.sync_all()).map_err(|e| Error::io(&tmp, e))?;
-    drop(file);
+    let written = w.finish().and_then(|b| b.into_inner().map_err(|e| e.into_error())).and_then(|f| f.sync_all());
+    if let Err(e) = written {
+        // A failed write (disk full) leaves the previous checkpoint, and no partial file.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::io(&tmp, e));
+    }
     std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))?;
     Ok(path)
 }
@@ -299,7 +300,7 @@ pub fn check_compatible<const D: usize>(
     Ok(())
 }
 
-fn write_list(w: &mut Writer, l: &NeighbourList) {
+fn write_list<W: std::io::Write>(w: &mut Writer<W>, l: &NeighbourList) {
     w.usizes(&l.offsets);
     w.u32s(&l.indices);
 }
@@ -308,7 +309,7 @@ fn read_list(r: &mut Reader) -> ReadResult<NeighbourList> {
     Ok(NeighbourList::new(r.usizes()?, r.u32s()?))
 }
 
-fn write_state<const D: usize>(w: &mut Writer, s: &State<D>) {
+fn write_state<const D: usize, W: std::io::Write>(w: &mut Writer<W>, s: &State<D>) {
     let p = &s.particles;
     w.vectors(&p.position);
     w.vectors(&p.initial_position);
