@@ -6,12 +6,15 @@ use sphsolid::simd::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The exit codes, for `--help` (the README has the same table).
+const EXIT_CODES: &str = "Exit codes: 0 done; 2 refused input (file, field or flag named; nothing written); 3 the run went unstable; 130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`).";
+
 #[derive(Parser)]
 #[command(
     name = "sphsolid",
     version,
     about = "SPH for 2D and 3D elastic-plastic solids",
-    after_help = "Exit codes: 0 done; 2 refused input (file, field or flag named; nothing written); 3 the run went unstable; 130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`)."
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -23,6 +26,7 @@ enum Command {
     /// Run a scene: VTU snapshots + .pvd, energy.csv, probes.csv, reactions.csv, summary.json.
     /// SIGINT/SIGTERM (Ctrl-C) stop it at the end of the step with a final snapshot, a
     /// checkpoint and the status "interrupted" (exit 130); a second signal exits at once.
+    #[command(after_help = EXIT_CODES)]
     Run {
         /// Scene file (TOML), e.g. scenes/punch_offset.toml.
         scene: PathBuf,
