@@ -223,6 +223,9 @@ fn updated_lagrangian_plastic_contact_resorting_run_resumes_bit_for_bit() {
     assert!(column(&full1, "energy.csv", "contact_energy_J").iter().any(|&e| e > 0.0), "contact");
     let (full2, _) = stop_and_resume("ul2", BLOCKS, "ckpt_blocks", 41, 2);
     assert_same_folders(&full1, &full2, "1 vs 2 threads");
+    for f in [full1, full2] {
+        std::fs::remove_dir_all(f.parent().unwrap()).ok();
+    }
 }
 
 #[test]
@@ -231,6 +234,9 @@ fn total_lagrangian_plastic_run_resumes_bit_for_bit() {
     assert!(column(&full1, "energy.csv", "plastic_dissipation_J").last().unwrap() > &0.0, "plastic flow");
     let (full2, _) = stop_and_resume("tl2", PUNCH_TL, "ckpt_punch_tl", 111, 2);
     assert_same_folders(&full1, &full2, "1 vs 2 threads");
+    for f in [full1, full2] {
+        std::fs::remove_dir_all(f.parent().unwrap()).ok();
+    }
 }
 
 fn sphsolid_bin() -> std::process::Command {
