@@ -3,9 +3,17 @@
 //! stops with a diagnosis (docs/theory.md (15.4)–(15.9)); everything written before stays, and
 //! two more snapshots are written: the last state that passed every check (kept in memory
 //! every [`LAST_GOOD_INTERVAL`] steps) and the state at detection.
+//!
+//! Checkpoints ([`crate::checkpoint`]): every `checkpoint_every` simulated seconds, and when
+//! the `stop` flag is raised (SIGINT/SIGTERM in the CLI), the loop writes a checkpoint at the
+//! end of the step, after that step's outputs; an interrupted run then writes a final output
+//! row (snapshot and CSV rows) and `summary.json` with the status "interrupted". A resumed run
+//! ([`Mode::Resume`]) takes its folder by the folder's rules ([`crate::output::folder`]: the
+//! same scene's run only), then back to the checkpoint (cutting off that final row) and goes on.
 
+use crate::checkpoint::{self, SceneIdentity};
 use crate::math::Vector;
-use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, ReactionSample, RunStatus, StabilityRecord, Summary};
+use crate::output::{EnergyRecord, Field, Mode, OutputDir, ProbeSample, ReactionSample, RunStatus, StabilityRecord, Summary};
 use crate::scene::Scene;
 use crate::simulation::Simulation;
 use crate::state::State;
@@ -13,6 +21,7 @@ use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Steps between two in-memory copies of a state that passed the checks (the "last good"
@@ -26,12 +35,21 @@ pub struct RunOptions {
     /// Output folder (created; an earlier run of the same scene in it is removed first, and a
     /// folder holding anything else refused: [`crate::output::folder`]).
     pub out_dir: PathBuf,
-    /// How the run takes its folder: fresh (default), forced (cleared first), or resumed.
-    pub mode: crate::output::Mode,
+    /// How the run takes its folder: fresh (default), forced (cleared first), or resumed (the
+    /// run in `out_dir` continued from its checkpoint, appending to its outputs).
+    pub mode: Mode,
     /// No progress bar.
     pub quiet: bool,
     /// The pair loops (default: the fastest this CPU has; results agree to round-off).
     pub backend: crate::simd::Backend,
+    /// Write a checkpoint each time the simulated time passes a multiple of this (s).
+    pub checkpoint_every: Option<f64>,
+    /// Raised from outside (a signal handler): the run stops at the end of the current step
+    /// with a checkpoint, a final output row and the status "interrupted".
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Stop as [`RunOptions::stop`] does once this many steps are taken (a run cut into
+    /// sessions at a known step; the checkpoint tests).
+    pub stop_at_step: Option<u64>,
 }
 
 /// What a finished (or stopped) run reports.
@@ -108,6 +126,13 @@ struct Histories {
     largest_volume_error: indexmap::IndexMap<String, f64>,
 }
 
+/// Where the time loop starts: a new run's first output time, or a checkpoint's position.
+struct LoopStart<const D: usize> {
+    next_output: f64,
+    next_tenth: u64,
+    last_good: Option<State<D>>,
+}
+
 /// How the time loop ended: the status, the error to return, the snapshots of a stop.
 struct LoopEnd {
     status: RunStatus,
@@ -121,24 +146,33 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
-    if options.mode == crate::output::Mode::Resume {
-        // The hook for continuing from a checkpoint: `OutputDir::prepare` checks the folder and
-        // returns the earlier run's manifest; restoring the state, the .pvd entries and the CSV
-        // lengths (`AppendFile::continue_after`) belongs to the checkpoint code, not here.
-        return Err(Error::Unsupported {
-            setting: "resume".into(),
-            message: "this build cannot continue a run from a checkpoint yet".into(),
-        });
-    }
+    let resume = options.mode == Mode::Resume;
+    // The scene's identity for checkpoints; needed (and so refused if unreadable) only when
+    // checkpointing or resuming.
+    let identity = match SceneIdentity::of_file(&scene.file) {
+        Ok(i) => Some(i),
+        Err(e) if options.checkpoint_every.is_some() || resume => return Err(e),
+        Err(_) => None,
+    };
+    let mut ckpt = checkpoint::Cadence { identity, every: options.checkpoint_every, next: 0.0, wall_before: 0.0, step_before: 0.0 };
+    let probe_particles: Vec<(String, u32)> =
+        scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect();
+    // The folder's rules first: a resume takes only a folder holding this scene's run and
+    // nothing foreign (and writes nothing yet).
     let (mut out, _previous) = OutputDir::prepare(&options.out_dir, scene, options.mode)?;
-    let mut hist = Histories {
-        energy: out.energy_writer()?,
-        probes: out.probe_writer()?,
-        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
-        reactions: out.reaction_writer()?,
-        roughness: indexmap::IndexMap::new(),
-        largest_roughness: indexmap::IndexMap::new(),
-        largest_volume_error: indexmap::IndexMap::new(),
+    let (mut hist, start) = if resume {
+        resume_from_checkpoint(&mut sim, &mut out, scene, &mut ckpt, probe_particles)?
+    } else {
+        let hist = Histories {
+            energy: out.energy_writer()?,
+            probes: out.probe_writer()?,
+            probe_particles,
+            reactions: out.reaction_writer()?,
+            roughness: indexmap::IndexMap::new(),
+            largest_roughness: indexmap::IndexMap::new(),
+            largest_volume_error: indexmap::IndexMap::new(),
+        };
+        (hist, LoopStart { next_output: scene.run.output_interval, next_tenth: 1, last_good: None })
     };
 
     let progress = if options.quiet {
@@ -166,7 +200,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     // A write error (disk full, permission) ends the run where it happened: the files completed
     // before it stay, and the summary below records the failure if it can still be written.
     let LoopEnd { mut status, mut failure, mut snapshots } =
-        match time_loop(&mut sim, &mut out, &mut hist, scene, options, &progress, &mut step_start) {
+        match time_loop(&mut sim, &mut out, &mut hist, scene, options, &progress, (&mut ckpt, start, &wall, &mut step_start)) {
             Ok(e) => e,
             Err(e @ Error::Write { .. }) => {
                 LoopEnd { status: RunStatus::WriteFailed(e.to_string()), failure: Some(e), snapshots: Snapshots::default() }
@@ -174,11 +208,13 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
             Err(e) => return Err(e),
         };
     progress.finish_and_clear();
-    let wall_s = wall.elapsed().as_secs_f64();
-    let step_s = step_start.elapsed().as_secs_f64();
+    // A resumed run counts the seconds of its earlier sessions too.
+    let wall_s = ckpt.wall_before + wall.elapsed().as_secs_f64();
+    let step_s = ckpt.step_before + step_start.elapsed().as_secs_f64();
     let report = sim.energy_report();
     let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
-    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
+    let interrupted = status == RunStatus::Interrupted;
+    if failure.is_none() && !interrupted && !(report.balance_error.abs() <= balance_bound) {
         // (15.7) on the reported error: a run that ends out of balance is not "completed".
         let d = format!(
             "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
@@ -220,13 +256,24 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         last_good_snapshot: snapshots.last_good,
         detection_snapshot: snapshots.detection,
     };
-    match (out.write_summary(&summary).and_then(|()| out.finish()), &failure) {
+    let manifest_state = if interrupted { "interrupted" } else { "finished" };
+    match (out.write_summary(&summary).and_then(|()| out.finish(manifest_state)), &failure) {
         // The run already failed to write: report that first error (the summary may be missing).
         (Err(_), Some(Error::Write { .. })) => {}
         (Err(e), _) => return Err(e),
         (Ok(()), _) => {}
     }
-    if !options.quiet {
+    if !options.quiet && interrupted {
+        eprintln!(
+            "{}: interrupted at step {}, t = {:.6e} s; final snapshot and checkpoint in {} (continue with `sphsolid run {} --resume {}`)",
+            scene.name,
+            sim.steps(),
+            sim.time(),
+            out.path().display(),
+            scene.file.display(),
+            out.path().display()
+        );
+    } else if !options.quiet {
         eprintln!(
             "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
             scene.name,
@@ -244,8 +291,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     }
 }
 
-/// The time loop, from the first output to the end time or a stop; `step_start` is set when the
-/// first step starts.
+/// The time loop, from the first output (or the checkpoint resumed from) to the end time or a
+/// stop; `step_start` is set when the first step starts. `clock`: the checkpoint cadence, where
+/// the loop starts, the run's wall clock and the stepping clock.
 fn time_loop<const D: usize>(
     sim: &mut Simulation<D>,
     out: &mut OutputDir,
@@ -253,18 +301,21 @@ fn time_loop<const D: usize>(
     scene: &Scene,
     options: &RunOptions,
     progress: &ProgressBar,
-    step_start: &mut Instant,
+    clock: (&mut checkpoint::Cadence, LoopStart<D>, &Instant, &mut Instant),
 ) -> Result<LoopEnd> {
+    let (ckpt, start, wall, step_start) = clock;
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
     // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
     let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut next_tenth = 1;
-    write_output(sim, out, hist)?;
-    // A state that passed the checks, newer than the last snapshot written (none right after
-    // one is written).
-    let mut last_good: Option<State<D>> = None;
-    let mut next_output = interval;
+    // `last_good`: a state that passed the checks, newer than the last snapshot written (none
+    // right after one is written).
+    let LoopStart { mut next_output, mut next_tenth, mut last_good } = start;
+    if options.mode != Mode::Resume {
+        write_output(sim, out, hist)?;
+    }
+    ckpt.next = ckpt.next_after(sim.time());
+    let steps_before = sim.steps();
     *step_start = Instant::now();
     let eps = 1e-12 * end;
     while sim.time() < end - eps {
@@ -274,6 +325,7 @@ fn time_loop<const D: usize>(
             return Ok(LoopEnd { status: RunStatus::Unstable(d), failure, snapshots: Snapshots::default() });
         }
         let target = next_output.min(end);
+        let mut output_now = false;
         if let Err(e) = sim.step(target - sim.time()) {
             let snapshots = write_unstable(sim, out, hist, last_good.take())?;
             return Ok(LoopEnd { status: RunStatus::Unstable(e.to_string()), failure: Some(e), snapshots });
@@ -288,6 +340,7 @@ fn time_loop<const D: usize>(
             sim.stage_times.output += t0.elapsed().as_secs_f64();
             next_output += interval;
             last_good = None;
+            output_now = true;
         } else if sim.steps().is_multiple_of(LAST_GOOD_INTERVAL) {
             match &mut last_good {
                 Some(g) => g.clone_from(&sim.state),
@@ -295,7 +348,7 @@ fn time_loop<const D: usize>(
             }
         }
         if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             let elapsed = step_start.elapsed().as_secs_f64();
             let eta = elapsed * (end - sim.time()) / sim.time().max(1e-300);
             eprintln!(
@@ -310,12 +363,98 @@ fn time_loop<const D: usize>(
             next_tenth += 1;
         }
         if sim.steps().is_multiple_of(16) {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
             progress.set_position(((sim.time() / end) * 1000.0) as u64);
             progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
         }
+        // After everything this step wrote and kept, so a resume starts at the next step.
+        if sim.time() >= ckpt.next - eps {
+            write_checkpoint(sim, out, hist, ckpt, (last_good.as_ref(), next_output, next_tenth), (wall, step_start))?;
+            ckpt.next = ckpt.next_after(sim.time());
+        }
+        let stop_asked =
+            options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n);
+        // A request during the last step changes nothing: the run has completed.
+        if stop_asked && sim.time() < end - eps {
+            // The checkpoint before the final output row: that row's energy report would enter
+            // the state (the energy scale), which an uninterrupted run never sees.
+            write_checkpoint(sim, out, hist, ckpt, (last_good.as_ref(), next_output, next_tenth), (wall, step_start))?;
+            if !output_now {
+                write_output(sim, out, hist)?;
+            }
+            return Ok(LoopEnd { status: RunStatus::Interrupted, failure: None, snapshots: Snapshots::default() });
+        }
     }
     Ok(LoopEnd { status: RunStatus::Completed, failure: None, snapshots: Snapshots::default() })
+}
+
+/// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code)
+/// with the loop's position `at` (last good state, next output time, next progress tenth), and
+/// lists it in the folder's manifest.
+fn write_checkpoint<const D: usize>(
+    sim: &Simulation<D>,
+    out: &mut OutputDir,
+    hist: &Histories,
+    ckpt: &checkpoint::Cadence,
+    at: (Option<&State<D>>, f64, u64),
+    clocks: (&Instant, &Instant),
+) -> Result<()> {
+    let (last_good, next_output, next_tenth) = at;
+    let pairs = |m: &indexmap::IndexMap<String, f64>| m.iter().map(|(k, v)| (k.clone(), *v)).collect();
+    let diagnostics = checkpoint::OutputDiagnostics {
+        roughness: pairs(&hist.roughness),
+        largest_roughness: pairs(&hist.largest_roughness),
+        largest_volume_error: pairs(&hist.largest_volume_error),
+    };
+    if ckpt.write(sim, out, last_good, (next_output, next_tenth, diagnostics), clocks.0, clocks.1)?.is_some() {
+        out.note_file(checkpoint::FILE_NAME)?;
+    }
+    Ok(())
+}
+
+/// A resumed run's set-up, once the folder is accepted: reads the checkpoint and checks it
+/// against the scene (program, backend, the fit of the state) and the folder against the
+/// checkpoint's record of it, all before anything is changed; then restores the simulation,
+/// takes the folder back to the checkpoint, marks the run as going on in the manifest and opens
+/// the CSV files after their recorded rows.
+fn resume_from_checkpoint<const D: usize>(
+    sim: &mut Simulation<D>,
+    out: &mut OutputDir,
+    scene: &Scene,
+    ckpt: &mut checkpoint::Cadence,
+    probe_particles: Vec<(String, u32)>,
+) -> Result<(Histories, LoopStart<D>)> {
+    let dir = out.path().to_path_buf();
+    let ck = checkpoint::read::<D>(&dir)?;
+    // The checkpoint's scene text is the test of "the same scene" (it names the changed
+    // fields); the manifest's hash, of the scene file's path too, is not compared.
+    checkpoint::check_compatible(&ck, &dir, &scene.file, ckpt.identity.as_ref().expect("read for a resume"), sim.backend().name())?;
+    let path = checkpoint::path_in(&dir);
+    let misfit = |m: String| Error::Checkpoint { path: path.clone(), message: format!("does not fit the scene: {m}") };
+    if let Some(g) = &ck.last_good {
+        if g.n_real != ck.state.n_real
+            || g.particles.len() < g.n_real
+            || g.plastic.iter().map(Vec::len).ne(ck.state.plastic.iter().map(Vec::len))
+        {
+            return Err(misfit("its last good state does not fit its state".into()));
+        }
+    }
+    let progress = ck.progress;
+    sim.restore(ck.state, ck.carried).map_err(misfit)?;
+    out.rewind(&progress.outputs)?;
+    out.mark_running(scene)?;
+    out.note_file(checkpoint::FILE_NAME)?;
+    (ckpt.wall_before, ckpt.step_before) = (progress.wall_s, progress.step_s);
+    let hist = Histories {
+        energy: out.energy_continued(&progress.outputs)?,
+        probes: out.probe_continued(&progress.outputs)?,
+        probe_particles,
+        reactions: out.reaction_continued(&progress.outputs)?,
+        roughness: progress.diagnostics.roughness.into_iter().collect(),
+        largest_roughness: progress.diagnostics.largest_roughness.into_iter().collect(),
+        largest_volume_error: progress.diagnostics.largest_volume_error.into_iter().collect(),
+    };
+    Ok((hist, LoopStart { next_output: progress.next_output, next_tenth: progress.next_tenth, last_good: ck.last_good }))
 }
 
 /// The snapshots written when a run stops unstable (file names), and the cause of a stop that

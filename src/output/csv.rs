@@ -97,6 +97,11 @@ impl Rows {
         Ok(rows)
     }
 
+    /// Continues `path` after its first `keep` bytes ([`AppendFile::continue_after`]).
+    fn continue_after(path: PathBuf, keep: u64) -> Result<Self> {
+        Ok(Rows { file: AppendFile::continue_after(path, keep)?, buf: csv::Writer::from_writer(Vec::new()) })
+    }
+
     fn record<I: IntoIterator<Item = T>, T: AsRef<[u8]>>(&mut self, fields: I) -> Result<()> {
         self.buf.write_record(fields).map_err(|e| csv_error(self.file.path(), e))
     }
@@ -121,6 +126,13 @@ impl EnergyWriter {
     pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
         let path = path.into();
         Ok(EnergyWriter { w: Rows::create(path.clone(), &ENERGY_COLUMNS)?, path })
+    }
+
+    /// Continues an existing file after its first `keep` bytes (whole rows; the rest is cut
+    /// off): a resumed run.
+    pub fn continue_after(path: impl Into<PathBuf>, keep: u64) -> Result<Self> {
+        let path = path.into();
+        Ok(EnergyWriter { w: Rows::continue_after(path.clone(), keep)?, path })
     }
 
     pub fn write(&mut self, r: &EnergyRecord) -> Result<()> {
@@ -182,6 +194,13 @@ impl ProbeWriter {
         Ok(ProbeWriter { w: Rows::create(path.clone(), &PROBE_COLUMNS)?, path })
     }
 
+    /// Continues an existing file after its first `keep` bytes (whole rows; the rest is cut
+    /// off): a resumed run.
+    pub fn continue_after(path: impl Into<PathBuf>, keep: u64) -> Result<Self> {
+        let path = path.into();
+        Ok(ProbeWriter { w: Rows::continue_after(path.clone(), keep)?, path })
+    }
+
     /// Writes one row per sample at `time` (s), then flushes.
     pub fn write(&mut self, time: f64, samples: &[ProbeSample<'_>]) -> Result<()> {
         for s in samples {
@@ -227,6 +246,12 @@ impl ReactionWriter {
     /// Creates (truncates) the file and writes the header.
     pub fn create(path: impl Into<PathBuf>) -> Result<Self> {
         Ok(ReactionWriter { w: Rows::create(path.into(), &REACTION_COLUMNS)? })
+    }
+
+    /// Continues an existing file after its first `keep` bytes (whole rows; the rest is cut
+    /// off): a resumed run.
+    pub fn continue_after(path: impl Into<PathBuf>, keep: u64) -> Result<Self> {
+        Ok(ReactionWriter { w: Rows::continue_after(path.into(), keep)? })
     }
 
     /// Writes one row per sample at `time` (s).

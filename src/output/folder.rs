@@ -2,7 +2,7 @@
 //! takes a folder — so that two runs' files never mix.
 //!
 //! A run writes the manifest first, before any other file, naming its scene (name, file,
-//! hash), its state (`running`, then `finished`) and the files it writes; snapshots are
+//! hash), its state (`running`, then `finished` or `interrupted`) and the files it writes; snapshots are
 //! `snapshot_NNNNN.vtu` (any number), and a `.tmp` sibling of any of these is a file a killed
 //! run left half-made. [`prepare`] looks at what the folder holds before a run starts:
 //!
@@ -13,7 +13,8 @@
 //! | another scene's run, or any file this program did not write | refused, naming them | cleared | refused |
 //!
 //! "Same scene" is the scene's `name` (which also names the default folder and the `.pvd`), so
-//! an edited scene reruns into its folder; the hash is recorded for a resume to compare. A folder
+//! an edited scene reruns into its folder; the hash is recorded (a resume compares the checkpoint's
+//! canonical scene text instead, which names the changed values and not the file's path). A folder
 //! written before manifests existed counts as the same scene's run if it holds only this
 //! program's file names with `<name>.pvd`. `render/` holding only `sphsolid render`'s pictures
 //! (`*.png`) belongs to the run it was drawn from and goes with it. `--force` refuses to clear
@@ -58,7 +59,8 @@ pub struct Manifest {
     pub scene: String,
     pub scene_file: PathBuf,
     pub scene_hash: String,
-    /// `running` while the run goes on (or if it was killed), `finished` when it ended (however).
+    /// `running` while the run goes on (or if it was killed), `interrupted` when a signal stopped
+    /// it with a checkpoint to resume from, `finished` when it ended otherwise (however).
     pub state: String,
     /// The files the run wrote (snapshots added when it ends).
     pub files: Vec<String>,
@@ -244,9 +246,17 @@ mod tests {
 
     #[test]
     fn owned_names() {
-        for n in
-            ["snapshot_00000.vtu", "snapshot_123456.vtu.tmp", "cube.pvd", "cube.pvd.tmp", "energy.csv", ".sphsolid-run", "summary.json.tmp"]
-        {
+        for n in [
+            "snapshot_00000.vtu",
+            "snapshot_123456.vtu.tmp",
+            "cube.pvd",
+            "cube.pvd.tmp",
+            "energy.csv",
+            ".sphsolid-run",
+            "summary.json.tmp",
+            "checkpoint.bin",
+            "checkpoint.bin.tmp",
+        ] {
             assert!(owned_name(n, "cube"), "{n}");
         }
         for n in ["snapshot_.vtu", "snapshot_0a.vtu", "other.pvd", "notes.txt", "energy.csv.bak", "snapshot_00000.vtk"] {

@@ -16,7 +16,8 @@
 //! `.json`, the manifest) or grown by whole rows (`.csv`) ([`atomic`]), so a run that is killed,
 //! goes unstable or meets a full disk leaves a consistent, readable folder; [`folder`] decides
 //! whether a run may take a folder (an earlier run of the same scene is removed first, anything
-//! else refused), so two runs' files never mix.
+//! else refused), so two runs' files never mix. A resumed run ([`OutputDir::rewind`], [`resume`])
+//! takes the folder back to where its checkpoint saw it and appends from there.
 //!
 //! ```no_run
 //! use sphsolid::output::{Field, OutputDir};
@@ -49,12 +50,14 @@ pub mod atomic;
 pub mod csv;
 pub mod folder;
 pub mod pvd;
+pub mod resume;
 pub mod summary;
 pub mod vtu;
 
 pub use self::csv::{EnergyRecord, EnergyWriter, ProbeSample, ProbeWriter, ReactionSample, ReactionWriter};
 pub use folder::{Manifest, Mode};
 pub use pvd::PvdCollection;
+pub use resume::{FilePrefix, OutputPositions};
 pub use summary::{RunStatus, StabilityRecord, Stage, StageTimes, Summary};
 pub use vtu::{write_vtu, VtuFormat};
 
@@ -172,10 +175,22 @@ impl OutputDir {
         Ok(())
     }
 
-    /// Rewrites the manifest as `finished`, listing every file written (the snapshots too).
-    pub fn finish(&mut self) -> Result<()> {
+    /// Lists `name` (a file of the run besides the usual ones: the checkpoint) in the manifest,
+    /// rewritten if it was not listed yet.
+    pub fn note_file(&mut self, name: &str) -> Result<()> {
         let Some(m) = &mut self.manifest else { return Ok(()) };
-        m.state = "finished".into();
+        if m.files.iter().any(|f| f == name) {
+            return Ok(());
+        }
+        m.files.push(name.to_owned());
+        m.write(&self.dir)
+    }
+
+    /// Rewrites the manifest with `state` (`finished`, or `interrupted` for a run stopped with a
+    /// checkpoint to resume from), listing every file written (the snapshots too).
+    pub fn finish(&mut self, state: &str) -> Result<()> {
+        let Some(m) = &mut self.manifest else { return Ok(()) };
+        m.state = state.into();
         for (_, f) in self.pvd.entries() {
             if !m.files.contains(f) {
                 m.files.push(f.clone());

@@ -34,8 +34,9 @@
 //! }
 //! ```
 //!
-//! `status` is `"completed"`, `"unstable: <diagnosis>"` or `"write_failed"` (an output file
-//! could not be written: `error` names it and the OS error; `null` otherwise); `stability` is what the detectors
+//! `status` is `"completed"`, `"unstable: <diagnosis>"`, `"write_failed"` (an output file
+//! could not be written: `error` names it and the OS error; `null` otherwise) or `"interrupted"`
+//! (SIGINT/SIGTERM; `simulated_time_s` is the time reached); `stability` is what the detectors
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
@@ -101,6 +102,9 @@ pub enum RunStatus {
     /// Stopped because an output file could not be written; the message names the file and
     /// the OS error (also in `error`).
     WriteFailed(String),
+    /// Stopped by SIGINT/SIGTERM at the end of a step (`simulated_time_s` is the time
+    /// reached); a final snapshot and a checkpoint were written.
+    Interrupted,
 }
 
 impl Serialize for RunStatus {
@@ -109,6 +113,7 @@ impl Serialize for RunStatus {
             RunStatus::Completed => s.serialize_str("completed"),
             RunStatus::Unstable(d) => s.serialize_str(&format!("unstable: {d}")),
             RunStatus::WriteFailed(_) => s.serialize_str("write_failed"),
+            RunStatus::Interrupted => s.serialize_str("interrupted"),
         }
     }
 }
