@@ -10,6 +10,7 @@
 
 pub mod analytical;
 pub mod boundary;
+pub mod checkpoint;
 pub mod error;
 pub mod figures;
 pub mod forces;
@@ -25,6 +26,7 @@ pub mod output;
 pub mod particles;
 pub mod pressure;
 pub mod render;
+pub mod resources;
 pub mod run;
 pub mod scene;
 pub mod simd;

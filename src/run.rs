@@ -3,9 +3,17 @@
 //! stops with a diagnosis (docs/theory.md (15.4)–(15.9)); everything written before stays, and
 //! two more snapshots are written: the last state that passed every check (kept in memory
 //! every [`LAST_GOOD_INTERVAL`] steps) and the state at detection.
+//!
+//! Checkpoints ([`crate::checkpoint`]): every `checkpoint_every` simulated seconds, and when
+//! the `stop` flag is raised (SIGINT/SIGTERM in the CLI), the loop writes a checkpoint at the
+//! end of the step, after that step's outputs; an interrupted run then writes a final output
+//! row (snapshot and CSV rows) and `summary.json` with the status "interrupted". A resumed run
+//! ([`Mode::Resume`]) takes its folder by the folder's rules ([`crate::output::folder`]: the
+//! same scene's run only), then back to the checkpoint (cutting off that final row) and goes on.
 
+use crate::checkpoint::{self, SceneIdentity};
 use crate::math::Vector;
-use crate::output::{EnergyRecord, Field, OutputDir, ProbeSample, RunStatus, StabilityRecord, Summary};
+use crate::output::{EnergyRecord, Field, Mode, OutputDir, ProbeSample, ReactionSample, RunStatus, StabilityRecord, Summary};
 use crate::scene::Scene;
 use crate::simulation::Simulation;
 use crate::state::State;
@@ -13,6 +21,7 @@ use crate::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Steps between two in-memory copies of a state that passed the checks (the "last good"
@@ -23,12 +32,24 @@ pub const LAST_GOOD_INTERVAL: u64 = 100;
 /// How to run a scene.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Output folder (created; files in it are overwritten).
+    /// Output folder (created; an earlier run of the same scene in it is removed first, and a
+    /// folder holding anything else refused: [`crate::output::folder`]).
     pub out_dir: PathBuf,
+    /// How the run takes its folder: fresh (default), forced (cleared first), or resumed (the
+    /// run in `out_dir` continued from its checkpoint, appending to its outputs).
+    pub mode: Mode,
     /// No progress bar.
     pub quiet: bool,
     /// The pair loops (default: the fastest this CPU has; results agree to round-off).
     pub backend: crate::simd::Backend,
+    /// Write a checkpoint each time the simulated time passes a multiple of this (s).
+    pub checkpoint_every: Option<f64>,
+    /// Raised from outside (a signal handler): the run stops at the end of the current step
+    /// with a checkpoint, a final output row and the status "interrupted".
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Stop as [`RunOptions::stop`] does once this many steps are taken (a run cut into
+    /// sessions at a known step; the checkpoint tests).
+    pub stop_at_step: Option<u64>,
 }
 
 /// What a finished (or stopped) run reports.
@@ -97,12 +118,26 @@ struct Histories {
     probes: crate::output::ProbeWriter,
     /// Each probe's particle, by id: re-sorts move it, the id follows it.
     probe_particles: Vec<(String, u32)>,
-    reactions: csv::Writer<std::fs::File>,
+    reactions: crate::output::ReactionWriter,
     /// Per deformable body, the stress roughness (23.1) at the last output time and the
     /// largest over the output times, and the largest |volume error| (15.10) over them.
     roughness: indexmap::IndexMap<String, f64>,
     largest_roughness: indexmap::IndexMap<String, f64>,
     largest_volume_error: indexmap::IndexMap<String, f64>,
+}
+
+/// Where the time loop starts: a new run's first output time, or a checkpoint's position.
+struct LoopStart<const D: usize> {
+    next_output: f64,
+    next_tenth: u64,
+    last_good: Option<State<D>>,
+}
+
+/// How the time loop ended: the status, the error to return, the snapshots of a stop.
+struct LoopEnd {
+    status: RunStatus,
+    failure: Option<Error>,
+    snapshots: Snapshots,
 }
 
 fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResult> {
@@ -111,26 +146,35 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
-    let out = OutputDir::create_named(&options.out_dir, &scene.name)?;
-    let reactions_path = out.path().join("reactions.csv");
-    let mut reactions = csv::Writer::from_path(&reactions_path).map_err(|e| Error::Output(format!("{}: {e}", reactions_path.display())))?;
-    reactions.write_record(["time_s", "boundary", "type", "fx_N", "fy_N", "fz_N"]).map_err(|e| Error::Output(e.to_string()))?;
-    let mut hist = Histories {
-        energy: out.energy_writer()?,
-        probes: out.probe_writer()?,
-        probe_particles: scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect(),
-        reactions,
-        roughness: indexmap::IndexMap::new(),
-        largest_roughness: indexmap::IndexMap::new(),
-        largest_volume_error: indexmap::IndexMap::new(),
+    let resume = options.mode == Mode::Resume;
+    // The scene's identity for checkpoints; needed (and so refused if unreadable) only when
+    // checkpointing or resuming.
+    let identity = match SceneIdentity::of_file(&scene.file) {
+        Ok(i) => Some(i),
+        Err(e) if options.checkpoint_every.is_some() || resume => return Err(e),
+        Err(_) => None,
     };
-    let mut out = out;
+    let mut ckpt = checkpoint::Cadence { identity, every: options.checkpoint_every, next: 0.0, wall_before: 0.0, step_before: 0.0 };
+    let probe_particles: Vec<(String, u32)> =
+        scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect();
+    // The folder's rules first: a resume takes only a folder holding this scene's run and
+    // nothing foreign (and writes nothing yet).
+    let (mut out, _previous) = OutputDir::prepare(&options.out_dir, scene, options.mode)?;
+    let (mut hist, start) = if resume {
+        resume_from_checkpoint(&mut sim, &mut out, scene, &mut ckpt, probe_particles)?
+    } else {
+        let hist = Histories {
+            energy: out.energy_writer()?,
+            probes: out.probe_writer()?,
+            probe_particles,
+            reactions: out.reaction_writer()?,
+            roughness: indexmap::IndexMap::new(),
+            largest_roughness: indexmap::IndexMap::new(),
+            largest_volume_error: indexmap::IndexMap::new(),
+        };
+        (hist, LoopStart { next_output: scene.run.output_interval, next_tenth: 1, last_good: None })
+    };
 
-    let end = scene.run.end_time;
-    let interval = scene.run.output_interval;
-    // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
-    let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut next_tenth = 1;
     let progress = if options.quiet {
         ProgressBar::hidden()
     } else {
@@ -152,75 +196,25 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         );
     }
 
-    write_output(&mut sim, &mut out, &mut hist)?;
-    // A state that passed the checks, newer than the last snapshot written (none right after
-    // one is written).
-    let mut last_good: Option<State<D>> = None;
-    let mut snapshots = Snapshots::default();
-    let mut next_output = interval;
-    let mut status = RunStatus::Completed;
-    let mut failure = None;
-    let step_start = Instant::now();
-    let eps = 1e-12 * end;
-    while sim.time() < end - eps {
-        if sim.steps() >= scene.run.max_steps {
-            let d = format!("reached run.max_steps = {} before the end time", scene.run.max_steps);
-            status = RunStatus::Unstable(d.clone());
-            failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d });
-            break;
-        }
-        let target = next_output.min(end);
-        if let Err(e) = sim.step(target - sim.time()) {
-            status = RunStatus::Unstable(e.to_string());
-            failure = Some(e);
-            snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
-            break;
-        }
-        if sim.time() >= target - eps {
-            if let Err(e) = sim.check_health() {
-                status = RunStatus::Unstable(e.to_string());
-                failure = Some(e);
-                snapshots = write_unstable(&mut sim, &mut out, &mut hist, last_good.take())?;
-                break;
+    let mut step_start = Instant::now();
+    // A write error (disk full, permission) ends the run where it happened: the files completed
+    // before it stay, and the summary below records the failure if it can still be written.
+    let LoopEnd { mut status, mut failure, mut snapshots } =
+        match time_loop(&mut sim, &mut out, &mut hist, scene, options, &progress, (&mut ckpt, start, &wall, &mut step_start)) {
+            Ok(e) => e,
+            Err(e @ Error::Write { .. }) => {
+                LoopEnd { status: RunStatus::WriteFailed(e.to_string()), failure: Some(e), snapshots: Snapshots::default() }
             }
-            let t0 = Instant::now();
-            write_output(&mut sim, &mut out, &mut hist)?;
-            sim.stage_times.output += t0.elapsed().as_secs_f64();
-            next_output += interval;
-            last_good = None;
-        } else if sim.steps().is_multiple_of(LAST_GOOD_INTERVAL) {
-            match &mut last_good {
-                Some(g) => g.clone_from(&sim.state),
-                None => last_good = Some(sim.state.clone()),
-            }
-        }
-        if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
-            let elapsed = step_start.elapsed().as_secs_f64();
-            let eta = elapsed * (end - sim.time()) / sim.time().max(1e-300);
-            eprintln!(
-                "{}: {:>3}% t = {:.3e} s, step {}, {:.2e} particle-steps/s, ETA {:.1} s",
-                scene.name,
-                10 * next_tenth,
-                sim.time(),
-                sim.steps(),
-                rate,
-                eta
-            );
-            next_tenth += 1;
-        }
-        if sim.steps() % 16 == 0 {
-            let rate = sim.n_real() as f64 * sim.steps() as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
-            progress.set_position(((sim.time() / end) * 1000.0) as u64);
-            progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
-        }
-    }
+            Err(e) => return Err(e),
+        };
     progress.finish_and_clear();
-    let wall_s = wall.elapsed().as_secs_f64();
-    let step_s = step_start.elapsed().as_secs_f64();
+    // A resumed run counts the seconds of its earlier sessions too.
+    let wall_s = ckpt.wall_before + wall.elapsed().as_secs_f64();
+    let step_s = ckpt.step_before + step_start.elapsed().as_secs_f64();
     let report = sim.energy_report();
     let balance_bound = sim.health().balance_bound(sim.steps()).unwrap_or(f64::INFINITY);
-    if failure.is_none() && !(report.balance_error.abs() <= balance_bound) {
+    let interrupted = status == RunStatus::Interrupted;
+    if failure.is_none() && !interrupted && !(report.balance_error.abs() <= balance_bound) {
         // (15.7) on the reported error: a run that ends out of balance is not "completed".
         let d = format!(
             "unstable (energy balance): the final energy-balance error (16.8) is {:.4e}, beyond ±{balance_bound:.4e} (stability.energy_balance plus the start-up allowance)",
@@ -238,6 +232,9 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.neighbour_rebuilds = sim.rebuilds();
     summary.resorts = sim.resorts();
     summary.stage_time_s = sim.stage_times;
+    if let RunStatus::WriteFailed(message) = &status {
+        summary.error = Some(message.clone());
+    }
     summary.status = status;
     let health = sim.health();
     let diagnosis = sim.diagnosis();
@@ -260,8 +257,24 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         last_good_snapshot: snapshots.last_good,
         detection_snapshot: snapshots.detection,
     };
-    out.write_summary(&summary)?;
-    if !options.quiet {
+    let manifest_state = if interrupted { "interrupted" } else { "finished" };
+    match (out.write_summary(&summary).and_then(|()| out.finish(manifest_state)), &failure) {
+        // The run already failed to write: report that first error (the summary may be missing).
+        (Err(_), Some(Error::Write { .. })) => {}
+        (Err(e), _) => return Err(e),
+        (Ok(()), _) => {}
+    }
+    if !options.quiet && interrupted {
+        eprintln!(
+            "{}: interrupted at step {}, t = {:.6e} s; final snapshot and checkpoint in {} (continue with `sphsolid run {} --resume {}`)",
+            scene.name,
+            sim.steps(),
+            sim.time(),
+            out.path().display(),
+            scene.file.display(),
+            out.path().display()
+        );
+    } else if !options.quiet {
         eprintln!(
             "{}: {} steps to t = {:.4e} s in {:.2} s ({:.3e} particle-steps/s), energy balance error {:.3e}; results in {}",
             scene.name,
@@ -277,6 +290,172 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         Some(e) => Err(e),
         None => Ok(RunResult { summary, out_dir: out.path().to_path_buf() }),
     }
+}
+
+/// The time loop, from the first output (or the checkpoint resumed from) to the end time or a
+/// stop; `step_start` is set when the first step starts. `clock`: the checkpoint cadence, where
+/// the loop starts, the run's wall clock and the stepping clock.
+fn time_loop<const D: usize>(
+    sim: &mut Simulation<D>,
+    out: &mut OutputDir,
+    hist: &mut Histories,
+    scene: &Scene,
+    options: &RunOptions,
+    progress: &ProgressBar,
+    clock: (&mut checkpoint::Cadence, LoopStart<D>, &Instant, &mut Instant),
+) -> Result<LoopEnd> {
+    let (ckpt, start, wall, step_start) = clock;
+    let end = scene.run.end_time;
+    let interval = scene.run.output_interval;
+    // Without a terminal (CI logs, pipes) the bar is hidden; print a line per tenth instead.
+    let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    // `last_good`: a state that passed the checks, newer than the last snapshot written (none
+    // right after one is written).
+    let LoopStart { mut next_output, mut next_tenth, mut last_good } = start;
+    if options.mode != Mode::Resume {
+        write_output(sim, out, hist)?;
+    }
+    ckpt.next = ckpt.next_after(sim.time());
+    let steps_before = sim.steps();
+    *step_start = Instant::now();
+    let eps = 1e-12 * end;
+    while sim.time() < end - eps {
+        if sim.steps() >= scene.run.max_steps {
+            let d = format!("reached run.max_steps = {} before the end time", scene.run.max_steps);
+            let failure = Some(Error::Unstable { step: sim.steps(), time: sim.time(), diagnosis: d.clone() });
+            return Ok(LoopEnd { status: RunStatus::Unstable(d), failure, snapshots: Snapshots::default() });
+        }
+        let target = next_output.min(end);
+        let mut output_now = false;
+        if let Err(e) = sim.step(target - sim.time()) {
+            let snapshots = write_unstable(sim, out, hist, last_good.take())?;
+            return Ok(LoopEnd { status: RunStatus::Unstable(e.to_string()), failure: Some(e), snapshots });
+        }
+        if sim.time() >= target - eps {
+            if let Err(e) = sim.check_health() {
+                let snapshots = write_unstable(sim, out, hist, last_good.take())?;
+                return Ok(LoopEnd { status: RunStatus::Unstable(e.to_string()), failure: Some(e), snapshots });
+            }
+            let t0 = Instant::now();
+            write_output(sim, out, hist)?;
+            sim.stage_times.output += t0.elapsed().as_secs_f64();
+            next_output += interval;
+            last_good = None;
+            output_now = true;
+        } else if sim.steps().is_multiple_of(LAST_GOOD_INTERVAL) {
+            match &mut last_good {
+                Some(g) => g.clone_from(&sim.state),
+                None => last_good = Some(sim.state.clone()),
+            }
+        }
+        if plain_progress && sim.time() >= 0.1 * next_tenth as f64 * end - eps {
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            let elapsed = step_start.elapsed().as_secs_f64();
+            let eta = elapsed * (end - sim.time()) / sim.time().max(1e-300);
+            eprintln!(
+                "{}: {:>3}% t = {:.3e} s, step {}, {:.2e} particle-steps/s, ETA {:.1} s",
+                scene.name,
+                10 * next_tenth,
+                sim.time(),
+                sim.steps(),
+                rate,
+                eta
+            );
+            next_tenth += 1;
+        }
+        if sim.steps().is_multiple_of(16) {
+            let rate = sim.n_real() as f64 * (sim.steps() - steps_before) as f64 / step_start.elapsed().as_secs_f64().max(1e-9);
+            progress.set_position(((sim.time() / end) * 1000.0) as u64);
+            progress.set_message(format!("{:.3e} s, step {}, {:.2e} particle-steps/s", sim.time(), sim.steps(), rate));
+        }
+        // After everything this step wrote and kept, so a resume starts at the next step.
+        if sim.time() >= ckpt.next - eps {
+            write_checkpoint(sim, out, hist, ckpt, (last_good.as_ref(), next_output, next_tenth), (wall, step_start))?;
+            ckpt.next = ckpt.next_after(sim.time());
+        }
+        let stop_asked =
+            options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n);
+        // A request during the last step changes nothing: the run has completed.
+        if stop_asked && sim.time() < end - eps {
+            // The checkpoint before the final output row: that row's energy report would enter
+            // the state (the energy scale), which an uninterrupted run never sees.
+            write_checkpoint(sim, out, hist, ckpt, (last_good.as_ref(), next_output, next_tenth), (wall, step_start))?;
+            if !output_now {
+                write_output(sim, out, hist)?;
+            }
+            return Ok(LoopEnd { status: RunStatus::Interrupted, failure: None, snapshots: Snapshots::default() });
+        }
+    }
+    Ok(LoopEnd { status: RunStatus::Completed, failure: None, snapshots: Snapshots::default() })
+}
+
+/// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code)
+/// with the loop's position `at` (last good state, next output time, next progress tenth), and
+/// lists it in the folder's manifest.
+fn write_checkpoint<const D: usize>(
+    sim: &Simulation<D>,
+    out: &mut OutputDir,
+    hist: &Histories,
+    ckpt: &checkpoint::Cadence,
+    at: (Option<&State<D>>, f64, u64),
+    clocks: (&Instant, &Instant),
+) -> Result<()> {
+    let (last_good, next_output, next_tenth) = at;
+    let pairs = |m: &indexmap::IndexMap<String, f64>| m.iter().map(|(k, v)| (k.clone(), *v)).collect();
+    let diagnostics = checkpoint::OutputDiagnostics {
+        roughness: pairs(&hist.roughness),
+        largest_roughness: pairs(&hist.largest_roughness),
+        largest_volume_error: pairs(&hist.largest_volume_error),
+    };
+    if ckpt.write(sim, out, last_good, (next_output, next_tenth, diagnostics), clocks.0, clocks.1)?.is_some() {
+        out.note_file(checkpoint::FILE_NAME)?;
+    }
+    Ok(())
+}
+
+/// A resumed run's set-up, once the folder is accepted: reads the checkpoint and checks it
+/// against the scene (program, backend, the fit of the state) and the folder against the
+/// checkpoint's record of it, all before anything is changed; then restores the simulation,
+/// takes the folder back to the checkpoint, marks the run as going on in the manifest and opens
+/// the CSV files after their recorded rows.
+fn resume_from_checkpoint<const D: usize>(
+    sim: &mut Simulation<D>,
+    out: &mut OutputDir,
+    scene: &Scene,
+    ckpt: &mut checkpoint::Cadence,
+    probe_particles: Vec<(String, u32)>,
+) -> Result<(Histories, LoopStart<D>)> {
+    let dir = out.path().to_path_buf();
+    let ck = checkpoint::read::<D>(&dir)?;
+    // The checkpoint's scene text is the test of "the same scene" (it names the changed
+    // fields); the manifest's hash, of the scene file's path too, is not compared.
+    checkpoint::check_compatible(&ck, &dir, &scene.file, ckpt.identity.as_ref().expect("read for a resume"), sim.backend().name())?;
+    let path = checkpoint::path_in(&dir);
+    let misfit = |m: String| Error::Checkpoint { path: path.clone(), message: format!("does not fit the scene: {m}") };
+    if let Some(g) = &ck.last_good {
+        if g.n_real != ck.state.n_real
+            || g.particles.len() < g.n_real
+            || g.plastic.iter().map(Vec::len).ne(ck.state.plastic.iter().map(Vec::len))
+        {
+            return Err(misfit("its last good state does not fit its state".into()));
+        }
+    }
+    let progress = ck.progress;
+    sim.restore(ck.state, ck.carried).map_err(misfit)?;
+    out.rewind(&progress.outputs)?;
+    out.mark_running(scene)?;
+    out.note_file(checkpoint::FILE_NAME)?;
+    (ckpt.wall_before, ckpt.step_before) = (progress.wall_s, progress.step_s);
+    let hist = Histories {
+        energy: out.energy_continued(&progress.outputs)?,
+        probes: out.probe_continued(&progress.outputs)?,
+        probe_particles,
+        reactions: out.reaction_continued(&progress.outputs)?,
+        roughness: progress.diagnostics.roughness.into_iter().collect(),
+        largest_roughness: progress.diagnostics.largest_roughness.into_iter().collect(),
+        largest_volume_error: progress.diagnostics.largest_volume_error.into_iter().collect(),
+    };
+    Ok((hist, LoopStart { next_output: progress.next_output, next_tenth: progress.next_tenth, last_good: ck.last_good }))
 }
 
 /// The snapshots written when a run stops unstable (file names), and the cause of a stop that
@@ -349,10 +528,10 @@ fn write_snapshot<const D: usize>(sim: &Simulation<D>, out: &mut OutputDir) -> R
     out.write_snapshot(sim.time(), &points, &fields)
 }
 
-/// A snapshot, an energy row, the probes and the boundary reactions at the current time.
+/// An energy row, the probes and the boundary reactions at the current time, then the snapshot:
+/// the `.pvd` lists a time only once all its rows are written.
 fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hist: &mut Histories) -> Result<()> {
     let r = sim.energy_report();
-    write_snapshot(sim, out)?;
     let p = &sim.particles();
     let points_plastic: Vec<_> = (0..sim.n_real()).map(|i| sim.plastic_point(i)).collect();
     let eqps: Vec<f64> = points_plastic.iter().map(|q| q.plastic_strain_eq).collect();
@@ -397,25 +576,21 @@ fn write_output<const D: usize>(sim: &mut Simulation<D>, out: &mut OutputDir, hi
             *largest = v;
         }
     }
-    for g in &sim.boundary_groups {
-        let kind = match sim.scene().boundaries[g.boundary].kind {
-            crate::scene::BoundaryKind::Fixed => "fixed",
-            crate::scene::BoundaryKind::Velocity { .. } => "velocity",
-            crate::scene::BoundaryKind::Traction { .. } => "traction",
-            crate::scene::BoundaryKind::Pressure { .. } => "pressure",
-        };
-        let f = pad(&g.reaction);
-        hist.reactions
-            .write_record([
-                format!("{:.9e}", sim.time()),
-                g.boundary.to_string(),
-                kind.to_string(),
-                format!("{:.9e}", f[0]),
-                format!("{:.9e}", f[1]),
-                format!("{:.9e}", f[2]),
-            ])
-            .map_err(|e| Error::Output(e.to_string()))?;
-    }
-    hist.reactions.flush().map_err(|e| Error::Output(e.to_string()))?;
+    let reactions: Vec<ReactionSample> = sim
+        .boundary_groups
+        .iter()
+        .map(|g| ReactionSample {
+            boundary: g.boundary,
+            kind: match sim.scene().boundaries[g.boundary].kind {
+                crate::scene::BoundaryKind::Fixed => "fixed",
+                crate::scene::BoundaryKind::Velocity { .. } => "velocity",
+                crate::scene::BoundaryKind::Traction { .. } => "traction",
+                crate::scene::BoundaryKind::Pressure { .. } => "pressure",
+            },
+            force: pad(&g.reaction),
+        })
+        .collect();
+    hist.reactions.write(sim.time(), &reactions)?;
+    write_snapshot(sim, out)?;
     Ok(())
 }

@@ -1,13 +1,25 @@
 //! `sphsolid`: run a scene file, check it without running, or study its convergence.
 
 use clap::{Parser, Subcommand};
+use sphsolid::output::Mode;
 use sphsolid::run::{run, RunOptions};
 use sphsolid::simd::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The exit codes, for `--help` (the README has the same table).
+const EXIT_CODES: &str =
+    "Exit codes: 0 done; 2 refused input (scene, flag, output folder, checkpoint or resources: nothing is run or written); \
+3 the run went unstable; 4 an output file could not be written (disk full, permission denied); \
+130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`).";
+
 #[derive(Parser)]
-#[command(name = "sphsolid", version, about = "SPH for 2D and 3D elastic-plastic solids")]
+#[command(
+    name = "sphsolid",
+    version,
+    about = "SPH for 2D and 3D elastic-plastic solids",
+    after_help = EXIT_CODES
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,12 +28,23 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: VTU snapshots + .pvd, energy.csv, probes.csv, reactions.csv, summary.json.
+    /// SIGINT/SIGTERM (Ctrl-C) stop it at the end of the step with a final snapshot, a
+    /// checkpoint and the status "interrupted" (exit 130); a second signal exits at once.
+    #[command(after_help = EXIT_CODES)]
     Run {
         /// Scene file (TOML), e.g. scenes/punch_offset.toml.
         scene: PathBuf,
         /// Output folder [default: out/<scene name>].
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Write a checkpoint (DIR/checkpoint.bin, replaced each time) whenever the simulated
+        /// time passes a multiple of T seconds.
+        #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = parse_checkpoint_every)]
+        checkpoint_every: Option<f64>,
+        /// Continue the run whose output folder is DIR from its checkpoint, appending to its
+        /// outputs (the scene must be the one it was run with).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
         /// Worker threads, 1 to 4 × the available cores [default: all cores]. Results are
         /// identical for any count.
         #[arg(long, allow_hyphen_values = true, value_parser = parse_threads)]
@@ -29,13 +52,26 @@ enum Command {
         /// No progress bar or messages.
         #[arg(long)]
         quiet: bool,
+        /// Clear the output folder first, whatever it holds (without it, only an earlier run of
+        /// the same scene is replaced, and a folder holding anything else is refused).
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
+        /// Run even if the memory estimate exceeds this machine's available memory.
+        #[arg(long)]
+        ignore_memory_limit: bool,
         /// Pair loops: auto (AVX-512 where the CPU has it, else plain), plain (the reference
         /// loops), avx512 (refused on a CPU without it). Results agree to round-off.
         #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
         backend: BackendArg,
     },
-    /// Validate a scene file and print what it would simulate.
-    Check { scene: PathBuf },
+    /// Validate a scene file and print what it would simulate and what it would cost (memory,
+    /// wall time, snapshots, output bytes; estimates).
+    Check {
+        scene: PathBuf,
+        /// Accept a scene whose memory estimate exceeds this machine's available memory.
+        #[arg(long)]
+        ignore_memory_limit: bool,
+    },
     /// Render a run's snapshots as PNG pictures: shaded particles coloured by a field, with a
     /// colour bar; written to <OUT_DIR>/render/snapshot_NNNNN_<field>.png.
     Render {
@@ -106,11 +142,49 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     }
 }
 
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The machine's available memory, or no limit with `--ignore-memory-limit`.
+fn memory_budget(ignore: bool) -> sphsolid::resources::Budget {
+    if ignore {
+        sphsolid::resources::Budget { memory_bytes: None, source: "not checked: --ignore-memory-limit".into() }
+    } else {
+        sphsolid::resources::Budget::machine()
+    }
+}
+
+/// `--checkpoint-every`: a positive, finite number of simulated seconds.
+fn parse_checkpoint_every(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(t) if t > 0.0 && t.is_finite() => Ok(t),
+        _ => Err("must be a positive number of simulated seconds, e.g. 1e-4".into()),
+    }
+}
+
+/// Exit code of a run stopped by SIGINT/SIGTERM (128 + SIGINT, the shell's convention), also
+/// the code of the immediate exit on a second signal.
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// SIGINT and SIGTERM raise the returned flag, which the run polls after every step; a
+/// second signal, once the flag is up, exits at once with [`EXIT_INTERRUPTED`]. (The shutdown
+/// action is registered first, so on the first signal it sees the flag still down.)
+fn stop_on_signals() -> std::io::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, EXIT_INTERRUPTED as i32, flag.clone())?;
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Study(args) => sphsolid::study::cli::main(args),
-        Command::Run { scene, out, threads, quiet, backend } => {
+        Command::Run { scene, out, threads, quiet, force, ignore_memory_limit, backend, checkpoint_every, resume } => {
             // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
                 if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
@@ -118,19 +192,41 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             }
-            let scene = match sphsolid::scene::load(&scene) {
+            let budget = memory_budget(ignore_memory_limit);
+            let (scene, estimate) = match sphsolid::scene::load_checked(&scene, &budget) {
                 Ok(s) => s,
                 Err(e) => {
                     eprintln!("error: {e}");
                     return ExitCode::from(2);
                 }
             };
-            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            match run(&scene, &RunOptions { out_dir, quiet, backend: backend.into() }) {
+            if !quiet {
+                eprintln!("{}", estimate.describe(&budget, rayon::current_num_threads(), cores()));
+            }
+            let stop = match stop_on_signals() {
+                Ok(f) => Some(f),
+                Err(e) => {
+                    eprintln!("warning: SIGINT/SIGTERM handlers could not be installed ({e}): a signal kills the run without a checkpoint");
+                    None
+                }
+            };
+            let mode = match (&resume, force) {
+                (Some(_), _) => Mode::Resume,
+                (None, true) => Mode::Force,
+                (None, false) => Mode::Fresh,
+            };
+            let out_dir = resume.or(out).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let options = RunOptions { out_dir, mode, quiet, backend: backend.into(), checkpoint_every, stop, stop_at_step: None };
+            match run(&scene, &options) {
+                Ok(r) if r.summary.status == sphsolid::output::RunStatus::Interrupted => ExitCode::from(EXIT_INTERRUPTED),
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e @ sphsolid::Error::Unstable { .. }) => {
                     eprintln!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)");
                     ExitCode::from(3)
+                }
+                Err(e @ sphsolid::Error::Write { .. }) => {
+                    eprintln!("error: {e}\n(the snapshots completed before this point are kept; summary.json says \"write_failed\" if it could be written)");
+                    ExitCode::from(4)
                 }
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -138,17 +234,17 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Check { scene } => match sphsolid::scene::load(&scene) {
-            Ok(s) => {
-                let n: usize = s.bodies.iter().map(|b| sphsolid::scene::geometry::fill(&b.shape, b.spacing, s.dimension).len()).sum();
+        Command::Check { scene, ignore_memory_limit } => match sphsolid::scene::load_checked(&scene, &memory_budget(ignore_memory_limit)) {
+            Ok((s, estimate)) => {
                 println!(
                     "{}: valid, {}D, {} bodies, {} particles, end time {:e} s",
                     scene.display(),
                     s.dimension,
                     s.bodies.len(),
-                    n,
+                    estimate.particles,
                     s.run.end_time
                 );
+                println!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
                 ExitCode::SUCCESS
             }
             Err(e) => {

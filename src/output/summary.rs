@@ -35,7 +35,9 @@
 //! }
 //! ```
 //!
-//! `status` is `"completed"` or `"unstable: <diagnosis>"`; `stability` is what the detectors
+//! `status` is `"completed"`, `"unstable: <diagnosis>"`, `"write_failed"` (an output file
+//! could not be written: `error` names it and the OS error; `null` otherwise) or `"interrupted"`
+//! (SIGINT/SIGTERM; `simulated_time_s` is the time reached); `stability` is what the detectors
 //! (docs/theory.md (15.4)–(15.9)) saw: the cause, particle id and body of a stop, and the two
 //! snapshots written then (the last state that passed the checks, and the state at detection). Non-finite numbers (e.g. the balance
 //! error of a run that blew up) are written as JSON `null`. In 2D, energies are per metre of
@@ -98,6 +100,12 @@ pub enum RunStatus {
     Completed,
     /// Stopped because the state went unstable; the diagnosis says what and where.
     Unstable(String),
+    /// Stopped because an output file could not be written; the message names the file and
+    /// the OS error (also in `error`).
+    WriteFailed(String),
+    /// Stopped by SIGINT/SIGTERM at the end of a step (`simulated_time_s` is the time
+    /// reached); a final snapshot and a checkpoint were written.
+    Interrupted,
 }
 
 impl Serialize for RunStatus {
@@ -105,6 +113,8 @@ impl Serialize for RunStatus {
         match self {
             RunStatus::Completed => s.serialize_str("completed"),
             RunStatus::Unstable(d) => s.serialize_str(&format!("unstable: {d}")),
+            RunStatus::WriteFailed(_) => s.serialize_str("write_failed"),
+            RunStatus::Interrupted => s.serialize_str("interrupted"),
         }
     }
 }
@@ -145,6 +155,8 @@ pub struct Summary {
     /// left out of the file when no material can fail.
     #[serde(skip_serializing_if = "indexmap::IndexMap::is_empty")]
     pub failed_particles: indexmap::IndexMap<String, u64>,
+    /// Why the run stopped, when an output file could not be written (status `write_failed`).
+    pub error: Option<String>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -201,6 +213,7 @@ impl Summary {
             stress_roughness: indexmap::IndexMap::new(),
             largest_stress_roughness: indexmap::IndexMap::new(),
             failed_particles: indexmap::IndexMap::new(),
+            error: None,
         }
     }
 
@@ -208,9 +221,7 @@ impl Summary {
     pub fn write(&self, path: &Path) -> Result<()> {
         let mut text = serde_json::to_string_pretty(self).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         text.push('\n');
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+        super::atomic::write_replace(path, |w| std::io::Write::write_all(w, text.as_bytes()))
     }
 }
 
