@@ -338,7 +338,7 @@ pub fn generate(plan: &Plan) -> Result<Report> {
                     markers: false,
                 });
             }
-            let title = format!("{}: beam force against displacement", scene.name);
+            let title = format!("Perforation of the pipe, {}: force against beam displacement", scene.name);
             let chart = chart::LineChart { title: &title, x_label: "beam displacement [mm]", y_label: "force [kN]", lines };
             chart::line_chart(&png, &chart, plan.size)?;
             let peak = result.curve[result.peak_mean];
