@@ -64,8 +64,8 @@ fn pct(v: f64) -> String {
     format!("{:.2} %", 100.0 * v)
 }
 
-/// Level colours, coarsest to finest.
-const COLOURS: [RGBColor; 6] = [
+/// Level colours, coarsest to finest (also the verification report's).
+pub const COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -4,21 +4,14 @@
 //! the probes, SPH over FEM.
 
 use super::ProblemResult;
+// The study page's level colours, so both pages colour levels alike.
+use crate::study::report::COLOURS as PALETTE;
 use crate::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 const SPH: RGBColor = RGBColor(31, 119, 180);
 const FEM: RGBColor = RGBColor(40, 40, 40);
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
 fn ce(e: impl std::fmt::Display) -> Error {
     Error::Output(format!("verification chart: {e}"))
 }
