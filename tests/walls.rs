@@ -90,7 +90,7 @@ fn coulomb_friction_decelerates_the_block() {
 /// narrower than the symmetry plane (11.18 vs 11.37 mm). The wall lets the bottom layer sink
 /// into it by the spring's overlap and pushes each particle as a point, while the mirror ghosts
 /// complete the bottom layer's SPH sums, so the layer spreads differently. The assertion records
-/// the measured gap (bound 2 %); `foot_at_finer_spacing` measures dx = 0.25 mm: −1.00 %
+/// the measured gap (bound 2 %); `foot_gap_closes_with_the_spacing` measures dx = 0.25 mm: −1.00 %
 /// (11.51 vs 11.63 mm), so the gap closes with the spacing and reaches the target there.
 #[test]
 fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
@@ -98,10 +98,14 @@ fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
     assert!(relative_error(r_wall, r_plane) < 0.02);
 }
 
+/// The gap of the test above closes with the spacing: at dx = 0.25 mm the wall's foot is nearer
+/// the symmetry plane's than at 0.5 mm (measured −1.004 % against −1.66 %; about 5 s). A wall
+/// model whose error did not fall with the spacing would fail here.
 #[test]
-#[ignore = "measurement: the impact at dx = 0.25 mm (~10 s)"]
-fn foot_at_finer_spacing() {
-    impact_feet(2.5e-4);
+fn foot_gap_closes_with_the_spacing() {
+    let (coarse_plane, coarse_wall) = impact_feet(5e-4);
+    let (fine_plane, fine_wall) = impact_feet(2.5e-4);
+    assert!(relative_error(fine_wall, fine_plane) < relative_error(coarse_wall, coarse_plane));
 }
 
 /// Foot half-widths (m) of the bar's impact on a symmetry plane and on a frictionless wall.
