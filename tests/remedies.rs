@@ -12,23 +12,11 @@
 //! Slow (minutes: punch runs of 4000 particles × 3900 steps and two 2 ms collisions), so not in
 //! `cargo test-fast`; `cargo test --release --test remedies -- --nocapture` prints the numbers.
 
-use sphsolid::scene::{self, Scene};
+use sphsolid::scene::Scene;
 use sphsolid::Simulation;
-use std::path::{Path, PathBuf};
-
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
-}
-
-/// A shipped scene with text edits, each replacing a string that occurs exactly once.
-fn edited(name: &str, edits: &[(&str, &str)]) -> Scene {
-    let mut text = std::fs::read_to_string(scene_path(name)).unwrap();
-    for (from, to) in edits {
-        assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once in {name}");
-        text = text.replacen(from, to, 1);
-    }
-    scene::parse(&text, &scene_path(name)).unwrap_or_else(|e| panic!("edited {name} refused: {e}"))
-}
+mod common;
+use common::edited_shipped_scene as edited;
+use std::path::Path;
 
 /// Runs to the scene's end time; `each(sim)` after every step.
 fn run_to_end<const D: usize>(scene: &Scene, mut each: impl FnMut(&Simulation<D>)) -> Simulation<D> {

@@ -4,24 +4,11 @@
 //! case is a shipped scene with a stated edit, so the expectation (a blow-up, or a fault put in
 //! by hand) is independent of the detector under test.
 
-use sphsolid::scene::{self, Scene};
+use sphsolid::scene::Scene;
 use sphsolid::simulation::{Cause, Detector, Diagnosis, CLUMP_INTERVAL};
 use sphsolid::{Error, Simulation};
-use std::path::{Path, PathBuf};
-
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
-}
-
-/// A shipped scene with text edits, each replacing a string that occurs exactly once.
-fn edited(name: &str, edits: &[(&str, &str)]) -> Scene {
-    let mut text = std::fs::read_to_string(scene_path(name)).unwrap();
-    for (from, to) in edits {
-        assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once in {name}");
-        text = text.replacen(from, to, 1);
-    }
-    scene::parse(&text, &scene_path(name)).unwrap_or_else(|e| panic!("edited {name} refused: {e}"))
-}
+mod common;
+use common::{edited_shipped_scene as edited, shipped_scene_path as scene_path};
 
 /// Steps until a detector stops the run (or `max_steps`): the steps taken and the finding.
 fn run_until_stop<const D: usize>(sim: &mut Simulation<D>, max_steps: u64) -> Option<(u64, Diagnosis)> {

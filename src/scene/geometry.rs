@@ -170,6 +170,27 @@ fn even_round_axis(centre: f64, radius: f64, spacing: f64) -> Vec<f64> {
     axis_sites(centre - half as f64 * spacing, 2 * half, spacing)
 }
 
+/// The sites of a tube's or shell's cross-section axis: [`round_axis`], or with `keep_positive`
+/// only the positive half of [`even_round_axis`] (a quarter or octant model).
+fn wall_axis(centre: f64, outer_radius: f64, spacing: f64, keep_positive: bool) -> Vec<f64> {
+    if keep_positive {
+        even_round_axis(centre, outer_radius, spacing).into_iter().filter(|&x| x > centre).collect()
+    } else {
+        round_axis(centre, outer_radius, spacing)
+    }
+}
+
+/// Membership of a wall between two radii (m) about `centre`, the distance taken from the axis
+/// `axis` (3: from the point), widened by `tol` on both sides.
+fn within_wall(centre: [f64; 3], axis: usize, dim: usize, inner_radius: f64, outer_radius: f64, tol: f64) -> Membership {
+    let r_max = outer_radius + tol;
+    let r_min = (inner_radius - tol).max(0.0);
+    Box::new(move |p| {
+        let r2 = radial_distance_squared(p, &centre, axis, dim);
+        r2 <= r_max * r_max && r2 >= r_min * r_min
+    })
+}
+
 /// Fills `shape` with particles of spacing `spacing` (m) in `dim` dimensions (2 or 3): the
 /// cell-centred lattice described in the module documentation, x fastest, then y, then z.
 ///
@@ -206,18 +227,11 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             for k in 0..dim {
                 axes[k] = if k == axis {
                     flat_axis(centre[k] - 0.5 * length, centre[k] + 0.5 * length, spacing)
-                } else if keep_positive[k] {
-                    even_round_axis(centre[k], outer_radius, spacing).into_iter().filter(|&x| x > centre[k]).collect()
                 } else {
-                    round_axis(centre[k], outer_radius, spacing)
+                    wall_axis(centre[k], outer_radius, spacing, keep_positive[k])
                 };
             }
-            let r_max = outer_radius + tol;
-            let r_min = (inner_radius - tol).max(0.0);
-            Box::new(move |p| {
-                let r2 = radial_distance_squared(p, &centre, axis, dim);
-                r2 <= r_max * r_max && r2 >= r_min * r_min
-            })
+            within_wall(centre, axis, dim, inner_radius, outer_radius, tol)
         }
         Shape::Sphere { centre, radius } => {
             for k in 0..dim {
@@ -229,18 +243,10 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
         }
         Shape::Shell { centre, inner_radius, outer_radius, keep_positive } => {
             for k in 0..dim {
-                axes[k] = if keep_positive[k] {
-                    even_round_axis(centre[k], outer_radius, spacing).into_iter().filter(|&x| x > centre[k]).collect()
-                } else {
-                    round_axis(centre[k], outer_radius, spacing)
-                };
+                axes[k] = wall_axis(centre[k], outer_radius, spacing, keep_positive[k]);
             }
-            let r_max = outer_radius + tol;
-            let r_min = (inner_radius - tol).max(0.0);
-            Box::new(move |p| {
-                let r2 = radial_distance_squared(p, &centre, 3, dim);
-                r2 <= r_max * r_max && r2 >= r_min * r_min
-            })
+            // `axis` 3 is no axis: the distance is taken from the centre point.
+            within_wall(centre, 3, dim, inner_radius, outer_radius, tol)
         }
     };
     let mut points = Vec::with_capacity(axes.iter().map(Vec::len).product());

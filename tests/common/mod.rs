@@ -4,7 +4,7 @@
 use sphsolid::kernel::KernelKind;
 use sphsolid::material::{Elastic, Material};
 use sphsolid::scene::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub fn elastic(density: f64, youngs_modulus: f64, poisson_ratio: f64) -> Material {
     Material::Elastic(Elastic { density, youngs_modulus, poisson_ratio })
@@ -71,3 +71,18 @@ pub fn relative_error(measured: f64, expected: f64) -> f64 {
 }
 pub mod reference;
 pub mod vessel;
+
+/// Path of the shipped scene `scenes/<name>`.
+pub fn shipped_scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+/// A shipped scene with text edits, each replacing a string that occurs exactly once.
+pub fn edited_shipped_scene(name: &str, edits: &[(&str, &str)]) -> Scene {
+    let mut text = std::fs::read_to_string(shipped_scene_path(name)).unwrap();
+    for (from, to) in edits {
+        assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once in {name}");
+        text = text.replacen(from, to, 1);
+    }
+    parse(&text, &shipped_scene_path(name)).unwrap_or_else(|e| panic!("edited {name} refused: {e}"))
+}
