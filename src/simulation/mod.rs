@@ -8,7 +8,7 @@
 //! - `resort.rs` — neighbour rebuilds and the re-sort policy;
 //! - `restart.rs` — a simulation set up from the scene takes over a checkpoint's state and carried workspace;
 //! - `energy.rs` — stored energies, the energy report and the output-time health checks;
-//! - `health.rs` — the instability detectors run after every step;
+//! - `health/` — the instability detectors run after every step (`mod.rs` the detectors and their bounds, `sweep.rs` the measuring passes, `check.rs` the judging and the diagnosis);
 //! - `roughness.rs` — the stress roughness norm of each body, at output times (23.1);
 //! - `smoothing.rs` — the optional Shepard smoothing of the stress (23.2)–(23.3).
 

@@ -2,7 +2,7 @@
 //! velocity gradient, the Jaumann rotation integrated as an exact rotation, the material's
 //! increment (Hooke, or von Mises by the Dp matrix or radial return), the plane-stress σzz = 0
 //! solve in 2D, the stress work, and the density by continuity. The loop also folds, per block of
-//! the health pass, the stress-side measures of the detectors (`health.rs`): strain energy and
+//! the health pass, the stress-side measures of the detectors (`health/sweep.rs`): strain energy and
 //! stress work (16.2)–(16.3), the ρ/ρ₀ extremes and the finiteness of σ, ρ and e, read while the
 //! particle is in cache.
 
