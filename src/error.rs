@@ -59,6 +59,11 @@ pub enum Error {
     /// A `sphsolid study` request that cannot be run: names the flag and what is allowed.
     #[error("{flag}: {message}")]
     Study { flag: String, message: String },
+
+    /// `sphsolid reduce` refused: names the flag, field or body (`what`) and what is allowed
+    /// (the reducible planes, a free output file).
+    #[error("{what}: {message}")]
+    Symmetry { what: String, message: String },
 }
 
 impl Error {

@@ -1,4 +1,5 @@
-//! `sphsolid`: run a scene file, check it without running, or study its convergence.
+//! `sphsolid`: run a scene file, check it without running (with its symmetry planes), reduce it
+//! to its symmetric part, render a run, or study its convergence.
 
 use clap::{Parser, Subcommand};
 use sphsolid::output::Mode;
@@ -65,12 +66,31 @@ enum Command {
         backend: BackendArg,
     },
     /// Validate a scene file and print what it would simulate and what it would cost (memory,
-    /// wall time, snapshots, output bytes; estimates).
+    /// wall time, snapshots, output bytes; estimates), and its mirror-symmetry planes with the
+    /// particle count of the reduced model (`sphsolid reduce` writes it).
     Check {
         scene: PathBuf,
         /// Accept a scene whose memory estimate exceeds this machine's available memory.
         #[arg(long)]
         ignore_memory_limit: bool,
+    },
+    /// Write the reduced (half, quarter or eighth) model of a scene that is mirror-symmetric
+    /// about planes normal to x, y or z (`sphsolid check` lists them): the positive side of
+    /// each plane, with [[symmetry]] planes and a header saying how to scale reactions and
+    /// energies back (× 2 per plane).
+    #[command(after_help = EXIT_CODES)]
+    Reduce {
+        /// Scene file (TOML), e.g. scenes/punch_centred.toml.
+        scene: PathBuf,
+        /// The reduced scene file to write.
+        #[arg(short = 'o', long = "out", value_name = "REDUCED.toml")]
+        out: PathBuf,
+        /// The planes to cut, by their normal axes, e.g. x,y [default: every reducible plane].
+        #[arg(long, value_name = "AXES")]
+        planes: Option<String>,
+        /// Replace an existing output file.
+        #[arg(long)]
+        force: bool,
     },
     /// Render a run's snapshots as PNG pictures: shaded particles coloured by a field, with a
     /// colour bar; written to <OUT_DIR>/render/snapshot_NNNNN_<field>.png.
@@ -245,6 +265,10 @@ fn main() -> ExitCode {
                     s.run.end_time
                 );
                 println!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
+                match std::fs::read_to_string(&scene) {
+                    Ok(text) => sphsolid::scene::symmetry::check_lines(&s, &text).iter().for_each(|l| println!("{l}")),
+                    Err(e) => println!("symmetry: not checked ({}: {e})", scene.display()),
+                }
                 ExitCode::SUCCESS
             }
             Err(e) => {
@@ -252,6 +276,29 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Reduce { scene, out, planes, force } => {
+            match sphsolid::scene::symmetry::reduce::write(&scene, &out, planes.as_deref(), force) {
+                Ok(r) => {
+                    let list: Vec<String> =
+                        r.planes.iter().map(|p| format!("{} = {} m", sphsolid::scene::symmetry::AXES[p.axis], p.position)).collect();
+                    println!(
+                        "{}: the {} model of {} (planes {}): {} particles of {}; scale its reactions and energies by {} (see its header)",
+                        out.display(),
+                        sphsolid::scene::symmetry::reduce::fraction_name(r.planes.len()),
+                        scene.display(),
+                        list.join(", "),
+                        r.particles,
+                        r.full_particles,
+                        1u32 << r.planes.len()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Render { out_dir, time, view, color, slice, plastic_black, size, out } => {
             match render_command(&out_dir, time, view.as_deref(), color, slice.as_deref(), plastic_black, &size, out) {
                 Ok(written) => {

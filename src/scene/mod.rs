@@ -1,11 +1,12 @@
 //! Scenes: the TOML schema (`schema`), its reading from text with the field path of a refusal
 //! (`read`), its validation into the typed [`Scene`] below with errors that name the file, the
 //! field and the allowed range (`validate`), and the lattice fill of shapes and selection of
-//! regions (`geometry`). See `scenes/README.md` for the file format.
+//! regions (`geometry`), the mirror planes of a scene and its reduced model (`symmetry`). See `scenes/README.md` for the file format.
 
 pub mod geometry;
 pub mod read;
 pub mod schema;
+pub mod symmetry;
 pub mod validate;
 
 use crate::kernel::KernelKind;
