@@ -278,8 +278,9 @@ fn reduced_punch_reactions_times_four_are_the_full_models() {
     // (28.7): the z components × 4; the x, y components of the full model vanish by symmetry
     // (to round-off against the z load), those of the quarter balance the symmetry planes.
     // Both models add the same pair forces in different orders, so they agree to round-off
-    // carried through the steps: 1e-6 relative (the head-on collision's quarter, in
-    // tests/shipped_scenes.rs, meets the same bound).
+    // carried through the ~400 steps: measured worst 2.9e-15 relative; the bound 1e-10 leaves
+    // room for other summation orders (backend, thread count) while any modelling difference
+    // (a missing ghost layer, a wrong sign in (28.2)) is of order 1e-3 or more.
     let mut worst = 0.0f64;
     for (f, r) in rf.iter().zip(&rr) {
         for (g, (fg, rg)) in f.iter().zip(r).enumerate() {
@@ -298,7 +299,7 @@ fn reduced_punch_reactions_times_four_are_the_full_models() {
     let peak = rf.iter().flatten().map(|f| f[2].abs()).fold(0.0, f64::max);
     assert!(peak > 10.0, "no load: peak |Fz| = {peak:e} N");
     eprintln!("worst relative difference {worst:.2e}");
-    assert!(worst <= 1e-6, "quarter × 4 vs full: {worst:.3e}");
+    assert!(worst <= 1e-10, "quarter × 4 vs full: {worst:.3e}");
 }
 
 fn sphsolid(args: &[&str]) -> std::process::Output {
