@@ -246,6 +246,27 @@ fn reduced_centred_punch_is_the_shipped_quarter() {
     std::fs::remove_dir_all(&tmp).ok();
 }
 
+/// The head-on collision reduced by its two planes is the shipped quarter model: the same
+/// bodies (the rigid punch A cut too), boundary sets, planes and probe.
+#[test]
+fn reduced_headon_collision_is_the_shipped_quarter() {
+    let path = shipped("paper_headon_collision.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let full = scene::parse(&text, &path).unwrap();
+    let planes = symmetry::reducible_planes(&symmetry::detect(&full));
+    let r = reduce::reduce(&text, &full, &planes, Path::new("paper_headon_collision_quarter.toml")).unwrap();
+    let quarter = load(&shipped("paper_headon_collision_quarter.toml"));
+    assert_eq!(r.scene.name, quarter.name);
+    assert_eq!(r.scene.bodies, quarter.bodies);
+    assert_eq!(r.scene.symmetry, quarter.symmetry);
+    assert_eq!(r.scene.probes, quarter.probes);
+    assert_eq!((r.particles, r.full_particles), (145, 580));
+    for (a, b) in r.scene.boundaries.iter().zip(&quarter.boundaries) {
+        let lattice = quarter.bodies[b.body].particles(3);
+        assert_eq!(geometry::select(&lattice, &a.region, 3), geometry::select(&lattice, &b.region, 3));
+    }
+}
+
 /// Steps to each output time as `sphsolid run` does (a step never passes the next output
 /// time), recording every boundary's reaction (N) there.
 fn reactions(scene: &Scene) -> (usize, Vec<Vec<[f64; 3]>>) {

@@ -279,8 +279,7 @@ fn main() -> ExitCode {
         Command::Reduce { scene, out, planes, force } => {
             match sphsolid::scene::symmetry::reduce::write(&scene, &out, planes.as_deref(), force) {
                 Ok(r) => {
-                    let list: Vec<String> =
-                        r.planes.iter().map(|p| format!("{} = {} m", sphsolid::scene::symmetry::AXES[p.axis], p.position)).collect();
+                    let list: Vec<String> = r.planes.iter().map(sphsolid::scene::symmetry::plane_name).collect();
                     println!(
                         "{}: the {} model of {} (planes {}): {} particles of {}; scale its reactions and energies by {} (see its header)",
                         out.display(),

@@ -138,3 +138,28 @@ pub fn same_sites(reduced: &[[f64; 3]], kept: &[[f64; 3]], spacing: f64, dim: us
     }
     true
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Shape;
+
+    /// A box lattice's kept half is found site for site; a lattice shifted by half a spacing,
+    /// or missing a site, is not.
+    #[test]
+    fn kept_sites_and_shifts() {
+        let dx = 1e-3;
+        let full = geometry::fill(&Shape::Box { min: [0.0; 3], max: [0.01, 0.004, 0.0] }, dx, 2);
+        let plane = SymmetryPlane { axis: 0, position: 0.005 };
+        let half = kept(&full, &[plane]);
+        assert_eq!(half.len(), 20);
+        let cut = geometry::fill(&Shape::Box { min: [0.005, 0.0, 0.0], max: [0.01, 0.004, 0.0] }, dx, 2);
+        assert!(same_sites(&cut, &half, dx, 2));
+        let shifted: Vec<[f64; 3]> = cut.iter().map(|p| [p[0] + 0.5 * dx, p[1], 0.0]).collect();
+        assert!(!same_sites(&shifted, &half, dx, 2));
+        // Round-off far below the tolerance is accepted.
+        let nudged: Vec<[f64; 3]> = cut.iter().map(|p| [p[0] * (1.0 + 1e-15), p[1], 0.0]).collect();
+        assert!(same_sites(&nudged, &half, dx, 2));
+        assert!(!same_sites(&cut[1..], &half, dx, 2));
+    }
+}

@@ -27,6 +27,13 @@ use mirror::Tolerance;
 /// Axis names for messages.
 pub const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// "x = 0.005 m": the position to 12 significant digits (a midpoint such as 0.00125000000000000002
+/// of written coordinates reads as written).
+pub fn plane_name(plane: &SymmetryPlane) -> String {
+    let p: f64 = format!("{:.11e}", plane.position).parse().unwrap_or(plane.position);
+    format!("{} = {} m", AXES[plane.axis], p)
+}
+
 /// What the test found for the candidate plane of one axis.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Outcome {
@@ -54,7 +61,7 @@ impl Detection {
     }
     /// One line for `sphsolid check`.
     pub fn describe(&self) -> String {
-        let at = format!("{} = {} m", AXES[self.plane.axis], self.plane.position);
+        let at = plane_name(&self.plane);
         match &self.outcome {
             Outcome::Reducible => format!("{at}: symmetric (reducible)"),
             Outcome::SymmetricOnly(why) => format!("{at}: symmetric, not reducible: {why}"),

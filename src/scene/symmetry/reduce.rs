@@ -162,7 +162,7 @@ fn edit(text: &str, scene: &Scene, planes: &[SymmetryPlane]) -> std::result::Res
         for pl in planes {
             if probe.point[pl.axis] < pl.position {
                 set(&mut doc["probes"][i]["point"], pl.axis, 2.0 * pl.position - probe.point[pl.axis])?;
-                moved.push(format!("\"{}\" (to its mirror image in {} = {} m)", probe.name, AXES[pl.axis], pl.position));
+                moved.push(format!("\"{}\" (to its mirror image in {})", probe.name, super::plane_name(pl)));
             }
         }
     }
@@ -195,7 +195,7 @@ fn set(item: &mut Item, k: usize, x: f64) -> std::result::Result<(), String> {
 fn header(scene: &Scene, planes: &[SymmetryPlane], removed: &[usize], moved: &[String]) -> String {
     let n = planes.len();
     let factor = 1u32 << n;
-    let list: Vec<String> = planes.iter().map(|p| format!("{} = {} m", AXES[p.axis], p.position)).collect();
+    let list: Vec<String> = planes.iter().map(super::plane_name).collect();
     let kept: Vec<String> = planes.iter().map(|p| format!("{} > {} m", AXES[p.axis], p.position)).collect();
     let normals: Vec<&str> = planes.iter().map(|p| AXES[p.axis]).collect();
     let mut h = format!(
