@@ -83,9 +83,12 @@ pub struct Workspace<const D: usize> {
     pub simd: simd::Scratch,
     /// Cycles of the last re-sort's permutation (kept so a re-sort allocates nothing).
     pub permute_cycles: Vec<u32>,
-    /// Tangent-scaled hourglass modulus α E_t of each particle (Pa), ghosts included,
-    /// docs/theory.md (12.9); empty unless `sph.hourglass_scaling = "tangent"`.
+    /// Hourglass modulus α E_t of each particle (Pa), ghosts included, docs/theory.md (12.9),
+    /// (23.6); empty unless `sph.hourglass_scaling = "tangent"` or `[sph.ul_hourglass]`.
     pub hourglass_modulus: Vec<f64>,
+    /// Initial position X of each particle (m), the ghosts' mirrored from their sources'
+    /// (`[sph.ul_hourglass]`, (23.5)); empty when it is off.
+    pub reference_position: Vec<Vector<D>>,
     /// The smoothed stresses of the real particles (`sph.stress_smoothing`, (23.2)) before they
     /// replace the state's; empty when the smoothing is off.
     pub smoothed_stress: Vec<SymTensor>,

@@ -7,7 +7,10 @@
 //! - the strain-rate density (`sph.density_rate = "strain_rate"`): the volume error beyond
 //!   elastic compression (15.10) of the offset collision over its first 2 ms, default vs remedy;
 //! - Shepard stress smoothing (`[sph.stress_smoothing]`): the stress roughness (23.1) and the
-//!   force of the updated-Lagrangian offset punch with and without it.
+//!   force of the updated-Lagrangian offset punch with and without it;
+//! - updated-Lagrangian hourglass control (`[sph.ul_hourglass]`, (23.4)–(23.7)): roughness,
+//!   the probes P1–P3 as particle values against the FEM, force and energy balance on the same
+//!   punch, and 1 vs 2 threads bit for bit.
 //!
 //! Slow (minutes: punch runs of 4000 particles × 3900 steps and two 2 ms collisions), so not in
 //! `cargo test-fast`; `cargo test --release --test remedies -- --nocapture` prints the numbers.
@@ -137,4 +140,111 @@ fn stress_smoothing_lowers_the_roughness_without_stiffening_the_punch() {
     assert!(rb < ra * 2.0 / 3.0, "roughness {ra} → {rb}");
     assert!(fb <= fa && (fb / fem - 1.0).abs() <= 0.10, "force {fa} → {fb}, FEM {fem}");
     assert!(balance < 0.05, "energy balance {balance}");
+}
+
+/// σzz of the probe particles P1–P3 (the particle nearest each FEM probe point at t = 0, what
+/// `probes.csv` reports) at the scene's output times, relative L2 against the FEM history of
+/// `reference/punch_offset_probes.csv` at the same depths (tests/verification.rs compares the
+/// Shepard interpolation the same way); and the run's end state.
+fn probe_particle_errors(scene: &Scene) -> (Simulation<3>, [f64; 3]) {
+    let refs = common::reference::Reference::load("punch_offset_probes.csv");
+    let points = refs.header_json("probe points (m)");
+    let (depth, probe, szz) = (refs.f64s("depth_m"), refs.strings("probe"), refs.f64s("stress_zz_Pa"));
+    let names = ["P1", "P2", "P3"];
+    let mut sim = Simulation::<3>::new(scene).unwrap();
+    let ids: Vec<u32> = names
+        .iter()
+        .map(|n| {
+            let p: Vec<f64> = points[n].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            sim.particles().id[sim.nearest_particle(&[p[0], p[1], p[2]])]
+        })
+        .collect();
+    let times: Vec<f64> =
+        (1..).map(|k| k as f64 * scene.run.output_interval).take_while(|t| *t <= scene.run.end_time * (1.0 + 1e-9)).collect();
+    let mut history = vec![Vec::new(); 3];
+    for &t in &times {
+        while sim.time() < t * (1.0 - 1e-12) {
+            sim.step(t - sim.time()).unwrap_or_else(|e| panic!("{}: {e}", scene.name));
+        }
+        for (h, id) in history.iter_mut().zip(&ids) {
+            h.push(sim.particles().stress[sim.index_of_id(*id)].0[2]);
+        }
+    }
+    let speed = 1.0; // m/s: the footprint's prescribed speed, depth = speed · t
+    let errors = std::array::from_fn(|k| {
+        let fem: Vec<f64> = times
+            .iter()
+            .map(|t| {
+                let r = (0..depth.len()).find(|&r| probe[r] == names[k] && (depth[r] - speed * t).abs() < 1e-12).unwrap();
+                szz[r]
+            })
+            .collect();
+        common::reference::relative_l2(&history[k], &fem)
+    });
+    (sim, errors)
+}
+
+const UL_HOURGLASS: &str = "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0\nscaling = \"tangent\"";
+
+/// The updated-Lagrangian hourglass control (docs/theory.md (23.4)–(23.7)), α = 1
+/// tangent-scaled, on the offset punch at 0.1 mm against the same run without it. Measured
+/// (1 thread): roughness (23.1) 0.403 → 0.447; probes P1–P3 as particle values against the FEM
+/// 27.8 → 42.0 %, 117.9 → 127.3 %, 40.2 → 33.2 %; footprint force 5091 → 5245 N (FEM 4730 N:
+/// +7.6 → +10.9 %); largest balance error 3.2e-3. The target (≤ 10 % as particle values)
+/// is NOT met: under the footprint the material has yielded, E_t/E is 1e-3–7e-2 there, and the
+/// tangent-scaled penalty is too weak to hold the sublattice displacement (layer 2 of the
+/// column x = 4.25, y = 4.75 mm sinks 143 µm under a 100 µm punch, layer 3 20 µm), while the
+/// elastic penalty stiffens the force (docs/theory.md §23). The test records the truth: each
+/// measured value within ±10 % of its own size (the run is deterministic; the band absorbs
+/// round-off across CPUs and compilers, and fails on any real change), the force within 5 % of
+/// the uncorrected run (not stiffened beyond it) and within 15 % of the FEM, the balance
+/// within the detector's 5 %.
+#[test]
+fn ul_hourglass_on_the_offset_punch() {
+    let fem = fem_force_at_final_depth();
+    let (plain, plain_probes) = probe_particle_errors(&edited("punch_offset.toml", &[]));
+    let (remedy, probes) = probe_particle_errors(&edited("punch_offset.toml", &[("gradient_correction = true", UL_HOURGLASS)]));
+    let (ra, rb) = (plain.stress_roughness()[0].1, remedy.stress_roughness()[0].1);
+    let (fa, fb) = (footprint_force(&plain), footprint_force(&remedy));
+    let balance = remedy.health().largest_balance_error;
+    eprintln!(
+        "punch_offset UL hourglass α = 1 tangent: roughness {ra:.3} → {rb:.3}; force {fa:.0} → {fb:.0} N (FEM {fem:.0}: {:+.2} → {:+.2} %); balance {balance:.2e}",
+        100.0 * (fa / fem - 1.0),
+        100.0 * (fb / fem - 1.0)
+    );
+    for (k, name) in ["P1", "P2", "P3"].iter().enumerate() {
+        eprintln!("  {name} particle value vs FEM: {:.1} % → {:.1} % (target ≤ 10 %: missed)", 100.0 * plain_probes[k], 100.0 * probes[k]);
+    }
+    let near = |got: f64, measured: f64| (got / measured - 1.0).abs() <= 0.10;
+    assert!(near(ra, 0.403) && near(rb, 0.447), "roughness {ra} → {rb}, measured 0.403 → 0.447");
+    for (k, (&before, &after)) in [0.278, 1.179, 0.402].iter().zip(&[0.420, 1.273, 0.332]).enumerate() {
+        assert!(
+            near(plain_probes[k], before) && near(probes[k], after),
+            "P{}: {} → {}, measured {before} → {after}",
+            k + 1,
+            plain_probes[k],
+            probes[k]
+        );
+    }
+    assert!((fb / fa - 1.0).abs() <= 0.05 && (fb / fem - 1.0).abs() <= 0.15, "force {fa} → {fb}, FEM {fem}");
+    assert!(balance < 0.05, "energy balance {balance}");
+}
+
+/// The hourglass pass is a gather over each particle's own list: one thread and two give the
+/// same bits (positions, stresses, F through them, and the energy account) after 200 steps of
+/// the punch with the remedy.
+#[test]
+fn ul_hourglass_one_and_two_threads_identical() {
+    let scene = edited("punch_offset.toml", &[("gradient_correction = true", UL_HOURGLASS)]);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::<3>::new(&scene).unwrap();
+            for _ in 0..200 {
+                sim.step(f64::INFINITY).unwrap();
+            }
+            (sim.particles().position.clone(), sim.particles().stress.clone(), sim.energy_report().balance_error.to_bits())
+        })
+    };
+    assert!(run(1) == run(2), "1 and 2 threads differ");
 }

@@ -597,6 +597,22 @@ fn cases() -> Vec<Case> {
             &["got 0", ">= 1"],
         ),
         case(
+            "ul_hourglass_alpha.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nul_hourglass = { alpha = 0.0 }"),
+            "sph.ul_hourglass.alpha",
+            &["got 0", "(0, 100]"],
+        ),
+        case(
+            "ul_hourglass_with_tl.toml",
+            edit(
+                &edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""),
+                "skin = 0.1",
+                "skin = 0.1\nformulation = \"total_lagrangian\"\nul_hourglass = { alpha = 1.0 }",
+            ),
+            "sph.ul_hourglass",
+            &["updated-Lagrangian", "remove it"],
+        ),
+        case(
             "hourglass_range.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"),
             "sph.hourglass_control",

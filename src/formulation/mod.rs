@@ -6,8 +6,11 @@
 //! - [`UpdatedLagrangian`]: the paper's sums in the current configuration (docs/theory.md §4–§7),
 //!   neighbours rebuilt as the particles move.
 //! - [`TotalLagrangian`]: the same in the reference configuration (docs/theory.md §12), with F.
+//! - [`ul_stabilisation`]: the optional hourglass control of the updated-Lagrangian sums
+//!   (docs/theory.md (23.4)–(23.7)).
 
 pub mod total_lagrangian;
+pub mod ul_stabilisation;
 pub mod updated_lagrangian;
 
 use crate::math::Vector;

@@ -1,12 +1,13 @@
 //! The paper's updated-Lagrangian sums (docs/theory.md §4–§7): neighbours in the current
 //! configuration, the velocity gradient of `crate::kinematics`, the momentum sum of
-//! `crate::forces` ((5.2), or its Bonet–Lok form (5.3) with the correction), penalty contact (13.3).
+//! `crate::forces` ((5.2), or its Bonet–Lok form (5.3) with the correction), penalty contact (13.3);
+//! with `[sph.ul_hourglass]` the hourglass control of `super::ul_stabilisation` (23.4)–(23.7).
 
-use super::Formulation;
+use super::{ul_stabilisation, Formulation};
 use crate::forces::{self, ForceModel, PenaltyContact};
 use crate::kinematics;
 use crate::math::{in_plane, Vector};
-use crate::scene::{ContactModel, DensityRate};
+use crate::scene::{ContactModel, DensityRate, HourglassScaling};
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::{StepFields, Workspace};
@@ -30,7 +31,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         workspace.sph_neighbours.of(i).len()
     }
 
-    fn velocity_gradient(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _dt: f64) {
+    fn velocity_gradient(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, dt: f64) {
         kinematics::velocity_gradient(
             &state.particles,
             state.n_real,
@@ -42,6 +43,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             model.backend,
             &mut ws.simd,
         );
+        if model.scene.sph.ul_hourglass.is_some() {
+            ul_stabilisation::advance(state, ws, dt);
+        }
     }
 
     /// X = σ/ρ², w = m ((5.2)), or X = σBᵀ, w = m/ρ with the correction (docs/theory.md
@@ -77,6 +81,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
                 .for_each(|((r, sigma), rho)| *r = a.tensor::<D>(&in_plane::<D>(sigma), *rho));
         }
         ws.ghosts.update_state(&mut state.particles, &mut ws.fields, n);
+        if let Some(u) = model.scene.sph.ul_hourglass {
+            ul_stabilisation::moduli(state, ws, model, u.alpha, u.scaling == HourglassScaling::Tangent);
+        }
     }
 
     /// (14.7) over the current SPH lists and positions.
@@ -84,7 +91,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         crate::pressure::Surface { particles: &state.particles, neighbours: &ws.sph_neighbours, kernel: &model.kernel }.area_vector(i)
     }
 
-    fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _kick_dt: f64) {
+    fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
         let contact = match model.scene.contact.model {
             ContactModel::Penalty => Some(PenaltyContact { modulus: &ws.contact_modulus }),
             _ => None,
@@ -108,5 +115,8 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             &mut ws.force_work,
             &mut ws.simd,
         );
+        if model.scene.sph.ul_hourglass.is_some() {
+            ul_stabilisation::add_forces(state, ws, model, kick_dt);
+        }
     }
 }

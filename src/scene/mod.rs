@@ -252,6 +252,19 @@ pub struct SphSettings {
     pub density_rate: DensityRate,
     /// Shepard smoothing of the stress (updated-Lagrangian only); `None`: off.
     pub stress_smoothing: Option<StressSmoothing>,
+    /// Hourglass control of the updated-Lagrangian sums (docs/theory.md (23.4)–(23.7));
+    /// `None`: off.
+    pub ul_hourglass: Option<UlHourglass>,
+}
+
+/// `[sph.ul_hourglass]`: the pair force (23.5) against the odd–even modes of the
+/// updated-Lagrangian sums, with F integrated from the corrected L (23.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UlHourglass {
+    /// α in (0, 100] (dimensionless).
+    pub alpha: f64,
+    /// α E, or α E_t (12.9) in yielded material.
+    pub scaling: HourglassScaling,
 }
 
 /// `sph.hourglass_scaling`: the modulus of the hourglass force (docs/theory.md (12.7), (12.9)).

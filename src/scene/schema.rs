@@ -177,6 +177,23 @@ pub struct SphFile {
     pub density_rate: DensityRate,
     /// Present: Shepard smoothing of the stress on (updated-Lagrangian only).
     pub stress_smoothing: Option<StressSmoothingFile>,
+    /// Present: hourglass control of the updated-Lagrangian sums on.
+    pub ul_hourglass: Option<UlHourglassFile>,
+}
+
+/// `[sph.ul_hourglass]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UlHourglassFile {
+    /// α in (0, 100].
+    pub alpha: f64,
+    /// `"tangent"` (default) or `"elastic"`.
+    #[serde(default = "default_ul_hourglass_scaling")]
+    pub scaling: HourglassScaling,
+}
+
+fn default_ul_hourglass_scaling() -> HourglassScaling {
+    HourglassScaling::Tangent
 }
 
 /// `[sph.stress_smoothing]`.
@@ -210,6 +227,7 @@ impl Default for SphFile {
             hourglass_scaling: HourglassScaling::default(),
             density_rate: DensityRate::default(),
             stress_smoothing: None,
+            ul_hourglass: None,
         }
     }
 }

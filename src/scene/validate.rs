@@ -30,7 +30,7 @@ use super::read;
 use super::schema::{self, Axis, Kernel, SceneFile};
 use super::{
     ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, DensityRate, Formulation, HourglassScaling, PlaneMode, Probe,
-    Reorder, RunControl, Scene, SphSettings, StressSmoothing, SymmetryPlane, Wall,
+    Reorder, RunControl, Scene, SphSettings, StressSmoothing, SymmetryPlane, UlHourglass, Wall,
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -466,6 +466,22 @@ impl Checker<'_> {
             }
             None => None,
         };
+        let ul_hourglass = match &s.ul_hourglass {
+            Some(u) => {
+                if total {
+                    return Err(self.err("sph.ul_hourglass", "is the hourglass control of the updated-Lagrangian sums; the total-Lagrangian formulation has its own (`sph.hourglass_control`): remove it"));
+                }
+                if !s.gradient_correction {
+                    return Err(self.err(
+                        "sph.ul_hourglass",
+                        "needs gradient_correction = true (F is integrated from the corrected velocity gradient)",
+                    ));
+                }
+                let alpha = self.interval("sph.ul_hourglass.alpha", u.alpha, u.alpha > 0.0 && u.alpha <= 100.0, "(0, 100]")?;
+                Some(UlHourglass { alpha, scaling: u.scaling })
+            }
+            None => None,
+        };
         Ok(SphSettings {
             kernel,
             support_ratio,
@@ -479,6 +495,7 @@ impl Checker<'_> {
             hourglass_scaling: s.hourglass_scaling,
             density_rate: s.density_rate,
             stress_smoothing,
+            ul_hourglass,
         })
     }
 

@@ -178,7 +178,8 @@ impl<const D: usize> Simulation<D> {
 
     /// Permutes (new k = old `order[k]`) the real particles (ghosts truncated) and everything
     /// that holds their index or per-particle data: plastic states, constraints, surface
-    /// forces, the damping mask, the rebuild positions, the force by-products, the id map. The
+    /// forces, the damping mask, the rebuild positions, F (`[sph.ul_hourglass]`), the force
+    /// by-products, the id map. The
     /// neighbour lists and ghosts are stale afterwards (the caller rebuilds them).
     fn apply_permutation(&mut self, order: &[u32]) {
         let n = self.state.n_real;
@@ -205,6 +206,10 @@ impl<const D: usize> Simulation<D> {
         }
         if state.rebuild_position.len() == n {
             state.rebuild_position = gathered(&state.rebuild_position, order);
+        }
+        // F of the updated-Lagrangian hourglass control (23.4); the ghosts' follow at the next step.
+        if !state.deformation_gradient.is_empty() {
+            state.deformation_gradient = gathered(&state.deformation_gradient[..n], order);
         }
         for v in [&mut ws.force_work.numerical_power, &mut ws.force_work.contact_energy] {
             if v.len() == n {

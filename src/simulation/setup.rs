@@ -145,6 +145,10 @@ impl<const D: usize> Simulation<D> {
         if scene.sph.formulation == scene::Formulation::TotalLagrangian {
             sim.formulation = Box::new(sim.total_lagrangian());
             sim.state.deformation_gradient = vec![Matrix::<D>::identity(); sim.state.particles.len()];
+        } else if scene.sph.ul_hourglass.is_some() {
+            // F of the updated-Lagrangian hourglass control (23.4), integrated from here.
+            sim.state.deformation_gradient = vec![Matrix::<D>::identity(); sim.state.particles.len()];
+            crate::formulation::ul_stabilisation::advance(&mut sim.state, &mut sim.workspace, 0.0);
         }
         let limit = sim.stable_time_step();
         if let Some(dt) = scene.run.dt {

@@ -39,6 +39,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             hourglass_scaling: HourglassScaling::Elastic,
             density_rate: DensityRate::Continuity,
             stress_smoothing: None,
+            ul_hourglass: None,
         },
         contact: Contact { model: ContactModel::None, stiffness: 1.0 },
         material_names: vec!["m".into()],
