@@ -94,4 +94,7 @@ pub struct Workspace<const D: usize> {
     pub pressure_forces: Vec<Vector<D>>,
     /// Total force of each pressure load at the last acceleration pass.
     pub pressure_totals: Vec<Vector<D>>,
+    /// Area vectors and touching counts of the surface-normal contact (`contact.friction`,
+    /// docs/theory.md (14.14)), recomputed before each force pass.
+    pub surface_normals: crate::forces::SurfaceNormals<D>,
 }

@@ -110,33 +110,12 @@ fn foot_gap_closes_with_the_spacing() {
 
 /// Foot half-widths (m) of the bar's impact on a symmetry plane and on a frictionless wall.
 fn impact_feet(dx: f64) -> (f64, f64) {
-    use sphsolid::material::{Elastic, Hardening, Material, PlasticIntegrator, VonMises};
-    let alu = Material::VonMises(VonMises {
-        elastic: Elastic { density: 2700.0, youngs_modulus: 68.6e9, poisson_ratio: 0.3 },
-        yield_stress: 100e6,
-        hardening: Hardening::Power { c: 0.002, n: 10.0 },
-        integrator: PlasticIntegrator::RadialReturn,
-        failure_strain: f64::INFINITY,
-    });
-    let mut base = box_scene(2, [0.0; 3], [0.01, 0.02, 0.0], dx, alu);
-    base.bodies[0].initial_velocity = InitialVelocity::Uniform([0.0, -100.0, 0.0]);
-    base.sph.artificial_viscosity = Some(ArtificialViscosity { alpha: 1.0, beta: 2.0 });
-    // Both runs are symmetric about x = 0: the half model.
-    base.bodies[0].shape = Shape::Box { min: [0.0; 3], max: [0.01, 0.02, 0.0] };
-    base.symmetry.push(SymmetryPlane { axis: 0, position: 0.0 });
+    let base = common::impact::bar(dx);
     let mut plane = base.clone();
     plane.symmetry.push(SymmetryPlane { axis: 1, position: 0.0 });
     let mut wall = base;
     wall.walls.push(Wall { point: [0.0; 3], normal: [0.0, 1.0, 0.0], friction: 0.0 });
-    let foot = |s: &Scene| {
-        let mut sim = Simulation::<2>::new(s).unwrap();
-        while sim.time() < 3e-5 {
-            sim.step(3e-5 - sim.time()).unwrap();
-        }
-        let p = sim.particles();
-        (0..sim.n_real()).filter(|&i| p.initial_position[i][1] < dx).map(|i| p.position[i][0]).fold(0.0, f64::max)
-    };
-    let (r_plane, r_wall) = (foot(&plane), foot(&wall));
+    let (r_plane, r_wall) = (common::impact::foot(&plane, dx), common::impact::foot(&wall, dx));
     eprintln!(
         "dx = {dx:e} m: foot half-width: symmetry plane {:.4} mm, frictionless wall {:.4} mm ({:+.2} %)",
         r_plane * 1e3,

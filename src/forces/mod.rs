@@ -20,6 +20,7 @@
 pub mod artificial_stress;
 pub mod artificial_viscosity;
 pub mod contact;
+pub mod surface_contact;
 
 use crate::kernel::Kernel;
 use crate::math::Vector;
@@ -31,6 +32,7 @@ pub use artificial_stress::ArtificialStressTerm;
 pub use artificial_viscosity::MonaghanViscosity;
 pub use contact::PenaltyContact;
 use rayon::prelude::*;
+pub use surface_contact::{SurfaceContact, SurfaceNormals};
 
 /// Per-particle by-products of the force stage that the energy monitor needs.
 #[derive(Clone, Debug, Default)]
@@ -51,6 +53,8 @@ pub struct ForceModel<'a, const D: usize> {
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
     pub contact: Option<PenaltyContact<'a>>,
+    /// The surface-normal contact with friction (14.14)–(14.17), in place of `contact`.
+    pub surface_contact: Option<SurfaceContact<'a, D>>,
     /// The pair loops to run (resolved: `Plain` or `Avx512`).
     pub backend: Backend,
 }
@@ -70,7 +74,7 @@ pub fn accelerations<const D: usize>(
 ) {
     work.numerical_power.resize(n_real, 0.0);
     work.contact_energy.resize(n_real, 0.0);
-    let Particles { position, velocity, mass, density, acceleration, spacing, .. } = particles;
+    let Particles { position, velocity, mass, density, acceleration, spacing, body, .. } = particles;
     let StepFields { momentum_factor, pair_weight, artificial_stress, .. } = fields;
     let (position, velocity, mass, density, factor, weight, r_art, spacing) = (
         &position[..],
@@ -82,6 +86,7 @@ pub fn accelerations<const D: usize>(
         &artificial_stress[..],
         &spacing[..],
     );
+    let pair_data = surface_contact::PairData { spacing, mass, body: &body[..] };
     let kernel = model.kernel;
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
@@ -148,7 +153,16 @@ pub fn accelerations<const D: usize>(
             };
             let mut a = if corrected { a_stress / density[i] } else { a_stress };
             let mut e_contact = 0.0;
-            if let Some(pc) = &model.contact {
+            let mut nonpotential_power = 0.0; // friction and the rest of (14.17)
+            if let Some(sc) = &model.surface_contact {
+                for &j in contact_neighbours.of(i) {
+                    let j = j as usize;
+                    let pf = sc.pair(i, j, &pair_data, &(xi - position[j]), &(vi - velocity[j]));
+                    a += pf.force / mass[i];
+                    e_contact += 0.5 * pf.energy;
+                    nonpotential_power += pf.nonconservative.dot(&vi);
+                }
+            } else if let Some(pc) = &model.contact {
                 for &j in contact_neighbours.of(i) {
                     let j = j as usize;
                     let (f, e) = pc.pair(i, j, &(xi - position[j]), spacing[i], spacing[j]);
@@ -157,7 +171,7 @@ pub fn accelerations<const D: usize>(
                 }
             }
             *acc = a + a_num;
-            *num_power = mass[i] * vi.dot(&a_num);
+            *num_power = mass[i] * vi.dot(&a_num) + nonpotential_power;
             *contact_energy = e_contact;
         });
 }

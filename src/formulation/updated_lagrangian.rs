@@ -3,7 +3,7 @@
 //! `crate::forces` ((5.2), or its Bonet–Lok form (5.3) with the correction), penalty contact (13.3).
 
 use super::Formulation;
-use crate::forces::{self, ForceModel, PenaltyContact};
+use crate::forces::{self, ForceModel, PenaltyContact, SurfaceContact};
 use crate::kinematics;
 use crate::math::{in_plane, Vector};
 use crate::scene::{ContactModel, DensityRate};
@@ -84,11 +84,24 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         crate::pressure::Surface { particles: &state.particles, neighbours: &ws.sph_neighbours, kernel: &model.kernel }.area_vector(i)
     }
 
-    fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _kick_dt: f64) {
-        let contact = match model.scene.contact.model {
-            ContactModel::Penalty => Some(PenaltyContact { modulus: &ws.contact_modulus }),
-            _ => None,
-        };
+    fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
+        let penalty = model.scene.contact.model == ContactModel::Penalty;
+        let friction = model.scene.contact.friction.filter(|_| penalty);
+        if friction.is_some() {
+            ws.surface_normals.update(
+                model.bodies.iter().map(|b| b.rigid),
+                &state.particles,
+                state.n_real,
+                &ws.sph_neighbours,
+                &ws.contact_neighbours,
+                &model.kernel,
+                &ws.ghosts.source,
+                &ws.ghosts.sign,
+            );
+        }
+        let contact = (penalty && friction.is_none()).then_some(PenaltyContact { modulus: &ws.contact_modulus });
+        let surface_contact =
+            friction.map(|friction| SurfaceContact { modulus: &ws.contact_modulus, normals: &ws.surface_normals, friction, kick_dt });
         let force_model = ForceModel {
             kernel: &model.kernel,
             sound_speed: &ws.sound_speed,
@@ -96,6 +109,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             viscosity: model.viscosity,
             artificial_stress: model.artificial_stress,
             contact,
+            surface_contact,
             backend: model.backend,
         };
         forces::accelerations(

@@ -365,6 +365,9 @@ pub struct Contact {
     pub model: ContactModel,
     /// Penalty factor κ.
     pub stiffness: f64,
+    /// Coulomb coefficient µ ≥ 0 of the surface-normal penalty contact (docs/theory.md
+    /// (14.14)–(14.17)); `None`: the pair-direction contact of (13.1).
+    pub friction: Option<f64>,
 }
 
 /// A validated scene: every number is in range and every name resolved.

@@ -298,11 +298,16 @@ pub struct ContactFile {
     /// Penalty factor κ > 0; default [`DEFAULT_CONTACT_STIFFNESS`]. Only used by `"penalty"`.
     #[serde(default = "default_contact_stiffness")]
     pub stiffness: f64,
+    /// Coulomb coefficient µ ≥ 0 (0: frictionless); given, the penalty contact acts along the
+    /// surface normals (docs/theory.md (14.14)–(14.17)); absent, along each pair's direction
+    /// (13.1). Only used by `"penalty"`.
+    #[serde(default)]
+    pub friction: Option<f64>,
 }
 
 impl Default for ContactFile {
     fn default() -> Self {
-        ContactFile { model: DEFAULT_CONTACT_MODEL, stiffness: DEFAULT_CONTACT_STIFFNESS }
+        ContactFile { model: DEFAULT_CONTACT_MODEL, stiffness: DEFAULT_CONTACT_STIFFNESS, friction: None }
     }
 }
 

@@ -484,7 +484,8 @@ impl Checker<'_> {
 
     fn contact(&self, c: &schema::ContactFile) -> Result<Contact> {
         let stiffness = self.positive("contact.stiffness", c.stiffness)?;
-        Ok(Contact { model: c.model, stiffness })
+        let friction = c.friction.map(|f| self.non_negative("contact.friction", f)).transpose()?;
+        Ok(Contact { model: c.model, stiffness, friction })
     }
 }
 

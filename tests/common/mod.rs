@@ -40,7 +40,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             density_rate: DensityRate::Continuity,
             stress_smoothing: None,
         },
-        contact: Contact { model: ContactModel::None, stiffness: 1.0 },
+        contact: Contact { model: ContactModel::None, stiffness: 1.0, friction: None },
         material_names: vec!["m".into()],
         materials: vec![material],
         bodies: vec![Body {
@@ -69,6 +69,7 @@ pub fn affine_field<const D: usize>() -> (sphsolid::math::Matrix<D>, sphsolid::m
 pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
+pub mod impact;
 pub mod reference;
 pub mod vessel;
 
