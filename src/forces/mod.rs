@@ -171,7 +171,9 @@ pub fn accelerations<const D: usize>(
                 }
             }
             *acc = a + a_num;
-            *num_power = mass[i] * vi.dot(&a_num) + nonpotential_power;
+            let p = mass[i] * vi.dot(&a_num);
+            // Without surface contact, bit for bit the sum of before (−0.0 + 0.0 is +0.0).
+            *num_power = if model.surface_contact.is_some() { p + nonpotential_power } else { p };
             *contact_energy = e_contact;
         });
 }
