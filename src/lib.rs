@@ -11,6 +11,7 @@
 pub mod analytical;
 pub mod boundary;
 pub mod checkpoint;
+pub mod distributed;
 pub mod error;
 pub mod figures;
 pub mod forces;

@@ -50,6 +50,44 @@ pub struct RunOptions {
     /// Stop as [`RunOptions::stop`] does once this many steps are taken (a run cut into
     /// sessions at a known step; the checkpoint tests).
     pub stop_at_step: Option<u64>,
+    /// The ranks of a distributed run (`mpirun`; `crate::distributed`): the pair passes split
+    /// over them; every rank runs this same call, and only rank 0's outputs are meant to be
+    /// kept (the caller gives the other ranks a scratch folder).
+    pub ranks: Option<Ranks>,
+}
+
+/// The communicator of a distributed run, as [`RunOptions`] carries it.
+#[derive(Clone)]
+pub struct Ranks(pub crate::distributed::SharedComm);
+
+impl std::fmt::Debug for Ranks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Ranks(rank {} of {})", self.0.rank(), self.0.size())
+    }
+}
+
+/// A distributed run's passes around the simulation's own (docs/theory.md §29); refuses what
+/// they do not cover yet: fixed (total-Lagrangian) lists, checkpoints and resume.
+fn distribute<const D: usize>(
+    sim: &mut Simulation<D>,
+    scene: &Scene,
+    options: &RunOptions,
+) -> Result<Option<Arc<std::sync::Mutex<crate::distributed::RankLoad>>>> {
+    let Some(Ranks(comm)) = &options.ranks else { return Ok(None) };
+    let refuse = |field: &str, why: &str| Err(Error::scene(&scene.file, field, format!("{why}: not supported on several MPI ranks yet")));
+    if !sim.neighbours_follow_particles() {
+        return refuse("sph.formulation", "total_lagrangian (its lists are fixed at set-up, held by the formulation)");
+    }
+    if options.checkpoint_every.is_some() {
+        return refuse("--checkpoint-every", "checkpoints");
+    }
+    if options.mode == Mode::Resume {
+        return refuse("--resume", "resuming from a checkpoint");
+    }
+    let load = Arc::new(std::sync::Mutex::new(crate::distributed::RankLoad::default()));
+    let (c, l) = (comm.clone(), load.clone());
+    sim.wrap_formulation(|inner| Box::new(crate::distributed::DistributedPasses::new(inner, c, l)));
+    Ok(Some(load))
 }
 
 /// What a finished (or stopped) run reports.
@@ -146,6 +184,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
+    let rank_load = distribute(&mut sim, scene, options)?;
     let resume = options.mode == Mode::Resume;
     // The scene's identity for checkpoints; needed (and so refused if unreadable) only when
     // checkpointing or resuming.
@@ -159,7 +198,14 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect();
     // The folder's rules first: a resume takes only a folder holding this scene's run and
     // nothing foreign (and writes nothing yet).
-    let (mut out, _previous) = OutputDir::prepare(&options.out_dir, scene, options.mode)?;
+    let prepared = OutputDir::prepare(&options.out_dir, scene, options.mode);
+    // A folder refused on one rank (rank 0 writes the real one) stops every rank here.
+    if let Some(Ranks(comm)) = &options.ranks {
+        if comm.any(prepared.is_err()) && prepared.is_ok() {
+            return Err(Error::Output("another rank could not take its output folder".into()));
+        }
+    }
+    let (mut out, _previous) = prepared?;
     let (mut hist, start) = if resume {
         resume_from_checkpoint(&mut sim, &mut out, scene, &mut ckpt, probe_particles)?
     } else {
@@ -232,6 +278,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.neighbour_rebuilds = sim.rebuilds();
     summary.resorts = sim.resorts();
     summary.stage_time_s = sim.stage_times;
+    summary.distributed = rank_load.map(|l| l.lock().expect("rank load").clone());
     if let RunStatus::WriteFailed(message) = &status {
         summary.error = Some(message.clone());
     }

@@ -180,11 +180,72 @@ fn stop_on_signals() -> std::io::Result<std::sync::Arc<std::sync::atomic::Atomic
     Ok(flag)
 }
 
+/// The ranks of a run started by an MPI launcher.
+mod ranks {
+    use std::process::ExitCode;
+
+    /// A distributed run's communicator (MPI finalised when it is dropped).
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    pub struct Started(pub sphsolid::distributed::SharedComm);
+
+    /// The communicator when `launched` (the launcher's rank count) asks for one: `None` for a
+    /// plain run; exit 2 with how to build it when this binary has no MPI.
+    #[cfg(not(feature = "mpi"))]
+    pub fn start(launched: Option<usize>) -> Result<Option<Started>, ExitCode> {
+        match launched {
+            Some(n) if n > 1 => {
+                if sphsolid::distributed::launcher_rank().unwrap_or(0) == 0 {
+                    eprintln!("error: started on {n} MPI ranks, but {}", sphsolid::distributed::BUILD_WITH_MPI);
+                }
+                Err(ExitCode::from(2))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    #[cfg(feature = "mpi")]
+    pub fn start(launched: Option<usize>) -> Result<Option<Started>, ExitCode> {
+        if launched.is_none() {
+            return Ok(None);
+        }
+        match sphsolid::distributed::mpi_comm::MpiComm::init() {
+            Ok(c) => Ok(Some(Started(std::sync::Arc::new(c)))),
+            Err(e) => {
+                eprintln!("error: {e}");
+                Err(ExitCode::from(2))
+            }
+        }
+    }
+
+    /// Ends the other ranks (they wait in a collective for this one).
+    pub fn abort_others(ranks: &Option<Started>, code: i32) {
+        #[cfg(feature = "mpi")]
+        if ranks.as_ref().is_some_and(|r| r.0.size() > 1) {
+            sphsolid::distributed::mpi_comm::abort(code);
+        }
+        let _ = (ranks, code);
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Study(args) => sphsolid::study::cli::main(args),
         Command::Run { scene, out, threads, quiet, force, ignore_memory_limit, backend, checkpoint_every, resume } => {
+            // Started by `mpirun` on several ranks: the distributed run, or how to build it.
+            let launched = sphsolid::distributed::launcher_ranks();
+            let ranks = match ranks::start(launched) {
+                Ok(r) => r,
+                Err(code) => return code,
+            };
+            let rank = ranks.as_ref().map_or(0, |r| r.0.rank());
+            // Only rank 0 speaks: one message for a refusal, one progress line.
+            let quiet = quiet || rank > 0;
+            let say = |m: &str| {
+                if rank == 0 {
+                    eprintln!("{m}")
+                }
+            };
             // `--threads` was checked by `parse_threads` before anything else ran.
             if let Some(n) = threads {
                 if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
@@ -196,7 +257,7 @@ fn main() -> ExitCode {
             let (scene, estimate) = match sphsolid::scene::load_checked(&scene, &budget) {
                 Ok(s) => s,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say(&format!("error: {e}"));
                     return ExitCode::from(2);
                 }
             };
@@ -215,21 +276,45 @@ fn main() -> ExitCode {
                 (None, true) => Mode::Force,
                 (None, false) => Mode::Fresh,
             };
-            let out_dir = resume.or(out).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            let options = RunOptions { out_dir, mode, quiet, backend: backend.into(), checkpoint_every, stop, stop_at_step: None };
-            match run(&scene, &options) {
+            let mut out_dir = resume.or(out).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            // Every rank holds the whole result; rank 0 writes it, the others into a scratch
+            // folder removed at the end.
+            let scratch = (rank > 0).then(|| std::env::temp_dir().join(format!("sphsolid-rank{rank}-{}", std::process::id())));
+            let mode = if let Some(dir) = &scratch {
+                out_dir = dir.clone();
+                Mode::Force
+            } else {
+                mode
+            };
+            let options = RunOptions {
+                out_dir,
+                mode,
+                quiet,
+                backend: backend.into(),
+                checkpoint_every,
+                stop,
+                stop_at_step: None,
+                ranks: ranks.as_ref().map(|r| sphsolid::run::Ranks(r.0.clone())),
+            };
+            let result = run(&scene, &options);
+            if let Some(dir) = &scratch {
+                let _ = std::fs::remove_dir_all(dir);
+            }
+            match result {
                 Ok(r) if r.summary.status == sphsolid::output::RunStatus::Interrupted => ExitCode::from(EXIT_INTERRUPTED),
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e @ sphsolid::Error::Unstable { .. }) => {
-                    eprintln!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)");
+                    say(&format!("error: {e}\n(the snapshots written before this point are kept; summary.json records the stop)"));
                     ExitCode::from(3)
                 }
                 Err(e @ sphsolid::Error::Write { .. }) => {
-                    eprintln!("error: {e}\n(the snapshots completed before this point are kept; summary.json says \"write_failed\" if it could be written)");
+                    say(&format!("error: {e}\n(the snapshots completed before this point are kept; summary.json says \"write_failed\" if it could be written)"));
+                    // Only this rank writes: the others would wait for it in the next step.
+                    ranks::abort_others(&ranks, 4);
                     ExitCode::from(4)
                 }
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say(&format!("error: {e}"));
                     ExitCode::from(2)
                 }
             }

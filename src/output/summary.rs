@@ -157,6 +157,10 @@ pub struct Summary {
     pub failed_particles: indexmap::IndexMap<String, u64>,
     /// Why the run stopped, when an output file could not be written (status `write_failed`).
     pub error: Option<String>,
+    /// A distributed run's ranks, their particles and halos (docs/theory.md §29); left out of
+    /// the file of a run on one process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distributed: Option<crate::distributed::RankLoad>,
 }
 
 /// The instability detectors' record of a run (`stability` in summary.json).
@@ -214,6 +218,7 @@ impl Summary {
             largest_stress_roughness: indexmap::IndexMap::new(),
             failed_particles: indexmap::IndexMap::new(),
             error: None,
+            distributed: None,
         }
     }
 

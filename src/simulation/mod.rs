@@ -22,6 +22,7 @@ mod smoothing;
 mod step;
 mod stress;
 
+pub use energy::deterministic_sum;
 pub use health::{Cause, ClumpingRecord, Detector, Diagnosis, Health, HealthRecord, Sweep, BALANCE_STARTUP_ALLOWANCE, CLUMP_INTERVAL};
 pub use resort::{spatial_keys, RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};
 pub use restart::Carried;
@@ -154,6 +155,20 @@ impl<const D: usize> Simulation<D> {
     /// The finding that stopped the run, if a detector fired.
     pub fn diagnosis(&self) -> Option<&Diagnosis> {
         self.health.diagnosis.as_ref()
+    }
+
+    /// Replaces the SPH sums by `wrap(current)`: a distributed run's passes
+    /// (`crate::distributed::DistributedPasses`) around the set-up's formulation.
+    pub fn wrap_formulation(&mut self, wrap: impl FnOnce(Box<dyn Formulation<D>>) -> Box<dyn Formulation<D>>) {
+        let placeholder: Box<dyn Formulation<D>> = Box::new(crate::formulation::UpdatedLagrangian);
+        let current = std::mem::replace(&mut self.formulation, placeholder);
+        self.formulation = wrap(current);
+    }
+
+    /// Whether the SPH neighbours follow the particles (updated-Lagrangian) rather than being
+    /// fixed at set-up (total-Lagrangian).
+    pub fn neighbours_follow_particles(&self) -> bool {
+        self.formulation.neighbours_follow_particles()
     }
 
     /// The pair loops this simulation runs (resolved at set-up).
