@@ -41,12 +41,21 @@ fn fingerprint<const D: usize>(sim: &Simulation<D>) -> Vec<u64> {
     v
 }
 
-/// The plain simulation after `steps` steps, and its neighbour rebuilds.
-fn plain<const D: usize>(scene: &Scene, steps: usize) -> (Vec<u64>, u64) {
-    let mut sim = Simulation::<D>::new(scene).unwrap();
-    for _ in 0..steps {
+/// `steps` steps, with a neighbour rebuild forced halfway (slow scenes would not rebuild in a
+/// short run by themselves; the rebuild re-draws the ranks' pieces).
+fn advance<const D: usize>(sim: &mut Simulation<D>, steps: usize) {
+    for k in 0..steps {
+        if k == steps / 2 {
+            sim.force_neighbour_rebuild();
+        }
         sim.step(f64::INFINITY).unwrap();
     }
+}
+
+/// The plain simulation after [`advance`], and its neighbour rebuilds.
+fn plain<const D: usize>(scene: &Scene, steps: usize) -> (Vec<u64>, u64) {
+    let mut sim = Simulation::<D>::new(scene).unwrap();
+    advance(&mut sim, steps);
     (fingerprint(&sim), sim.rebuilds())
 }
 
@@ -62,9 +71,7 @@ fn distributed<const D: usize>(scene: &Scene, steps: usize, ranks: usize) -> (Ve
                 let mut sim = Simulation::<D>::new(&scene).unwrap();
                 let (cc, l) = (comm.clone(), load.clone());
                 sim.wrap_formulation(|inner| Box::new(DistributedPasses::new(inner, cc, l)));
-                for _ in 0..steps {
-                    sim.step(f64::INFINITY).unwrap();
-                }
+                advance(&mut sim, steps);
                 let record = load.lock().unwrap().clone();
                 (fingerprint(&sim), record)
             })
@@ -83,7 +90,7 @@ fn distributed<const D: usize>(scene: &Scene, steps: usize, ranks: usize) -> (Ve
 fn check_scene<const D: usize>(scene: &Scene, steps: usize) {
     let (reference, rebuilds) = plain::<D>(scene, steps);
     // The comparison spans a neighbour rebuild after set-up (the pieces are rebuilt then).
-    assert!(rebuilds >= 2, "{}: only {rebuilds} rebuilds in {steps} steps: lengthen the run", scene.name);
+    assert!(rebuilds >= 2, "{}: only {rebuilds} rebuilds in {steps} steps", scene.name);
     for ranks in [1, 2, 3] {
         let (prints, load) = distributed::<D>(scene, steps, ranks);
         for (r, f) in prints.iter().enumerate() {
