@@ -7,7 +7,7 @@
 //! list's neighbours inside the support to its front (`crate::simd::ActivePairs`), for the
 //! momentum pass.
 
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, PairKernel};
 use crate::math::{inverse_with_relative_det, Matrix, Vector};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -30,7 +30,7 @@ pub fn velocity_gradient<const D: usize>(
     n_real: usize,
     neighbours: &mut NeighbourList,
     fields: &mut StepFields<D>,
-    kernel: &Kernel<D>,
+    pairs: PairKernel<'_, D>,
     gradient_correction: bool,
     density_from_strain_rate: bool,
     backend: Backend,
@@ -39,8 +39,10 @@ pub fn velocity_gradient<const D: usize>(
     let Particles { position, velocity, mass, density, .. } = particles;
     let StepFields { velocity_gradient, density_rate, correction, .. } = fields;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
-    let fast = backend.vectorised() && D <= 3;
+    // The vectorised loop assumes one support radius (§27: variable resolution runs plain).
+    let fast = backend.vectorised() && D <= 3 && !pairs.is_variable();
     scratch.count_pass(fast);
+    let kernel = pairs.kernel;
     let consts = simd::KernelConsts::from(kernel);
     let simd::Scratch { pass_records, active_pairs, .. } = scratch;
     if fast {
@@ -85,7 +87,7 @@ pub fn velocity_gradient<const D: usize>(
                 *n_active = n as u32;
                 (l, m, drho)
             } else {
-                plain_sums(i, list, position, velocity, mass, density, kernel)
+                plain_sums(i, list, position, velocity, mass, density, pairs)
             };
             if gradient_correction {
                 // The vectorised sum is exactly symmetric: its inverse by cofactors, one division.
@@ -121,7 +123,7 @@ fn plain_sums<const D: usize>(
     velocity: &[Vector<D>],
     mass: &[f64],
     density: &[f64],
-    kernel: &Kernel<D>,
+    kernel: PairKernel<'_, D>,
 ) -> (Matrix<D>, Matrix<D>, f64) {
     let xi = position[i];
     let vi = velocity[i];
@@ -132,7 +134,7 @@ fn plain_sums<const D: usize>(
         let j = j as usize;
         let x_ij: Vector<D> = xi - position[j];
         let r = x_ij.norm();
-        let grad = kernel.gradient(&x_ij, r);
+        let grad = kernel.gradient(i, j, &x_ij, r);
         let v_ji = velocity[j] - vi;
         let vol = mass[j] / density[j];
         l += (v_ji * vol) * grad.transpose();
@@ -178,7 +180,7 @@ fn fast_sums<const D: usize>(
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = (consts, records, cache);
-        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, kernel);
+        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, PairKernel::uniform(kernel));
         (l, m, drho, list.len())
     }
 }

@@ -12,7 +12,7 @@
 //! [`SURFACE_THRESHOLD`]·dx^(D−1) at set-up; a face on a symmetry plane has none (its mirror
 //! ghosts complete the sums).
 
-use crate::kernel::Kernel;
+use crate::kernel::PairKernel;
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -41,7 +41,8 @@ pub struct PressureLoad {
 pub struct Surface<'a, const D: usize> {
     pub particles: &'a Particles<D>,
     pub neighbours: &'a NeighbourList,
-    pub kernel: &'a Kernel<D>,
+    /// The pairs' kernels (h_IJ under variable resolution, (27.1)).
+    pub kernel: PairKernel<'a, D>,
 }
 
 impl<const D: usize> Surface<'_, D> {
@@ -59,7 +60,7 @@ impl<const D: usize> Surface<'_, D> {
             }
             let x_ij = xi - p.position[j];
             let r = x_ij.norm();
-            sum += self.kernel.gradient(&x_ij, r) * (p.mass[j] / p.density[j]);
+            sum += self.kernel.gradient(i, j, &x_ij, r) * (p.mass[j] / p.density[j]);
         }
         sum * (2.0 * p.mass[i] / p.density[i])
     }

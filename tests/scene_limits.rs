@@ -96,16 +96,13 @@ fn a_fine_body_among_coarse_ones_is_refused_before_it_hangs() {
     let t0 = std::time::Instant::now();
     let shown = refused(parse(&text, "two_blocks_fine.toml"), "two_blocks_fine.toml", "bodies[1].spacing");
     assert!(t0.elapsed().as_secs_f64() < 1.0, "the estimate is O(bodies), before the lattices are filled");
-    for part in ["body \"right\" (spacing 1e-5 m)", "\"left\" (bodies[0], spacing 0.001 m)", "`sph.max_neighbours` = 500"] {
+    for part in ["body \"right\" (spacing 1e-5 m)", "\"left\" (bodies[0], spacing 0.001 m)", "`sph.max_neighbours` = 50000"] {
         assert!(shown.contains(part), "{shown} lacks {part:?}");
     }
-    // The estimate is the lattice count: 1e-4 m gives π (2.64 mm)² / (0.1 mm)² ≈ 2190.
+    // At 1e-4 m the fine body has its own lattice's neighbours (per-particle h, docs/theory.md
+    // §27); the grid tests π (2.64 mm)² / (0.1 mm)² ≈ 2190 candidates: accepted.
     let text =
         edit(&shipped("two_blocks_2d.toml"), "spacing = 1.0e-3\nvelocity = [-20.0, 3.0]", "spacing = 1.0e-4\nvelocity = [-20.0, 3.0]");
-    let shown = refused(parse(&text, "two_blocks_fine.toml"), "two_blocks_fine.toml", "bodies[1].spacing");
-    assert!(shown.contains("about 2190 neighbours"), "{shown}");
-    // Raising the bound accepts it (the variable-resolution work will make it right).
-    let text = edit(&text, "gradient_correction = true", "gradient_correction = true\nmax_neighbours = 3000");
     parse(&text, "two_blocks_fine.toml").unwrap_or_else(|e| panic!("{e}"));
     // A uniform scene past the bound names the support ratio.
     let text = edit(&two_cubes(3, 0.0, 0.02), "[materials.al]", "[sph]\nsupport_ratio = 4.0\nskin = 1.0\n[materials.al]");

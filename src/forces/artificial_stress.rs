@@ -26,6 +26,17 @@ impl ArtificialStressTerm {
         (kernel.w(r) * self.inv_w_spacing).powf(self.exponent)
     }
 
+    /// fⁿ of the pair (I, J): under variable resolution (W(r, h_IJ)/W(Δp_IJ, h_IJ))ⁿ with
+    /// Δp_IJ = ½(dx_I + dx_J) (27.1), otherwise [`Self::weight`].
+    #[inline]
+    pub fn pair_weight<const D: usize>(&self, pairs: &crate::kernel::PairKernel<'_, D>, i: usize, j: usize, r: f64) -> f64 {
+        if !pairs.is_variable() {
+            return self.weight(pairs.kernel, r);
+        }
+        let k = pairs.of(i, j);
+        (k.w(r) / k.w(pairs.spacing(i, j, 0.0))).powf(self.exponent)
+    }
+
     /// R of a particle from its in-plane stress block σ (Pa) and density ρ.
     /// (The D×D block is padded to 3×3 for the eigen-solve; the padding's zero eigenvalue adds nothing.)
     pub fn tensor<const D: usize>(&self, sigma: &Matrix<D>, rho: f64) -> Matrix<D> {

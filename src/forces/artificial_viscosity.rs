@@ -14,6 +14,17 @@ pub struct MonaghanViscosity {
 }
 
 impl MonaghanViscosity {
+    /// The viscosity of the pair (I, J): ℓ = ½ h_IJ under variable resolution (27.1), itself
+    /// otherwise. Symmetric in I and J like h_IJ.
+    #[inline]
+    pub fn of_pair<const D: usize>(&self, pairs: &crate::kernel::PairKernel<'_, D>, i: usize, j: usize) -> Self {
+        if pairs.is_variable() {
+            MonaghanViscosity { smoothing_length: 0.5 * pairs.support(i, j), ..*self }
+        } else {
+            *self
+        }
+    }
+
     /// Π_IJ (m⁵/(kg·s²), a stress over density squared like σ/ρ²). Symmetric in I and J, so
     /// the pair forces cancel and momentum is conserved.
     #[inline]

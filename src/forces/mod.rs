@@ -21,7 +21,7 @@ pub mod artificial_stress;
 pub mod artificial_viscosity;
 pub mod contact;
 
-use crate::kernel::Kernel;
+use crate::kernel::PairKernel;
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -43,7 +43,10 @@ pub struct ForceWork {
 
 /// Everything the force loop needs besides the particles.
 pub struct ForceModel<'a, const D: usize> {
-    pub kernel: &'a Kernel<D>,
+    /// The scene's kernel (the largest support).
+    pub kernel: &'a crate::kernel::Kernel<D>,
+    /// h/dx under variable resolution: the pairs then take h_IJ (docs/theory.md (27.1)).
+    pub pair_support_ratio: Option<f64>,
     /// Sound speed c of each particle (m/s), ghosts included.
     pub sound_speed: &'a [f64],
     /// Bonet–Lok form of the stress term (X = σBᵀ, w = V, s = 1/ρ) (5.3) instead of (5.2).
@@ -82,13 +85,14 @@ pub fn accelerations<const D: usize>(
         &artificial_stress[..],
         &spacing[..],
     );
-    let kernel = model.kernel;
+    let kernel = PairKernel::new(model.kernel, spacing, model.pair_support_ratio);
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
-    let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3;
+    // One support radius only (§27: variable resolution runs plain).
+    let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3 && !kernel.is_variable();
     scratch.count_pass(fast);
-    let consts = simd::KernelConsts::from(kernel);
+    let consts = simd::KernelConsts::from(kernel.kernel);
     // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
     let pack_x = position.len() <= scratch.packed_x_max_particles;
     let simd::Scratch { pass_records, momentum_records, active_pairs, .. } = scratch;
@@ -133,14 +137,22 @@ pub fn accelerations<const D: usize>(
                     let j = j as usize;
                     let x_ij = xi - position[j];
                     let r = x_ij.norm();
-                    let grad = kernel.gradient(&x_ij, r);
+                    let grad = kernel.gradient(i, j, &x_ij, r);
                     a_stress += ((factor[i] + factor[j]) * grad) * weight[j];
                     if let Some(av) = &model.viscosity {
-                        let pi = av.pi(&x_ij, r, &(vi - velocity[j]), density[i], density[j], sound_speed[i], sound_speed[j]);
+                        let pi = av.of_pair(&kernel, i, j).pi(
+                            &x_ij,
+                            r,
+                            &(vi - velocity[j]),
+                            density[i],
+                            density[j],
+                            sound_speed[i],
+                            sound_speed[j],
+                        );
                         a_num -= grad * (mass[j] * pi);
                     }
                     if let Some(ast) = &model.artificial_stress {
-                        let f = ast.weight(kernel, r);
+                        let f = ast.pair_weight(&kernel, i, j, r);
                         a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
                     }
                 }

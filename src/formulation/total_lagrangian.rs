@@ -29,7 +29,7 @@
 
 use super::Formulation;
 use crate::forces::MonaghanViscosity;
-use crate::kernel::Kernel;
+use crate::kernel::PairKernel;
 use crate::math::{in_plane, inverse_and_det, inverse_with_relative_det, Matrix, Vector};
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -74,7 +74,7 @@ impl<const D: usize> TotalLagrangian<D> {
         fields: &mut StepFields<D>,
         n_real: usize,
         neighbours: &NeighbourList,
-        kernel: &Kernel<D>,
+        kernel: PairKernel<'_, D>,
         youngs_modulus: &[f64],
         alpha: f64,
         tangent: bool,
@@ -84,7 +84,6 @@ impl<const D: usize> TotalLagrangian<D> {
         let volume: Vec<f64> = mass.iter().zip(density.iter()).map(|(m, rho)| m / rho).collect();
         // w_J = V₀_J of the momentum sum, constant in this formulation (ghosts copy theirs).
         pair_weight.copy_from_slice(&volume);
-        let h = kernel.support_radius;
         let mut offsets = Vec::with_capacity(n_real + 1);
         let mut indices = Vec::new();
         let mut kernel_gradient: [Vec<f64>; D] = std::array::from_fn(|_| Vec::new());
@@ -94,15 +93,17 @@ impl<const D: usize> TotalLagrangian<D> {
             for &j in neighbours.of(i) {
                 let x_ij = x0[i] - x0[j as usize];
                 let r = x_ij.norm();
-                if r >= h || r == 0.0 {
+                let (ju, k) = (j as usize, kernel.of(i, j as usize));
+                // Each pair's own support h_IJ (27.1).
+                if r >= k.support_radius || r == 0.0 {
                     continue;
                 }
                 indices.push(j);
-                let g = kernel.gradient(&x_ij, r);
+                let g = k.gradient(&x_ij, r);
                 for a in 0..D {
                     kernel_gradient[a].push(g[a]);
                 }
-                hourglass_weight.push(volume[i] * volume[j as usize] * kernel.w(r) / (r * r));
+                hourglass_weight.push(volume[i] * volume[ju] * k.w(r) / (r * r));
             }
             offsets.push(indices.len());
         }

@@ -36,7 +36,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             state.n_real,
             &mut ws.sph_neighbours,
             &mut ws.fields,
-            &model.kernel,
+            model.pair_kernel(&state.particles.spacing),
             model.scene.sph.gradient_correction,
             model.scene.sph.density_rate == DensityRate::StrainRate,
             model.backend,
@@ -81,7 +81,12 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
 
     /// (14.7) over the current SPH lists and positions.
     fn pressure_area_vector(&self, state: &State<D>, ws: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D> {
-        crate::pressure::Surface { particles: &state.particles, neighbours: &ws.sph_neighbours, kernel: &model.kernel }.area_vector(i)
+        crate::pressure::Surface {
+            particles: &state.particles,
+            neighbours: &ws.sph_neighbours,
+            kernel: model.pair_kernel(&state.particles.spacing),
+        }
+        .area_vector(i)
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, _kick_dt: f64) {
@@ -91,6 +96,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         };
         let force_model = ForceModel {
             kernel: &model.kernel,
+            pair_support_ratio: model.pair_support_ratio,
             sound_speed: &ws.sound_speed,
             corrected: model.scene.sph.gradient_correction,
             viscosity: model.viscosity,

@@ -4,9 +4,11 @@
 //! vectorise.
 
 pub mod cubic_spline;
+pub mod pair;
 pub mod wendland_c2;
 
 use crate::math::Vector;
+pub use pair::PairKernel;
 
 /// Which kernel a scene uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -251,4 +251,43 @@ impl<const D: usize> CellGrid<D> {
         });
         NeighbourList::new(offsets, indices)
     }
+    /// Neighbour lists of the first `n` particles with each pair's own radius: j is a
+    /// neighbour of i when |x_i − x_j| < `radius(i, j)` (variable resolution, docs/theory.md
+    /// (27.2); every radius at most the grid's), in the order of [`Self::for_each_neighbour`];
+    /// gathered in parallel chunks, the same for any number of threads.
+    pub fn neighbour_list_within(&self, positions: &[Vector<D>], n: usize, radius: impl Fn(usize, usize) -> f64 + Sync) -> NeighbourList {
+        const CHUNK: usize = 1024;
+        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|chunk| {
+                let (mut counts, mut list) = (Vec::new(), Vec::new());
+                for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
+                    let before = list.len();
+                    let xi = &positions[i];
+                    let c = self.cell_coords(xi);
+                    self.for_each_cell_around(&c, |a, b| {
+                        for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
+                            let xj = Vector::<D>::from_fn(|k, _| self.sorted_coord[k][t]);
+                            let r = radius(i, j as usize);
+                            if j as usize != i && distance_squared(xi, &xj) < r * r {
+                                list.push(j);
+                            }
+                        }
+                    });
+                    counts.push(list.len() - before);
+                }
+                (counts, list)
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0usize);
+        let mut indices = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+        for (counts, list) in chunks {
+            for c in counts {
+                offsets.push(offsets.last().copied().unwrap_or(0) + c);
+            }
+            indices.extend_from_slice(&list);
+        }
+        NeighbourList::new(offsets, indices)
+    }
 }

@@ -5,6 +5,7 @@
 
 pub mod geometry;
 pub mod read;
+pub mod refine;
 pub mod schema;
 pub mod validate;
 
@@ -130,13 +131,24 @@ pub struct Body {
     /// Rigid: moves with `velocity` (prescribed, constant) and carries no stress.
     pub rigid: bool,
     pub initial_velocity: InitialVelocity,
+    /// Refined zones (`[[bodies.refine]]`, docs/theory.md §27); empty: one lattice.
+    pub refine: Vec<refine::Refine>,
 }
 
 impl Body {
     /// The body's initial particle positions: [`geometry::fill`] of its shape at its spacing
-    /// (the same lattice the validator checked), x fastest, then y, then z.
+    /// (the same lattice the validator checked), x fastest, then y, then z; then the sites of
+    /// its refined zones ([`refine::fill`]).
     pub fn particles(&self, dim: usize) -> Vec<[f64; 3]> {
-        geometry::fill(&self.shape, self.spacing, dim)
+        if self.refine.is_empty() {
+            return geometry::fill(&self.shape, self.spacing, dim);
+        }
+        self.lattice(dim).0
+    }
+
+    /// The particle positions of [`Self::particles`] and each one's lattice spacing (m).
+    pub fn lattice(&self, dim: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
+        refine::fill(&self.shape, self.spacing, &self.refine, dim)
     }
 }
 

@@ -401,6 +401,17 @@ pub struct BodyFile {
     pub velocity: Option<Vec<f64>>,
     /// Non-uniform initial velocity (alternative to `velocity`).
     pub initial_velocity: Option<InitialVelocityFile>,
+    /// `[[bodies.refine]]`: zones filled at a finer spacing (docs/theory.md §27); default none.
+    #[serde(default)]
+    pub refine: Vec<RefineFile>,
+}
+
+/// `[[bodies.refine]]`: `region = { min = [..], max = [..] }` filled at `spacing` (m).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineFile {
+    pub region: RegionFile,
+    pub spacing: f64,
 }
 
 /// `bodies[i].initial_velocity.type`.

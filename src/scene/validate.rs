@@ -20,6 +20,7 @@ mod limits;
 mod material;
 mod overlap;
 mod placement;
+mod refine;
 mod resources;
 mod stability;
 
@@ -284,7 +285,7 @@ impl Checker<'_> {
         // Before the lattices are filled: a scene that would hang the solver is refused at once.
         self.neighbour_estimate(&bodies, &sph, raw.sph.max_neighbours)?;
         let neighbours = self.memory_estimate(&bodies, &sph, budget)?;
-        let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| geometry::fill(&b.shape, b.spacing, self.dim)).collect();
+        let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| b.particles(self.dim)).collect();
         for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
             self.resolution(i, b, p)?;
         }

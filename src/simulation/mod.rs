@@ -84,13 +84,22 @@ pub struct Model<const D: usize> {
     pub damped: Vec<bool>,
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
-    /// Search radius h·(1 + skin) (m).
+    /// Search radius h·(1 + skin) (m), h the largest support.
     pub search_radius: f64,
+    /// h/dx when the particles' spacings differ (bodies of different spacings, refined
+    /// zones): each pair then takes h_IJ = ½(h_I + h_J) (docs/theory.md (27.1)); `None` for one
+    /// spacing, where every pair uses `kernel` as before.
+    pub pair_support_ratio: Option<f64>,
     /// The pair loops (resolved: `Plain` or `Avx512`).
     pub backend: Backend,
 }
 
 impl<const D: usize> Model<D> {
+    /// The pairs' kernels over particles of `spacing` (ghosts included), (27.1).
+    pub fn pair_kernel<'a>(&'a self, spacing: &'a [f64]) -> crate::kernel::PairKernel<'a, D> {
+        crate::kernel::PairKernel::new(&self.kernel, spacing, self.pair_support_ratio)
+    }
+
     pub fn material_of(&self, body: usize) -> &Material {
         &self.scene.materials[self.bodies[body].material]
     }

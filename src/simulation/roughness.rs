@@ -7,17 +7,18 @@
 //! (`smoothing.rs`).
 
 use super::Simulation;
-use crate::kernel::Kernel;
+use crate::kernel::PairKernel;
 use crate::math::SymTensor;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// ⟨σ⟩_I = Σ_J V_J σ_J W_IJ / Σ_J V_J W_IJ over I itself and the particles of `list` in I's
-/// body (V = m/ρ; pairs beyond the support weigh nothing), docs/theory.md (23.1).
+/// body (V = m/ρ; pairs beyond the support weigh nothing), docs/theory.md (23.1); W of each
+/// pair's h_IJ under variable resolution (27.1).
 #[inline]
-pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particles<D>, kernel: &Kernel<D>) -> SymTensor {
-    let self_weight = p.mass[i] / p.density[i] * kernel.w(0.0);
+pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particles<D>, kernel: PairKernel<'_, D>) -> SymTensor {
+    let self_weight = p.mass[i] / p.density[i] * kernel.w(i, i, 0.0);
     let mut sum = p.stress[i] * self_weight;
     let mut weight = self_weight;
     let (xi, body) = (p.position[i], p.body[i]);
@@ -26,7 +27,7 @@ pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particl
         if p.body[j] != body {
             continue;
         }
-        let w = p.mass[j] / p.density[j] * kernel.w((xi - p.position[j]).norm());
+        let w = p.mass[j] / p.density[j] * kernel.w(i, j, (xi - p.position[j]).norm());
         sum += p.stress[j] * w;
         weight += w;
     }
@@ -38,7 +39,7 @@ pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particl
 pub fn roughness_of<'a, const D: usize>(
     p: &Particles<D>,
     range: std::ops::Range<usize>,
-    kernel: &Kernel<D>,
+    kernel: PairKernel<'_, D>,
     neighbours: impl Fn(usize) -> &'a [u32] + Sync,
 ) -> f64 {
     let terms: Vec<(f64, f64)> = range
@@ -69,7 +70,7 @@ impl<const D: usize> Simulation<D> {
             .bodies
             .iter()
             .filter(|b| !b.rigid)
-            .map(|b| (b.name.clone(), roughness_of(p, b.range.clone(), &self.model.kernel, |i| list.of(i))))
+            .map(|b| (b.name.clone(), roughness_of(p, b.range.clone(), self.model.pair_kernel(&p.spacing), |i| list.of(i))))
             .collect()
     }
 }
@@ -93,7 +94,7 @@ fn lattice<const D: usize>(n: usize, dx: f64) -> Vec<crate::math::Vector<D>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
+    use crate::kernel::{Kernel, KernelKind};
     use crate::math::Vector;
     use crate::neighbours::brute_force;
 
@@ -110,7 +111,7 @@ mod tests {
     fn measure(p: &Particles<2>, dx: f64) -> f64 {
         let kernel = Kernel::<2>::new(KernelKind::CubicSpline, 2.4 * dx);
         let list = brute_force::neighbour_list(&p.position, kernel.support_radius);
-        roughness_of(p, 0..p.len(), &kernel, |i| list.of(i))
+        roughness_of(p, 0..p.len(), PairKernel::uniform(&kernel), |i| list.of(i))
     }
 
     /// A uniform stress equals its Shepard average: roughness 0 to round-off.

@@ -77,14 +77,15 @@ impl<const D: usize> Simulation<D> {
         for (b, body) in scene.bodies.iter().enumerate() {
             let mat = &scene.materials[body.material];
             let rho = mat.elastic().density;
-            let pts = geometry::fill(&body.shape, body.spacing, D);
+            // Each particle on its own lattice (refined zones, (27.3)), m = ρ dx_I^D.
+            let (pts, dx) = body.lattice(D);
             if pts.is_empty() {
                 return Err(Error::scene(&scene.file, format!("bodies[{b}].shape"), "the shape holds no particle at this spacing"));
             }
-            let mass = rho * body.spacing.powi(D as i32);
             let start = particles.len();
-            for p in &pts {
-                particles.push(vec_d::<D>(p), initial_velocity::<D>(&body.initial_velocity, p, mat), mass, rho, body.spacing, b as u32);
+            for (p, &dx) in pts.iter().zip(&dx) {
+                let mass = rho * dx.powi(D as i32);
+                particles.push(vec_d::<D>(p), initial_velocity::<D>(&body.initial_velocity, p, mat), mass, rho, dx, b as u32);
             }
             plastic.push(if mat.is_plastic() && !body.rigid { vec![PlasticPoint::default(); pts.len()] } else { Vec::new() });
             bodies.push(Body { name: body.name.clone(), material: body.material, range: start..particles.len(), rigid: body.rigid });
@@ -97,6 +98,12 @@ impl<const D: usize> Simulation<D> {
             damped[c.particle] = false;
         }
 
+        // Variable resolution (§27): deformable bodies of different spacings or refined
+        // zones; the search then covers the largest spacing of any body.
+        let deformable: Vec<f64> = scene.bodies.iter().filter(|b| !b.rigid).map(|b| b.spacing).collect();
+        let variable = deformable.iter().any(|&s| s != max_spacing) || scene.bodies.iter().any(|b| !b.refine.is_empty());
+        let pair_support_ratio = variable.then_some(scene.sph.support_ratio);
+        let max_spacing = if variable { scene.bodies.iter().map(|b| b.spacing).fold(max_spacing, f64::max) } else { max_spacing };
         let h = scene.sph.support_ratio * max_spacing;
         let kernel = Kernel::<D>::new(scene.sph.kernel, h);
         let search_radius = h * (1.0 + scene.sph.skin);
@@ -126,6 +133,7 @@ impl<const D: usize> Simulation<D> {
             viscosity,
             artificial_stress,
             search_radius,
+            pair_support_ratio,
             backend,
         };
         let state = State { particles, n_real, plastic, ..State::default() };
@@ -199,7 +207,7 @@ impl<const D: usize> Simulation<D> {
             &mut self.workspace.fields,
             n_real,
             &self.workspace.sph_neighbours,
-            &self.model.kernel,
+            self.model.pair_kernel(&self.state.particles.spacing),
             &youngs,
             self.model.scene.sph.hourglass_control,
             self.model.scene.sph.hourglass_scaling == scene::HourglassScaling::Tangent,
@@ -246,7 +254,8 @@ fn boundary_sets<const D: usize>(
                     constraints.push(VelocityConstraint { particle: i, mask, velocity: vec_d::<D>(velocity), ramp: bc.ramp });
                 }
                 BoundaryKind::Traction { traction } => {
-                    let area = scene.bodies[bc.body].spacing.powi(D as i32 - 1);
+                    // Each particle's own share dx_I^(D−1) (refined zones, §27).
+                    let area = particles.spacing[i].powi(D as i32 - 1);
                     surface_forces.push(SurfaceForce { particle: i, force: vec_d::<D>(traction) * area, ramp: bc.ramp });
                 }
                 BoundaryKind::Pressure { .. } => {}

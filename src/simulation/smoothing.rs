@@ -15,7 +15,8 @@ impl<const D: usize> Simulation<D> {
         let n = self.state.n_real;
         // The ghosts' stress from their sources' current values (the average reads them).
         self.workspace.ghosts.update_state(&mut self.state.particles, &mut self.workspace.fields, n);
-        let (p, list, kernel) = (&self.state.particles, &self.workspace.sph_neighbours, &self.model.kernel);
+        let (p, list) = (&self.state.particles, &self.workspace.sph_neighbours);
+        let kernel = self.model.pair_kernel(&p.spacing);
         let smoothed = &mut self.workspace.smoothed_stress;
         smoothed.resize(n, Default::default());
         smoothed

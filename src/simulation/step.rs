@@ -29,13 +29,22 @@ impl<const D: usize> Simulation<D> {
         if !self.formulation.neighbours_follow_particles() {
             return false;
         }
+        let n = self.state.n_real;
+        let (x, x0) = (&self.state.particles.position[..n], &self.state.rebuild_position[..]);
+        let min_len = crate::particles::LIGHT_LOOP_MIN_LEN;
+        if let Some(q) = self.model.pair_support_ratio {
+            // Each particle half of its own skin: a pair's two moves then stay within the
+            // skin of its h_IJ (27.2).
+            let half = 0.5 * self.model.scene.sph.skin * q;
+            let dx = &self.state.particles.spacing[..n];
+            return x.par_iter().zip(x0.par_iter()).zip(dx.par_iter()).with_min_len(min_len).any(|((x, x0), dx)| {
+                let limit = half * dx;
+                (x - x0).norm_squared() > limit * limit
+            });
+        }
         let half_skin = 0.5 * self.model.scene.sph.skin * self.model.kernel.support_radius;
         let limit2 = half_skin * half_skin;
-        self.state.particles.position[..self.state.n_real]
-            .par_iter()
-            .zip(self.state.rebuild_position.par_iter())
-            .with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN)
-            .any(|(x, x0)| (x - x0).norm_squared() > limit2)
+        x.par_iter().zip(x0.par_iter()).with_min_len(min_len).any(|(x, x0)| (x - x0).norm_squared() > limit2)
     }
 
     /// Advances one step; `max_dt` caps the step (to land on output times).

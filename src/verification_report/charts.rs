@@ -12,6 +12,8 @@ use plotters::prelude::*;
 
 const SPH: RGBColor = RGBColor(31, 119, 180);
 const FEM: RGBColor = RGBColor(40, 40, 40);
+/// Variable-resolution runs (docs/theory.md §27).
+const REFINED: RGBColor = RGBColor(214, 39, 40);
 fn ce(e: impl std::fmt::Display) -> Error {
     Error::Output(format!("verification chart: {e}"))
 }
@@ -44,8 +46,14 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
         .map(|l| (if cost == Cost::Wall { l.wall_s } else { l.dofs as f64 }, l.error, l.timed_here))
         .filter(|(x, y, _)| *x > 0.0 && *y > 0.0 && y.is_finite())
         .collect();
-    let xs: Vec<f64> = sph.iter().map(|p| p.0).chain(fem.iter().map(|p| p.0)).collect();
-    let ys: Vec<f64> = sph.iter().map(|p| p.1).chain(fem.iter().map(|p| p.1)).chain([0.01]).collect();
+    let refined: Vec<(f64, f64)> = p
+        .refined
+        .iter()
+        .map(|l| (if cost == Cost::Wall { l.wall_s } else { l.particles as f64 }, l.error))
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
+        .collect();
+    let xs: Vec<f64> = sph.iter().chain(&refined).map(|p| p.0).chain(fem.iter().map(|p| p.0)).collect();
+    let ys: Vec<f64> = sph.iter().chain(&refined).map(|p| p.1).chain(fem.iter().map(|p| p.1)).chain([0.01]).collect();
     let (x0, x1) = decades(xs.iter().copied().fold(f64::INFINITY, f64::min).min(1.0), xs.iter().copied().fold(0.0, f64::max).max(1.0));
     let (y0, y1) = decades(ys.iter().copied().fold(f64::INFINITY, f64::min), ys.iter().copied().fold(0.0, f64::max));
     let mut c = ChartBuilder::on(area)
@@ -71,6 +79,12 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], SPH.stroke_width(2)));
         c.draw_series(sph.iter().map(|&q| Circle::new(q, 4, SPH.filled()))).map_err(ce)?;
     }
+    if !refined.is_empty() {
+        c.draw_series(refined.iter().map(|&q| TriangleMarker::new(q, 6, REFINED.filled())))
+            .map_err(ce)?
+            .label("SPH variable resolution (punch_offset_refined)")
+            .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, REFINED.filled()));
+    }
     if !fem.is_empty() {
         let line: Vec<(f64, f64)> = fem.iter().map(|&(x, y, _)| (x, y)).collect();
         c.draw_series(LineSeries::new(line, FEM.stroke_width(1)))
@@ -89,7 +103,7 @@ fn accuracy_panel(area: &DrawingArea<SVGBackend, Shift>, p: &ProblemResult, cost
             c.draw_series(DashedLineSeries::new(vec![(x0, tol), (x1, tol)], 3, 4, grey.stroke_width(1))).map_err(ce)?;
         }
     }
-    let all: Vec<(f64, f64)> = sph.iter().copied().chain(fem.iter().map(|&(x, y, _)| (x, y))).collect();
+    let all: Vec<(f64, f64)> = sph.iter().chain(&refined).copied().chain(fem.iter().map(|&(x, y, _)| (x, y))).collect();
     c.configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))

@@ -19,6 +19,7 @@ pub mod fem;
 pub mod page;
 pub mod period;
 pub mod problems;
+pub mod refined;
 pub mod table;
 pub mod zones;
 
@@ -96,6 +97,9 @@ pub struct ProblemResult {
     pub sph_method: String,
     pub dimension: usize,
     pub sph: Vec<SphLevel>,
+    /// Variable-resolution runs (docs/theory.md §27; the offset punch's refined scene): their
+    /// own series in the accuracy charts.
+    pub refined: Vec<SphLevel>,
     pub fem: Vec<FemLevel>,
     /// Least-squares order of the SPH errors against the spacing.
     pub sph_order: Option<f64>,

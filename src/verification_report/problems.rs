@@ -190,6 +190,7 @@ pub fn run_sph(o: &ReportOptions, p: &Problem) -> Result<ProblemResult> {
         sph_method: String::new(),
         dimension: 3,
         sph: Vec::new(),
+        refined: Vec::new(),
         fem: Vec::new(),
         sph_order: None,
         cost_exponent: None,
@@ -295,6 +296,10 @@ pub fn run_sph(o: &ReportOptions, p: &Problem) -> Result<ProblemResult> {
                 _ => r.notes.push(format!("SPH levels not fitted by Richardson: {:?}", e.convergence)),
             }
         }
+    }
+    // One run of minutes (2 200 particles × 7 800 steps): the full tier only.
+    if let (Kind::PunchOffset, Tier::Full, Some(rv)) = (p.kind, o.tier, reference) {
+        r.refined.push(super::refined::run(o, rv)?);
     }
     let h: Vec<f64> = r.sph.iter().map(|l| l.spacing_m).collect();
     let e: Vec<f64> = r.sph.iter().map(|l| l.error).collect();

@@ -50,6 +50,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             shape: Shape::Box { min, max },
             rigid: false,
             initial_velocity: InitialVelocity::Uniform([0.0; 3]),
+            refine: vec![],
         }],
         boundaries: vec![],
         symmetry: vec![],

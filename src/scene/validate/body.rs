@@ -62,7 +62,8 @@ impl Checker<'_> {
                 InitialVelocity::CantileverMode { amplitude, clamp_x, length }
             }
         };
-        Ok(Body { name: b.name.clone(), material, spacing, shape, rigid: b.rigid, initial_velocity })
+        let refine = self.refine(&at, b, &shape, spacing)?;
+        Ok(Body { name: b.name.clone(), material, spacing, shape, rigid: b.rigid, initial_velocity, refine })
     }
 
     /// The shape of the body at `at` (`bodies[1]`): its table read by its type, then the keys
@@ -216,7 +217,13 @@ impl Checker<'_> {
                 ),
             ));
         }
-        let error = (p.len() as f64 - volume).abs() / volume;
+        // The lattice's volume in cells of the body's spacing (refined zones: Σ (dx_I/dx)^D, (27.3)).
+        let cells = if b.refine.is_empty() {
+            p.len() as f64
+        } else {
+            b.lattice(self.dim).1.iter().map(|s| (s / b.spacing).powi(self.dim as i32)).sum()
+        };
+        let error = (cells - volume).abs() / volume;
         if error > MAX_VOLUME_ERROR {
             return Err(self.err(
                 format!("bodies[{i}].spacing"),

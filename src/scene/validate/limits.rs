@@ -31,50 +31,54 @@ pub(crate) fn smoothing_spacing(bodies: &[Body]) -> (usize, f64) {
     (i, b.spacing)
 }
 
+/// Candidates per particle (pairs the cell grid tests) above which a mixed-spacing scene is
+/// refused, as a multiple of `sph.max_neighbours`: the grid is sized by the largest h
+/// (docs/theory.md (27.2)), so a body ρ times finer than the coarsest tests ~ρ^D × its own
+/// lattice's count at each rebuild. 100 × 500 admits 10:1 (2D: ~2 200), refuses 100:1.
+pub const MAX_CANDIDATES_PER_NEIGHBOUR_BOUND: f64 = 100.0;
+
 impl Checker<'_> {
-    /// Expected neighbours per particle of body b ≈ (number density 1/dx_b^D) × (volume of the
-    /// search ball of radius h·(1 + skin), h = support_ratio · dx_coarsest): O(bodies), from the
-    /// spacings alone. A uniform lattice has about this many (20 in 2D, 80 in 3D at the default
-    /// 2.4 and 0.1).
+    /// Expected neighbours per particle ≈ the volume of the search ball of radius
+    /// h_I (1 + skin), h_I = support_ratio · dx_I, over dx_I^D: the same for every lattice
+    /// under per-particle h (docs/theory.md §27; 20 in 2D, 80 in 3D at the default 2.4 and 0.1);
+    /// and the cell grid's candidates of the finest body, from the coarsest h, against
+    /// [`MAX_CANDIDATES_PER_NEIGHBOUR_BOUND`] × the bound. O(bodies), from the spacings alone.
     pub(super) fn neighbour_estimate(&self, bodies: &[Body], sph: &SphSettings, max_neighbours: i64) -> Result<()> {
         if max_neighbours < 1 {
             return Err(self.err("sph.max_neighbours", format!("got {max_neighbours}; must be >= 1")));
         }
-        let (c, coarse) = smoothing_spacing(bodies);
-        let radius = sph.support_ratio * coarse * (1.0 + sph.skin);
-        let volume = ball_volume(radius, self.dim);
-        // The finest body is the worst.
-        let Some((i, fine)) = bodies.iter().enumerate().min_by(|a, b| a.1.spacing.total_cmp(&b.1.spacing)) else {
-            return Ok(());
-        };
-        let expected = volume / fine.spacing.powi(self.dim as i32);
-        if expected <= max_neighbours as f64 {
-            return Ok(());
-        }
+        let own = ball_volume(sph.support_ratio * (1.0 + sph.skin), self.dim);
         let bound = format!("more than `sph.max_neighbours` = {max_neighbours}");
-        if fine.spacing == coarse {
+        if own > max_neighbours as f64 {
             return Err(self.err(
                 "sph.support_ratio",
                 format!(
-                    "with support_ratio = {} and skin = {} a particle has about {expected:.0} neighbours, {bound}; lower sph.support_ratio or sph.skin (or raise sph.max_neighbours)",
+                    "with support_ratio = {} and skin = {} a particle has about {own:.0} neighbours, {bound}; lower sph.support_ratio or sph.skin (or raise sph.max_neighbours)",
                     num(sph.support_ratio),
                     num(sph.skin)
                 ),
             ));
         }
+        let (c, coarse) = smoothing_spacing(bodies);
+        let Some((i, fine)) = bodies.iter().enumerate().min_by(|a, b| a.1.spacing.total_cmp(&b.1.spacing)) else {
+            return Ok(());
+        };
+        let candidates = own * (coarse / fine.spacing).powi(self.dim as i32);
+        let limit = MAX_CANDIDATES_PER_NEIGHBOUR_BOUND * max_neighbours as f64;
+        if candidates <= limit {
+            return Ok(());
+        }
         Err(self.err(
             format!("bodies[{i}].spacing"),
             format!(
-                "body \"{}\" (spacing {} m) would have about {expected:.0} neighbours per particle, {bound}: the smoothing length h = {} × {} m comes from the coarsest body \"{}\" (bodies[{c}], spacing {} m), so a body {}× finer has ~{}× as many neighbours. Give the bodies spacings closer together (a ratio up to ~{:.1} stays within the bound), or raise sph.max_neighbours if this is intended",
+                "body \"{}\" (spacing {} m) is {}× finer than the coarsest body \"{}\" (bodies[{c}], spacing {} m): each of its particles would test about {candidates:.0} candidates in the neighbour grid (sized by the largest h), more than {} × `sph.max_neighbours` = {limit:.0}; give the bodies spacings closer together (a ratio up to ~{:.0}), or raise sph.max_neighbours if this is intended",
                 fine.name,
                 num(fine.spacing),
-                num(sph.support_ratio),
-                num(coarse),
+                super::format::short(coarse / fine.spacing),
                 bodies[c].name,
                 num(coarse),
-                super::format::short(coarse / fine.spacing),
-                super::format::short((coarse / fine.spacing).powi(self.dim as i32)),
-                (max_neighbours as f64 / volume * coarse.powi(self.dim as i32)).powf(1.0 / self.dim as f64),
+                MAX_CANDIDATES_PER_NEIGHBOUR_BOUND,
+                (limit / own).powf(1.0 / self.dim as f64),
             ),
         ))
     }

@@ -13,12 +13,12 @@ impl Checker<'_> {
     /// above the budget, naming the spacing of the body with the most particles. Returns the
     /// expected neighbours per particle, averaged over the particles.
     pub(super) fn memory_estimate(&self, bodies: &[Body], sph: &SphSettings, budget: &Budget) -> Result<f64> {
-        let (_, coarse) = super::limits::smoothing_spacing(bodies);
-        let radius = sph.support_ratio * coarse * (1.0 + sph.skin);
+        // Each body's lists reach its own h (1 + skin) (docs/theory.md (27.2)).
+        let radius = |b: &Body| sph.support_ratio * b.spacing * (1.0 + sph.skin);
         let counts: Vec<f64> = bodies.iter().map(|b| geometry::estimated_count(&b.shape, b.spacing, self.dim)).collect();
         let total: f64 = counts.iter().sum();
         let neighbours =
-            bodies.iter().zip(&counts).map(|(b, n)| n * resources::expected_neighbours(radius, b.spacing, self.dim)).sum::<f64>()
+            bodies.iter().zip(&counts).map(|(b, n)| n * resources::expected_neighbours(radius(b), b.spacing, self.dim)).sum::<f64>()
                 / total.max(1.0);
         let tl = sph.formulation == Formulation::TotalLagrangian;
         let need = resources::memory_bytes(self.dim, tl, total, neighbours);

@@ -1,0 +1,219 @@
+//! Issue 14, items 1–4: variable resolution (docs/theory.md §27). Bodies of different spacings
+//! keep their own lattices' neighbour counts; across a refined zone's interface the corrected
+//! gradient stays exact for an affine velocity, a P-wave passes with little reflection, and
+//! momentum and energy are conserved as on one lattice.
+
+mod common;
+use common::*;
+use sphsolid::math::Vector;
+use sphsolid::scene::refine::Refine;
+use sphsolid::scene::{ContactModel, InitialVelocity, Scene, Shape, SymmetryPlane};
+use sphsolid::Simulation;
+
+fn zone(min: [f64; 3], max: [f64; 3], spacing: f64) -> Refine {
+    Refine { min, max, spacing }
+}
+
+/// `two_blocks_2d` as shipped, and with the left block at 1/10 of its spacing.
+fn two_blocks(ratio: f64) -> Scene {
+    let mut s = sphsolid::scene::load(&shipped_scene_path("two_blocks_2d.toml")).unwrap();
+    s.bodies[0].spacing /= ratio;
+    s
+}
+
+/// Item 1: the fine body has the neighbours of its own lattice. Before per-particle h it had
+/// those of the coarse body's h: 1563 at 10:1 (issue 14). The bound 20 % is the issue's.
+#[test]
+fn a_fine_body_among_coarse_ones_keeps_its_own_neighbour_count() {
+    // The uniform lattice: both blocks at the fine spacing (the same surface-to-volume share).
+    let mut both = two_blocks(10.0);
+    both.bodies[1].spacing = both.bodies[0].spacing;
+    let uniform = Simulation::<2>::new(&both).unwrap().mean_neighbours();
+    let sim = Simulation::<2>::new(&two_blocks(10.0)).unwrap();
+    let mixed = sim.mean_neighbours();
+    eprintln!("two_blocks_2d mean SPH neighbours: uniform {uniform:.2}, left block at 1/10 spacing {mixed:.2}");
+    assert!((mixed / uniform - 1.0).abs() <= 0.2, "mean neighbours {mixed:.2} vs uniform {uniform:.2}");
+    // Each body on its own: the fine block's particles have the coarse lattice's count.
+    let per_body = |sim: &Simulation<2>, b: u32| {
+        let ids: Vec<usize> = (0..sim.n_real()).filter(|&i| sim.particles().body[i] == b).collect();
+        ids.iter().map(|&i| sim.neighbour_count(i)).sum::<usize>() as f64 / ids.len() as f64
+    };
+    let coarse = Simulation::<2>::new(&two_blocks(1.0)).unwrap();
+    let (u0, f0) = (per_body(&coarse, 0), per_body(&sim, 0));
+    eprintln!("left block: uniform lattice {u0:.2}, 1/10 spacing {f0:.2} neighbours per particle");
+    assert!((f0 / u0 - 1.0).abs() <= 0.2, "fine block {f0:.2} vs {u0:.2}");
+}
+
+/// The body of the transition tests: a box at `dx` with a centred zone at `dx / ratio`.
+fn refined_box(dim: usize, dx: f64, ratio: f64) -> Scene {
+    let z = if dim == 3 { 0.004 } else { 0.0 };
+    let mut s = box_scene(dim, [0.0; 3], [0.008, 0.004, z], dx, elastic(2700.0, 70e9, 0.3));
+    let zmax = if dim == 3 { 0.003 } else { 0.0 };
+    s.bodies[0].refine = vec![zone([0.002, 0.001, 0.001], [0.006, 0.003, zmax], dx / ratio)];
+    s
+}
+
+/// Item 3: v = A x + b gives L = A at every particle, across the 2:1 and 4:1 interfaces and at
+/// the surface, with the Bonet–Lok correction (the correction restores linear consistency for
+/// any particle set, so round-off is the bound: 1e-10 relative, as on one lattice).
+#[test]
+fn affine_velocity_gives_the_exact_gradient_across_2_to_1_and_4_to_1_interfaces() {
+    fn worst<const D: usize>(ratio: f64) -> f64 {
+        let mut sim = Simulation::<D>::new(&refined_box(D, 0.5e-3, ratio)).unwrap();
+        let (a, b) = affine_field::<D>();
+        for i in 0..sim.n_real() {
+            let x = sim.particles().position[i];
+            sim.state.particles.velocity[i] = a * x + b;
+        }
+        sim.compute_velocity_gradient();
+        (0..sim.n_real()).map(|i| (sim.velocity_gradient()[i] - a).norm() / a.norm()).fold(0.0, f64::max)
+    }
+    for ratio in [2.0, 4.0] {
+        let (e2, e3) = (worst::<2>(ratio), worst::<3>(ratio));
+        eprintln!("{ratio}:1 interface: worst relative error of L, 2D {e2:.2e}, 3D {e3:.2e}");
+        assert!(e2 < 1e-10 && e3 < 1e-10, "{ratio}:1: 2D {e2:e}, 3D {e3:e}");
+    }
+}
+
+fn momentum<const D: usize>(sim: &Simulation<D>) -> (Vector<D>, f64) {
+    let p = sim.particles();
+    let mut total = Vector::<D>::zeros();
+    let mut scale = 0.0;
+    for i in 0..sim.n_real() {
+        total += p.velocity[i] * p.mass[i];
+        scale += p.mass[i] * p.velocity[i].norm();
+    }
+    (total, scale)
+}
+
+/// Item 3: a free refined body in a non-uniform motion: every pair force is antisymmetric
+/// (h_IJ = h_JI), so the momentum stays at its initial value to round-off (1e-12 of Σ m|v| after
+/// 400 steps; one lattice gives ~1e-15 per step), and nothing dissipates, so the energy balance
+/// closes within 1 % as in the uniform tests (`tests/collision.rs`).
+#[test]
+fn a_refined_body_conserves_momentum_and_energy() {
+    let mut sim = Simulation::<2>::new(&refined_box(2, 0.5e-3, 2.0)).unwrap();
+    for i in 0..sim.n_real() {
+        let x = sim.particles().position[i];
+        let v = Vector::<2>::new(5.0 * (x[1] / 0.004 * std::f64::consts::PI).sin(), 3.0 * (x[0] / 0.008 * 3.0).cos());
+        sim.state.particles.velocity[i] = v;
+    }
+    // The energy account starts from the state set here.
+    let e = sim.energy_state();
+    sim.state.energy.start(&e);
+    let (p0, scale) = momentum(&sim);
+    let mut balance = 0.0f64;
+    for k in 0..400 {
+        sim.step(f64::INFINITY).unwrap();
+        if k % 20 == 19 {
+            balance = balance.max(sim.energy_report().balance_error.abs());
+        }
+    }
+    let dp = (momentum(&sim).0 - p0).norm() / scale;
+    eprintln!("refined body, 400 steps: momentum drift {dp:.2e} of Σ m|v|, worst energy balance error {:.3} %", 100.0 * balance);
+    assert!(dp < 1e-12, "momentum drift {dp:e}");
+    assert!(balance < 0.01, "energy balance error {balance}");
+}
+
+/// Item 1 and 3: bodies of spacings 1 : 1/4 collide through the penalty contact: momentum to
+/// round-off (1e-10 of Σ m|v|, the bound of `tests/collision.rs`) and the energy balance within
+/// 1 %, as two bodies of one spacing.
+#[test]
+fn bodies_of_different_spacings_collide_conserving_momentum_and_energy() {
+    let dx = 1e-3;
+    let mut scene = box_scene(2, [0.0; 3], [0.01, 0.006, 0.0], dx, elastic(2700.0, 68.6e9, 0.3));
+    scene.contact.model = ContactModel::Penalty;
+    let mut second = scene.bodies[0].clone();
+    second.name = "fine".into();
+    second.spacing = dx / 4.0;
+    second.shape = Shape::Box { min: [0.011 + dx, 0.002, 0.0], max: [0.017 + dx, 0.008, 0.0] };
+    second.initial_velocity = InitialVelocity::Uniform([-20.0, 3.0, 0.0]);
+    scene.bodies[0].initial_velocity = InitialVelocity::Uniform([20.0, 0.0, 0.0]);
+    scene.bodies.push(second);
+    let mut sim = Simulation::<2>::new(&scene).unwrap();
+    let (p0, scale) = momentum(&sim);
+    let (mut balance, mut peak) = (0.0f64, 0.0f64);
+    while sim.time() < 60e-6 {
+        sim.step(f64::INFINITY).unwrap();
+        if sim.steps().is_multiple_of(20) {
+            let r = sim.energy_report();
+            balance = balance.max(r.balance_error.abs());
+            peak = peak.max(r.contact_energy + r.strain_energy);
+        }
+    }
+    let dp = (momentum(&sim).0 - p0).norm() / scale;
+    eprintln!(
+        "1 : 1/4 collision: momentum drift {dp:.2e}, worst energy balance error {:.3} %, peak strain + contact {peak:.3e} J/m",
+        100.0 * balance
+    );
+    assert!(peak > 0.0, "the bodies never met");
+    assert!(dp < 1e-10, "momentum drift {dp:e}");
+    assert!(balance < 0.01, "energy balance error {balance}");
+}
+
+/// A laterally confined strip (mirror planes y = 0 and y = H): coarse x < 15 mm, and with
+/// `refined` the zone x > 15 mm at half the spacing.
+fn strip(refined: bool) -> Simulation<2> {
+    let dx = 0.25e-3;
+    let mut s = box_scene(2, [0.0; 3], [0.03, 0.004, 0.0], dx, elastic(2700.0, 68.6e9, 0.3));
+    s.symmetry = vec![SymmetryPlane { axis: 1, position: 0.0 }, SymmetryPlane { axis: 1, position: 0.004 }];
+    if refined {
+        s.bodies[0].refine = vec![zone([0.015, 0.0, 0.0], [0.03, 0.004, 0.0], dx / 2.0)];
+    }
+    Simulation::<2>::new(&s).unwrap()
+}
+
+/// Item 3: a right-going P-wave pulse (v = V exp(−((x − x₀)/w)²), σxx = −ρ c_p v, σyy = σzz =
+/// ν/(1 − ν) σxx: uniaxial strain) crosses the 2:1 interface at x = 15 mm. The material is the
+/// same on both sides, so the physical reflection is zero; what comes back is the lattices'
+/// (27.5): |R| ≲ (dx/w)² for the jump in the discrete dispersion, (1/6)² = 2.8 % for w = 6 dx.
+/// Measured as the largest |Δv_x| between the refined and an all-coarse run over the coarse
+/// particles x < 13 mm once the pulse has crossed (the coarse lattice's own dispersion tail is
+/// in both runs and cancels), relative to V.
+#[test]
+fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
+    let (v0, x0, w) = (0.1, 7.5e-3, 1.5e-3);
+    let (e, nu, rho): (f64, f64, f64) = (68.6e9, 0.3, 2700.0);
+    let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let c = (m / rho).sqrt();
+    let run = |refined: bool| {
+        let mut sim = strip(refined);
+        for i in 0..sim.n_real() {
+            let x = sim.particles().position[i][0];
+            let v = v0 * (-((x - x0) / w).powi(2)).exp();
+            sim.state.particles.velocity[i] = Vector::<2>::new(v, 0.0);
+            let sxx = -rho * c * v;
+            let s = &mut sim.state.particles.stress[i].0;
+            s[0] = sxx;
+            s[1] = nu / (1.0 - nu) * sxx;
+            s[2] = nu / (1.0 - nu) * sxx;
+        }
+        let e = sim.energy_state();
+        sim.state.energy.start(&e);
+        // The pulse's centre to 12.5 mm past its start: the reflection is back at ~10 mm.
+        let t_end = 5e-3 / c + (15e-3 - x0) / c;
+        while sim.time() < t_end {
+            sim.step(t_end - sim.time()).unwrap();
+        }
+        sim
+    };
+    let (coarse, refined) = (run(false), run(true));
+    let key = |x: Vector<2>| ((x[0] * 1e7).round() as i64, (x[1] * 1e7).round() as i64);
+    let lookup: std::collections::HashMap<_, _> =
+        (0..coarse.n_real()).map(|i| (key(coarse.particles().initial_position[i]), coarse.particles().velocity[i][0])).collect();
+    let mut reflected = 0.0f64;
+    let mut transmitted = 0.0f64;
+    for i in 0..refined.n_real() {
+        let p = refined.particles();
+        let x0i = p.initial_position[i];
+        if x0i[0] < 13e-3 {
+            reflected = reflected.max((p.velocity[i][0] - lookup[&key(x0i)]).abs());
+        } else if x0i[0] > 15e-3 {
+            transmitted = transmitted.max(p.velocity[i][0]);
+        }
+    }
+    let r = reflected / v0;
+    eprintln!("P-wave through 2:1: reflected |Δv|/V = {r:.3e}, transmitted peak v/V = {:.4} (c_p = {c:.0} m/s)", transmitted / v0);
+    assert!(transmitted / v0 > 0.9, "the pulse did not cross: peak {transmitted}");
+    assert!(r < (1.0f64 / 6.0).powi(2), "reflection {r:.3e} above (dx/w)² = 2.8 %");
+}
