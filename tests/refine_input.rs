@@ -91,7 +91,7 @@ fn bad_zones_are_refused_naming_the_field_and_the_allowed_range() {
     let mut failures = Vec::new();
     for (k, (text, field, parts)) in cases.iter().enumerate() {
         let file = format!("refine_bad_{k}.toml");
-        match scene::parse(&text, Path::new(&file)) {
+        match scene::parse(text, Path::new(&file)) {
             Err(e @ Error::Scene { .. }) => {
                 let shown = e.to_string();
                 let Error::Scene { field: f, message, .. } = &e else { unreachable!() };
