@@ -206,7 +206,7 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     let r = reflected / v0;
     eprintln!("P-wave through 2:1: reflected |Δv|/V = {r:.3e}, transmitted peak v/V = {:.4} (c_p = {c:.0} m/s)", transmitted / v0);
     assert!(transmitted / v0 > 0.9, "the pulse did not cross: peak {transmitted}");
-    // Target (27.5): r < (dx/w)² = 2.8 %. Missed: measured 13.4 % (15 Dec run of this test);
+    // Target (27.5): r < (dx/w)² = 2.8 %. Missed: measured 13.4 % (21 Dec run of this test);
     // the bound records the measured value + 10 % of it, so a regression fails.
     assert!(r < 0.148, "reflection {r:.3e} above its recorded 13.4 % + 10 % (target (dx/w)² = 2.8 %)");
 }
