@@ -23,6 +23,7 @@ fn add_slab(s: &mut Scene, x0: f64, x1: f64, thickness: f64, rigid: bool, spacin
         shape: Shape::Box { min: [x0, -thickness, 0.0], max: [x1, 0.0, 0.0] },
         rigid,
         initial_velocity: InitialVelocity::Uniform([0.0; 3]),
+        refine: vec![],
     });
 }
 

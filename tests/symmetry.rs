@@ -228,6 +228,7 @@ fn reduced_centred_punch_is_the_shipped_quarter() {
                 checkpoint_every: None,
                 stop: None,
                 stop_at_step: None,
+                ranks: None,
             };
             run(s, &options).unwrap()
         })

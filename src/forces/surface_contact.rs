@@ -12,7 +12,7 @@
 //! computed before the force loop by [`SurfaceNormals::update`], which allocates only when the
 //! particle count grows.
 
-use crate::kernel::Kernel;
+use crate::kernel::PairKernel;
 use crate::math::Vector;
 use crate::neighbours::NeighbourList;
 use crate::particles::Particles;
@@ -43,7 +43,7 @@ impl<const D: usize> SurfaceNormals<D> {
         n_real: usize,
         sph: &NeighbourList,
         contact: &NeighbourList,
-        kernel: &Kernel<D>,
+        kernel: PairKernel<'_, D>,
         ghost_source: &[u32],
         ghost_sign: &[Vector<D>],
     ) {
