@@ -116,6 +116,6 @@ fn check_refuses_what_run_would_refuse() {
     let p =
         write_scene("fine.toml", text.replacen("spacing = 1.0e-3\nvelocity = [-20.0", "spacing = 1.0e-5\nvelocity = [-20.0", 1).as_bytes());
     let stderr = refused_check(&p);
-    assert!(stderr.contains("field `bodies[1].spacing`") && stderr.contains("neighbours per particle"), "{stderr}");
+    assert!(stderr.contains("field `bodies[1].spacing`") && stderr.contains("candidates in the neighbour grid"), "{stderr}");
     refused_run(&p, &[], "fine");
 }
