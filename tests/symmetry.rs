@@ -60,6 +60,8 @@ const EXPECTED: &[(&str, Expect)] = &[
     ("punch_centred_quarter.toml", &[('E', 0.005), ('E', 0.005), ('N', 0.0)]),
     // Footprint x 0.5–4.5 mm, y 3–7 mm: one plane.
     ("punch_offset.toml", &[('N', 0.0), ('R', 0.005), ('N', 0.0)]),
+    // Already the half model y ≥ 5 mm; the refined zones are off-centre in x.
+    ("punch_offset_refined.toml", &[('N', 0.0), ('E', 0.005), ('N', 0.0)]),
     ("thick_cylinder_pressure_2d.toml", &[('E', 0.0), ('E', 0.0)]),
     // Different velocities and boxes: no plane.
     ("two_blocks_2d.toml", &[('N', 0.0), ('N', 0.0)]),

@@ -391,11 +391,12 @@ fn offset_punch_against_fem() {
 /// [`offset_punch_against_fem`] (16 000 particles) measured L2 2.63 % and IoU 0.846, 0.899, 0.910.
 /// Targets: L2 ≤ 3 %, IoU ≥ 0.85 at 10, 20, 30 µm with ≤ 1/3 of the particles.
 ///
-/// IGNORED, loudly: this comparison has never completed a run (issue 14 item 3 is open), so its
-/// bounds are the targets, not measured values. Run it with `--ignored`; once it has run, the
-/// measured values replace the targets where the targets are missed, and the ignore goes.
+/// IGNORED, loudly: its bounds are the issue's targets, and its one run (21 Dec, 2224 particles)
+/// missed the IoU target: force–depth L2 1.82 % (≤ 3 % met), IoU 0.783, 0.808, 0.813 at 10, 20,
+/// 30 µm (≥ 0.85 missed), probes P1 7.3 %, P2 17.3 %, P3 21.7 %. Until its bounds are set to those
+/// measurements (issue 14 item 3 is open) it runs only with `--ignored`.
 #[test]
-#[ignore = "never run yet: bounds are the issue's targets, not measurements (issue 14 item 3)"]
+#[ignore = "its bounds are the targets, which its run missed (IoU 0.78-0.81 < 0.85): issue 14 item 3"]
 fn refined_offset_punch_against_fem() {
     let scene = load_scene("punch_offset_refined");
     let refs = PunchRefs::load("punch_offset", &load_scene("punch_offset"));
