@@ -9,7 +9,7 @@
 //!
 //! `--update-readme`: afterwards, the README's verification table is replaced by the new
 //! `table.md` (between its markers). `--quick`: coarse ladders and the coarsest FEM meshes (CI; minutes). Without it: the full
-//! ladders (under an hour on two cores). `--out` (default `results/verification`), `--work`
+//! ladders (82 min with 2 threads on the 2-core machine of the committed report). `--out` (default `results/verification`), `--work`
 //! scratch for the level runs and FEM files (default `target/verification_report`), `--python`
 //! the venv of `bash verification/setup.sh` (default `verification/.venv/bin/python`; without
 //! it the FEM numbers come from `reference/` only, and the report says so). Exit 0 done, 2 a
