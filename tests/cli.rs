@@ -19,33 +19,77 @@ fn scene_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
 }
 
-/// Every output file but summary.json (which holds wall times) must be byte-identical.
-#[test]
-fn one_and_two_threads_give_bit_identical_outputs() {
+/// Runs `scene` on 1 and 2 threads: every output file but summary.json (which holds wall times)
+/// must be byte-identical. Returns the number of files compared.
+fn assert_thread_independent(scene: &Path, label: &str) -> usize {
     let mut dirs = Vec::new();
     for threads in ["1", "2"] {
-        let out = temp_dir(&format!("threads{threads}"));
-        let st = bin()
-            .args(["run", scene_path("two_blocks_2d.toml").to_str().unwrap(), "--quiet", "--threads", threads, "--out"])
-            .arg(&out)
-            .status()
-            .unwrap();
-        assert!(st.success());
+        let out = temp_dir(&format!("{label}_threads{threads}"));
+        let st = bin().args(["run", scene.to_str().unwrap(), "--quiet", "--threads", threads, "--out"]).arg(&out).status().unwrap();
+        assert!(st.success(), "{label}: run on {threads} thread(s) failed");
         dirs.push(out);
     }
     let mut names: Vec<_> = std::fs::read_dir(&dirs[0]).unwrap().map(|e| e.unwrap().file_name()).collect();
     names.sort();
-    assert!(names.len() > 8, "expected snapshots and histories, got {names:?}");
-    for name in names {
+    assert!(names.len() > 8, "{label}: expected snapshots and histories, got {names:?}");
+    let mut other: Vec<_> = std::fs::read_dir(&dirs[1]).unwrap().map(|e| e.unwrap().file_name()).collect();
+    other.sort();
+    assert_eq!(names, other, "{label}: the two runs wrote different files");
+    for name in &names {
         if name == "summary.json" {
             continue;
         }
-        let a = std::fs::read(dirs[0].join(&name)).unwrap();
-        let b = std::fs::read(dirs[1].join(&name)).unwrap();
-        assert!(a == b, "{name:?} differs between 1 and 2 threads");
+        let a = std::fs::read(dirs[0].join(name)).unwrap();
+        let b = std::fs::read(dirs[1].join(name)).unwrap();
+        assert!(a == b, "{label}: {name:?} differs between 1 and 2 threads");
     }
     let summary = std::fs::read_to_string(dirs[1].join("summary.json")).unwrap();
     assert!(summary.contains("\"threads\": 2") && summary.contains("\"status\": \"completed\""), "{summary}");
+    for d in dirs {
+        std::fs::remove_dir_all(d).ok();
+    }
+    names.len() - 1
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_outputs() {
+    assert_thread_independent(&scene_path("two_blocks_2d.toml"), "two_blocks_2d");
+}
+
+/// Variable resolution (issue 14, docs/theory.md §27) keeps results independent of the thread
+/// count: the per-particle h, the pair h_IJ and the per-particle Verlet trigger are evaluated in
+/// each particle's own gather, and the sums are still taken in fixed blocks. Two scenes: the
+/// colliding `two_blocks_2d` with nested 0.5 and 0.25 mm zones at the left block's contact face
+/// (free bodies moving 1.2 mm: neighbour rebuilds and re-sorts across the zone, contact between
+/// a refined and a plain body), and the shipped refined punch (3D, three lattices, a symmetry
+/// plane through all of them) to 4 µs.
+#[test]
+fn refined_scenes_give_bit_identical_outputs_on_one_and_two_threads() {
+    let left = "max = [0.01, 0.006]\n";
+    let zones = "max = [0.01, 0.006]\n\
+[[bodies.refine]]\n\
+region = { min = [0.006, 0.001], max = [0.01, 0.005] }\n\
+spacing = 0.5e-3\n\
+[[bodies.refine]]\n\
+region = { min = [0.008, 0.002], max = [0.01, 0.004] }\n\
+spacing = 0.25e-3\n";
+    // Scenes in a folder of this test's own (`write_scene`'s is shared and cleared by others).
+    let d = temp_dir("refined_scenes");
+    std::fs::create_dir_all(&d).unwrap();
+    let two = d.join("two_blocks_refined.toml");
+    std::fs::write(&two, two_blocks_with(left, zones).replacen("name = \"two_blocks_2d\"", "name = \"two_blocks_refined\"", 1)).unwrap();
+    let n = assert_thread_independent(&two, "two_blocks_refined");
+    let punch = std::fs::read_to_string(scene_path("punch_offset_refined.toml")).unwrap();
+    let (end, every) = ("end_time = 1.0e-4", "output_interval = 1.0e-5");
+    assert!(punch.contains(end) && punch.contains(every), "fixture text not in the scene");
+    let short = punch.replacen(end, "end_time = 4.0e-6", 1).replacen(every, "output_interval = 1.0e-6", 1);
+    let short_path = d.join("punch_offset_refined_short.toml");
+    std::fs::write(&short_path, short).unwrap();
+    let m = assert_thread_independent(&short_path, "punch_offset_refined");
+    std::fs::remove_dir_all(&d).ok();
+    eprintln!(
+        "refined scenes: {n} files (two_blocks_refined) and {m} files (punch_offset_refined to 4 µs) byte-identical on 1 and 2 threads"
+    );
 }
 
 fn write_scene(name: &str, text: &str) -> PathBuf {

@@ -143,3 +143,40 @@ fn absurd_output_is_refused_by_check() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("field `run.max_output_bytes`: got 0; must be > 0"));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Refined zones (issue 14; docs/theory.md (24.1), (27.6)): the estimates count each zone's
+/// particles at the zone's spacing and take the step of the finest particles. Before, the
+/// memory check counted `punch_offset_refined.toml` as its 1 mm body alone (250 particles for
+/// 2224) and the step was that of 1 mm particles (4× too long: a quarter of the steps and of the
+/// wall time). References: the filled lattice, the solver's own initial stable step, and the
+/// uniform scene at the finest zone's spacing (0.25 mm), whose step is the same (its footprint
+/// particles are the fastest at the same spacing).
+#[test]
+fn refined_zones_are_counted_at_their_spacing_with_their_step() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/punch_offset_refined.toml");
+    let (s, e) = sphsolid::scene::load_checked(&path, &Budget::unchecked()).unwrap();
+    let sim = sphsolid::Simulation::<3>::new(&s).unwrap();
+    let n = sim.n_real() as f64;
+    let counted: f64 = s.bodies[0].estimated_counts(3).iter().map(|(_, c)| c).sum();
+    // The lattices tile the body exactly (27.3): the volume count is the filled count to round-off.
+    assert!((counted - n).abs() < 1e-9 * n, "estimated {counted} particles before filling, {n} filled");
+    assert_eq!(e.particles, n);
+    assert_eq!(e.time_step, sim.stable_time_step());
+    assert_eq!(e.steps, (s.run.end_time / e.time_step).ceil());
+    let uniform = shipped("punch_offset.toml");
+    assert_eq!(uniform.matches("spacing = 0.5e-3").count(), 1);
+    let (_, u) = sphsolid::scene::parse_checked(
+        &uniform.replace("spacing = 0.5e-3", "spacing = 0.25e-3"),
+        Path::new("u.toml"),
+        &Budget::unchecked(),
+    )
+    .unwrap();
+    assert!((e.time_step / u.time_step - 1.0).abs() < 1e-12, "refined step {:e} s, uniform 0.25 mm step {:e} s", e.time_step, u.time_step);
+    // The memory check before filling: a budget above the 1 mm body alone (what was counted
+    // before) but below the refined body is refused, naming the refined count.
+    let coarse = resources::memory_bytes(3, false, 250.0, e.neighbours);
+    assert!(coarse < e.memory_bytes);
+    let budget = Budget { memory_bytes: Some(0.5 * (coarse + e.memory_bytes)), source: "a test budget".into() };
+    let err = sphsolid::scene::load_checked(&path, &budget).unwrap_err().to_string();
+    assert!(err.contains(&format!("about {:.3e} particles", n)) && err.contains("(a test budget)"), "{err}");
+}

@@ -147,6 +147,16 @@ impl Body {
         self.lattice(dim).0
     }
 
+    /// The particle count of each of the body's lattices, `(spacing, count)`, from the volumes
+    /// alone (before filling, for the resource estimate, docs/theory.md (24.1)): the body's own
+    /// lattice first, then one entry per refined zone ([`refine::estimated_counts`]).
+    pub fn estimated_counts(&self, dim: usize) -> Vec<(f64, f64)> {
+        match self.shape {
+            Shape::Box { min, max } if !self.refine.is_empty() => refine::estimated_counts(min, max, self.spacing, &self.refine, dim),
+            _ => vec![(self.spacing, geometry::estimated_count(&self.shape, self.spacing, dim))],
+        }
+    }
+
     /// The particle positions of [`Self::particles`] and each one's lattice spacing (m).
     pub fn lattice(&self, dim: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
         refine::fill(&self.shape, self.spacing, &self.refine, dim)

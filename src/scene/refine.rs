@@ -60,6 +60,41 @@ pub fn fill(shape: &Shape, spacing: f64, zones: &[Refine], dim: usize) -> (Vec<[
     (points, spacings)
 }
 
+/// The particle count of each lattice of a box body `min`..`max` at `spacing` with `zones`,
+/// from the volumes alone (no site is made): the box cut along every zone face into cells,
+/// each cell owned, like a site, by the finest zone holding its centre (27.3), its volume
+/// over that lattice's cell dx^D. Returns `(spacing, count)` per lattice, the body's first.
+/// The resource estimate (docs/theory.md (24.1)) counts a refined body by it before filling.
+pub fn estimated_counts(min: [f64; 3], max: [f64; 3], spacing: f64, zones: &[Refine], dim: usize) -> Vec<(f64, f64)> {
+    let cuts: Vec<Vec<f64>> = (0..dim)
+        .map(|k| {
+            let mut c = vec![min[k], max[k]];
+            for z in zones {
+                c.extend([z.min[k].clamp(min[k], max[k]), z.max[k].clamp(min[k], max[k])]);
+            }
+            c.sort_by(f64::total_cmp);
+            c.dedup();
+            c
+        })
+        .collect();
+    let mut counts: Vec<(f64, f64)> = vec![(spacing, 0.0)];
+    counts.extend(zones.iter().map(|z| (z.spacing, 0.0)));
+    let cells: Vec<usize> = cuts.iter().map(|c| c.len() - 1).collect();
+    let total: usize = cells.iter().product();
+    for mut n in 0..total {
+        let (mut centre, mut volume) = ([0.0; 3], 1.0);
+        for k in 0..dim {
+            let i = n % cells[k];
+            n /= cells[k];
+            centre[k] = 0.5 * (cuts[k][i] + cuts[k][i + 1]);
+            volume *= cuts[k][i + 1] - cuts[k][i];
+        }
+        let slot = owner(&centre, zones, dim).map_or(0, |z| z + 1);
+        counts[slot].1 += volume / counts[slot].0.powi(dim as i32);
+    }
+    counts
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +121,27 @@ mod tests {
                     let d2: f64 = (0..dim).map(|k| (p[a][k] - p[b][k]).powi(2)).sum();
                     assert!(d2.sqrt() > 0.99 * s[a].min(s[b]), "sites {a} and {b} overlap");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn estimated_counts_are_the_filled_counts() {
+        let shape = Shape::Box { min: [0.0, 0.0, 0.0], max: [8.0, 4.0, 2.0] };
+        // Nested, disjoint and two overlapping zones of one spacing.
+        let zones = [
+            Refine { min: [2.0, 0.0, 0.0], max: [6.0, 4.0, 2.0], spacing: 0.5 },
+            Refine { min: [3.0, 1.0, 0.5], max: [4.0, 2.0, 1.0], spacing: 0.25 },
+            Refine { min: [3.5, 1.5, 0.5], max: [5.0, 3.0, 1.5], spacing: 0.25 },
+            Refine { min: [7.0, 0.0, 0.0], max: [8.0, 1.0, 1.0], spacing: 0.5 },
+        ];
+        for dim in [2, 3] {
+            let (_, s) = fill(&shape, 1.0, &zones, dim);
+            let est = estimated_counts([0.0; 3], [8.0, 4.0, 2.0], 1.0, &zones, dim);
+            for spacing in [1.0, 0.5, 0.25] {
+                let made = s.iter().filter(|&&x| x == spacing).count() as f64;
+                let counted: f64 = est.iter().filter(|(x, _)| *x == spacing).map(|(_, n)| n).sum();
+                assert!((counted - made).abs() < 1e-9 * made.max(1.0), "{dim}D spacing {spacing}: estimated {counted}, filled {made}");
             }
         }
     }

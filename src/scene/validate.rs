@@ -269,7 +269,8 @@ impl Checker<'_> {
         }
         let mut total = 0.0;
         for (i, b) in bodies.iter().enumerate() {
-            total += geometry::estimated_count(&b.shape, b.spacing, self.dim);
+            // Refined zones counted at their own spacings (docs/theory.md (24.1)).
+            total += b.estimated_counts(self.dim).iter().map(|(_, n)| n).sum::<f64>();
             if total > MAX_PARTICLES {
                 return Err(self.err(
                     format!("bodies[{i}].spacing"),
@@ -285,9 +286,10 @@ impl Checker<'_> {
         // Before the lattices are filled: a scene that would hang the solver is refused at once.
         self.neighbour_estimate(&bodies, &sph, raw.sph.max_neighbours)?;
         let neighbours = self.memory_estimate(&bodies, &sph, budget)?;
-        let particles: Vec<Vec<[f64; 3]>> = bodies.iter().map(|b| b.particles(self.dim)).collect();
-        for (i, (b, p)) in bodies.iter().zip(&particles).enumerate() {
-            self.resolution(i, b, p)?;
+        // Each particle's lattice spacing beside its position (refined zones, docs/theory.md §27).
+        let (particles, spacings): (Vec<Vec<[f64; 3]>>, Vec<Vec<f64>>) = bodies.iter().map(|b| b.lattice(self.dim)).unzip();
+        for (i, ((b, p), s)) in bodies.iter().zip(&particles).zip(&spacings).enumerate() {
+            self.resolution(i, b, p, s)?;
         }
         let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, self.dim)).collect();
         self.overlaps(&bodies, &particles, &boxes)?;
@@ -300,7 +302,7 @@ impl Checker<'_> {
         self.boundary_conflicts(&boundaries, &bodies, &particles)?;
         let elastic: Vec<_> = bodies.iter().map(|b| *materials[b.material].elastic()).collect();
         let sound_speed: Vec<f64> = elastic.iter().map(|e| e.sound_speed()).collect();
-        let stable_step = self.fixed_time_step(&run, &bodies, &particles, &boundaries, &sound_speed, &elastic)?;
+        let stable_step = self.fixed_time_step(&run, &bodies, &particles, &spacings, &boundaries, &sound_speed, &elastic)?;
         let count = particles.iter().map(Vec::len).sum();
         let estimate =
             self.output_estimate(&run, raw.run.max_output_bytes, &sph, count, neighbours, stable_step, raw.probes.len(), boundaries.len())?;

@@ -205,7 +205,8 @@ impl Checker<'_> {
     }
 
     /// A body must hold particles, and enough of them to represent its volume.
-    pub(super) fn resolution(&self, i: usize, b: &Body, p: &[[f64; 3]]) -> Result<()> {
+    /// `s`: each particle's lattice spacing.
+    pub(super) fn resolution(&self, i: usize, b: &Body, p: &[[f64; 3]], s: &[f64]) -> Result<()> {
         let volume = geometry::estimated_count(&b.shape, b.spacing, self.dim);
         if p.is_empty() {
             return Err(self.err(
@@ -218,11 +219,7 @@ impl Checker<'_> {
             ));
         }
         // The lattice's volume in cells of the body's spacing (refined zones: Σ (dx_I/dx)^D, (27.3)).
-        let cells = if b.refine.is_empty() {
-            p.len() as f64
-        } else {
-            b.lattice(self.dim).1.iter().map(|s| (s / b.spacing).powi(self.dim as i32)).sum()
-        };
+        let cells = if b.refine.is_empty() { p.len() as f64 } else { s.iter().map(|s| (s / b.spacing).powi(self.dim as i32)).sum() };
         let error = (cells - volume).abs() / volume;
         if error > MAX_VOLUME_ERROR {
             return Err(self.err(

@@ -113,13 +113,14 @@ impl Checker<'_> {
         run: &RunControl,
         bodies: &[Body],
         particles: &[Vec<[f64; 3]>],
+        spacings: &[Vec<f64>],
         boundaries: &[Boundary],
         sound_speed: &[f64],
         elastic: &[crate::material::Elastic],
     ) -> Result<f64> {
         let limit = match self.dim {
-            2 => stable_step::<2>(run.cfl, bodies, particles, boundaries, sound_speed, elastic),
-            _ => stable_step::<3>(run.cfl, bodies, particles, boundaries, sound_speed, elastic),
+            2 => stable_step::<2>(run.cfl, bodies, particles, spacings, boundaries, sound_speed, elastic),
+            _ => stable_step::<3>(run.cfl, bodies, particles, spacings, boundaries, sound_speed, elastic),
         };
         match run.dt {
             Some(dt) if dt > limit && !run.allow_unstable_dt => Err(Error::UnstableTimeStep { file: self.file.to_path_buf(), dt, limit }),
@@ -128,11 +129,13 @@ impl Checker<'_> {
     }
 }
 
-/// The solver's initial stable step; `sound_speed` and `elastic` are per body.
+/// The solver's initial stable step; `sound_speed` and `elastic` are per body, `spacings` per
+/// particle (its lattice's dx_I: a refined zone's particles set the step, (27.6)).
 fn stable_step<const D: usize>(
     cfl: f64,
     bodies: &[Body],
     particles: &[Vec<[f64; 3]>],
+    spacings: &[Vec<f64>],
     boundaries: &[Boundary],
     sound_speed: &[f64],
     elastic: &[crate::material::Elastic],
@@ -142,7 +145,7 @@ fn stable_step<const D: usize>(
         of_body[bc.body].push(bc);
     }
     let mut worst = f64::INFINITY;
-    for (b, (body, pts)) in bodies.iter().zip(particles).enumerate() {
+    for (b, ((body, pts), dx)) in bodies.iter().zip(particles).zip(spacings).enumerate() {
         let mut v: Vec<Vector<D>> = pts
             .iter()
             .map(|p| match body.initial_velocity {
@@ -171,8 +174,8 @@ fn stable_step<const D: usize>(
                 }
             }
         }
-        for vi in &v {
-            worst = worst.min(body.spacing / (sound_speed[b] + vi.norm()));
+        for (vi, dx) in v.iter().zip(dx) {
+            worst = worst.min(dx / (sound_speed[b] + vi.norm()));
         }
     }
     cfl * worst

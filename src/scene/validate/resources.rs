@@ -6,19 +6,21 @@ use super::format::num;
 use super::Checker;
 use crate::error::Result;
 use crate::resources::{self, Budget, Estimate};
-use crate::scene::{geometry, Body, Formulation, RunControl, SphSettings};
+use crate::scene::{Body, Formulation, RunControl, SphSettings};
 
 impl Checker<'_> {
     /// (24.1) from the shapes' volumes and the spacings, before any particle exists: refused
     /// above the budget, naming the spacing of the body with the most particles. Returns the
     /// expected neighbours per particle, averaged over the particles.
     pub(super) fn memory_estimate(&self, bodies: &[Body], sph: &SphSettings, budget: &Budget) -> Result<f64> {
-        // Each body's lists reach its own h (1 + skin) (docs/theory.md (27.2)).
-        let radius = |b: &Body| sph.support_ratio * b.spacing * (1.0 + sph.skin);
-        let counts: Vec<f64> = bodies.iter().map(|b| geometry::estimated_count(&b.shape, b.spacing, self.dim)).collect();
+        // Each lattice (a body's own, each refined zone's) at its own spacing, its lists reaching
+        // its own h (1 + skin) (docs/theory.md (27.2)).
+        let lattices: Vec<Vec<(f64, f64)>> = bodies.iter().map(|b| b.estimated_counts(self.dim)).collect();
+        let counts: Vec<f64> = lattices.iter().map(|l| l.iter().map(|(_, n)| n).sum()).collect();
         let total: f64 = counts.iter().sum();
+        let radius = |dx: f64| sph.support_ratio * dx * (1.0 + sph.skin);
         let neighbours =
-            bodies.iter().zip(&counts).map(|(b, n)| n * resources::expected_neighbours(radius(b), b.spacing, self.dim)).sum::<f64>()
+            lattices.iter().flatten().map(|&(dx, n)| n * resources::expected_neighbours(radius(dx), dx, self.dim)).sum::<f64>()
                 / total.max(1.0);
         let tl = sph.formulation == Formulation::TotalLagrangian;
         let need = resources::memory_bytes(self.dim, tl, total, neighbours);
