@@ -14,6 +14,8 @@
 //! so the order stays as set; and, for comparison, the set-up order (`setup_order`, as in the
 //! group above). Also prints the wall time of that one re-sort.
 //!
+//! Group `step_2d_variable_resolution`: see [`variable_resolution`].
+//!
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
 //! up); `cargo bench --bench step -- shuffled` for the shuffled group alone.
 //! `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops (the bench passes it to
@@ -132,5 +134,40 @@ fn shuffled(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, shuffled, step);
+/// Group `step_2d_variable_resolution` (issue 14, item 1; docs/theory.md §27): the
+/// `scenes/two_blocks_2d.toml` collision with the left block at 1/10 of its spacing (0.1 mm,
+/// 6000 particles, beside the right block's 36 at 1 mm: `mixed_1_10`), against a uniform scene
+/// of about the same particle count, both blocks at 0.125 mm (6144 particles: `uniform`), on one
+/// thread. Under variable resolution the plain pair loops run (the AVX-512 records assume one h),
+/// so the uniform scene is also measured on them (`uniform_plain`), which separates the cost of
+/// the per-pair h from that of the loops. The issue's target: `mixed_1_10` within 30 % of the
+/// uniform scene's particle-steps per second. Run alone: `cargo bench --bench step -- variable`.
+fn variable_resolution(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let base = sphsolid::scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/two_blocks_2d.toml")).unwrap();
+    let mut mixed = base.clone();
+    mixed.bodies[0].spacing /= 10.0;
+    let mut uniform = base;
+    for b in &mut uniform.bodies {
+        b.spacing = 0.125e-3;
+    }
+    let plain = SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() };
+    let mut group = c.benchmark_group("step_2d_variable_resolution");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    for (name, scene, opts) in [("mixed_1_10", &mixed, options()), ("uniform", &uniform, options()), ("uniform_plain", &uniform, plain)] {
+        let mut sim = pool.install(|| Simulation::<2>::with_options(scene, opts).unwrap());
+        let n = sim.n_real();
+        eprintln!(
+            "variable resolution {name}: {n} particles, mean neighbours {:.1} within h·(1 + skin); pair loops: {}",
+            sim.mean_neighbours(),
+            sim.backend().name()
+        );
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_function(BenchmarkId::new(name, n), |b| b.iter(|| pool.install(|| sim.step(f64::INFINITY).unwrap())));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, shuffled, step, variable_resolution);
 criterion_main!(benches);
