@@ -147,7 +147,7 @@ fn absurd_output_is_refused_by_check() {
 /// Refined zones (issue 14; docs/theory.md (24.1), (27.6)): the estimates count each zone's
 /// particles at the zone's spacing and take the step of the finest particles. Before, the
 /// memory check counted `punch_offset_refined.toml` as its 1 mm body alone (250 particles for
-/// 2224) and the step was that of 1 mm particles (4× too long: a quarter of the steps and of the
+/// 5171) and the step was that of 1 mm particles (4× too long: a quarter of the steps and of the
 /// wall time). References: the filled lattice, the solver's own initial stable step, and the
 /// uniform scene at the finest zone's spacing (0.25 mm), whose step is the same (its footprint
 /// particles are the fastest at the same spacing).

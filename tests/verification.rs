@@ -385,18 +385,26 @@ fn offset_punch_against_fem() {
     assert!(e.probes[2].1 <= MEASURED_P3_L2, "probe P3 σzz error {:.4} above its recorded value {MEASURED_P3_L2}", e.probes[2].1);
 }
 
-/// Issue 14, item 4: `scenes/punch_offset_refined.toml`, the same half model with the block at
-/// 1 mm, a 0.5 mm zone around the footprint and a 0.25 mm zone under it (docs/theory.md §27),
-/// against the same FEM references. The uniform 0.25 mm half model of
-/// [`offset_punch_against_fem`] (16 000 particles) measured L2 2.63 % and IoU 0.846, 0.899, 0.910.
-/// Targets: L2 ≤ 3 %, IoU ≥ 0.85 at 10, 20, 30 µm with ≤ 1/3 of the particles.
+/// Issue 14, item 3: `scenes/punch_offset_refined.toml`, the same half model with the block at
+/// 1 mm, 0.5 mm over the FEM's 30 µm plastic set (x ≤ 7 mm, every y and z) and 0.25 mm over its
+/// 10 µm set with one kernel radius to spare (x ≤ 5.5, y ≤ 8, z ≥ 1 mm) (docs/theory.md §27;
+/// the layout's reasoning is in the scene), against the same FEM references. 5171 particles.
+/// The uniform 0.25 mm half model of [`offset_punch_against_fem`] (16 000 particles, 535 CPU s)
+/// measured L2 2.63 % and IoU 0.846, 0.899, 0.910. Targets: L2 ≤ 3 %, IoU ≥ 0.85 at 10, 20,
+/// 30 µm with ≤ 1/3 of the particles and ≤ 1/3 of the CPU time.
 ///
-/// IGNORED, loudly: its bounds are the issue's targets, and its one run (21 Dec, 2224 particles)
-/// missed the IoU target: force–depth L2 1.82 % (≤ 3 % met), IoU 0.783, 0.808, 0.813 at 10, 20,
-/// 30 µm (≥ 0.85 missed), probes P1 7.3 %, P2 17.3 %, P3 21.7 %. Until its bounds are set to those
-/// measurements (issue 14 item 3 is open) it runs only with `--ignored`.
+/// Measured (21 Dec, 1 thread): force–depth L2 1.94 % (met); IoU 0.811, 0.828, 0.847 at 10, 20,
+/// 30 µm — the 0.85 target MISSED at all three depths (the SPH plastic set at 10 µm is 14 %
+/// larger than the FEM's: 2023 against 1781 cells; the uniform 0.25 mm model itself reaches only
+/// 0.846 there); 5171 particles, 32.3 % of 16 000 (met); 7820 steps, 229.9 CPU s (user + sys,
+/// `/usr/bin/time`, nice 19 on a shared machine) against the uniform model's 535 CPU s recorded
+/// earlier (not rerun: no CPU to spare), 43 % — the 1/3 CPU target MISSED (the refined run takes
+/// the plain pair loops, and every particle steps at the 0.25 mm zone's Δt, (27.6)). Probes P1
+/// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
+/// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
+/// in a threshold quantity), so a regression fails while the miss stays recorded. The CPU time is
+/// printed, not asserted (it depends on the machine).
 #[test]
-#[ignore = "its bounds are the targets, which its run missed (IoU 0.78-0.81 < 0.85): issue 14 item 3"]
 fn refined_offset_punch_against_fem() {
     let scene = load_scene("punch_offset_refined");
     let refs = PunchRefs::load("punch_offset", &load_scene("punch_offset"));
@@ -406,23 +414,22 @@ fn refined_offset_punch_against_fem() {
     let e = compare("punch_offset_refined (half model)", &scene, &run, &refs);
     let n = run.sim.n_real();
     eprintln!(
-        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU",
+        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU (uniform 0.25 mm model: 535 CPU s)",
         100.0 * n as f64 / 16000.0,
         run.steps,
         run.wall_s,
         cpu.map_or("(no CPU clock)".to_string(), |c| format!("{c:.1} s"))
     );
     assert!(n * 3 <= 16000, "{n} particles, more than a third of the uniform model's 16 000");
-    assert!(e.force_l2 <= MEASURED_REFINED_L2, "force–depth L2 {:.4} above its recorded value {MEASURED_REFINED_L2}", e.force_l2);
+    assert!(e.force_l2 <= 0.03, "force–depth L2 {:.4} above the 3 % target", e.force_l2);
     for (v, bound) in e.ious.iter().zip(MEASURED_REFINED_IOU) {
-        assert!(*v >= bound, "plastic-zone IoU {v:.3} below its recorded value {bound}");
+        assert!(*v >= bound, "plastic-zone IoU {v:.3} below its recorded value {bound} (target 0.85, missed)");
     }
 }
 
-/// The refined punch's force–depth L2 and IoUs as measured (target L2 ≤ 3 %, IoU ≥ 0.85):
-/// see `refined_offset_punch_against_fem`.
-const MEASURED_REFINED_L2: f64 = 0.03;
-const MEASURED_REFINED_IOU: [f64; 3] = [0.85, 0.85, 0.85];
+/// The refined punch's IoUs at 10, 20, 30 µm as measured (0.811, 0.828, 0.847) minus 0.01; the
+/// target 0.85 is missed: see `refined_offset_punch_against_fem`.
+const MEASURED_REFINED_IOU: [f64; 3] = [0.801, 0.818, 0.837];
 
 /// σzz history error of the offset punch's P3 at dx = 0.25 mm as measured (22.4 %) plus 10 % of
 /// it; replace by the 10 % target once SPH reaches it.

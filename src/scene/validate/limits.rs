@@ -108,6 +108,7 @@ impl Checker<'_> {
     /// initial state, as `Simulation::with_options` computes it (the same expression and the
     /// same velocities: the initial ones with the prescribed components at t = 0), so that
     /// `check` refuses what `run` would. Returns the stable step (for the resource estimate).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn fixed_time_step(
         &self,
         run: &RunControl,
