@@ -396,9 +396,9 @@ fn offset_punch_against_fem() {
 /// Measured (21 Dec, 1 thread): force–depth L2 1.94 % (met); IoU 0.811, 0.828, 0.847 at 10, 20,
 /// 30 µm — the 0.85 target MISSED at all three depths (the SPH plastic set at 10 µm is 14 %
 /// larger than the FEM's: 2023 against 1781 cells; the uniform 0.25 mm model itself reaches only
-/// 0.846 there); 5171 particles, 32.3 % of 16 000 (met); 7820 steps, 229.9 CPU s (user + sys,
-/// `/usr/bin/time`, nice 19 on a shared machine) against the uniform model's 535 CPU s recorded
-/// earlier (not rerun: no CPU to spare), 43 % — the 1/3 CPU target MISSED (the refined run takes
+/// 0.846 there); 5171 particles, 32.3 % of 16 000 (met); 7820 steps, 229.9 and 213.7 CPU s in two runs
+/// (user + sys, `/usr/bin/time`, nice 19 on a shared machine) against the uniform model's 535 CPU
+/// s recorded earlier (a rerun was stopped for want of CPU time before the deadline), 40–43 % — the 1/3 CPU target MISSED (the refined run takes
 /// the plain pair loops, and every particle steps at the 0.25 mm zone's Δt, (27.6)). Probes P1
 /// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
 /// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
