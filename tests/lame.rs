@@ -1,5 +1,5 @@
 //! Pressure loads against Lamé's thick-walled vessels under internal pressure (issue 15, item
-//! 5; docs/theory.md (14.7)–(14.10), (19.5)–(19.6)), the full tier (~1.5 min in all; not in
+//! 5; docs/theory.md (14.7)–(14.10), (19.5)–(19.6)), the full tier (~7 min in all under load; not in
 //! `cargo test-fast`, whose tests/pressure.rs runs the ring at 0.5 and 0.25 mm). Scenes and
 //! error measures in tests/common/vessel.rs: stresses as |σ − Lamé|/p in the layers more than
 //! 2h from both surfaces, the bore layer's mean radial displacement relative to Lamé's at the
@@ -29,24 +29,26 @@ fn thick_cylinder_meets_lame() {
     assert!(f.radial < c.radial && f.hoop < c.hoop && f.bore_displacement < c.bore_displacement);
 }
 
-/// The hollow-sphere octant at dx = 1 and 2/3 mm (10 and 15 particles across the wall, 3 666
-/// and 12 347 particles). At 2/3 mm the radial and hoop stress of the interior layers are
-/// within 3 % of p (measured 1.2 %, 1.6 %; at 1 mm no layer lies 2h from both surfaces). The
-/// bore's displacement is NOT yet within the issue's 2 % at this spacing: 4.3 % at 1 mm, 2.56 %
-/// at 2/3 mm (observed order 1.3), so 2 % needs about 0.55 mm (~22 000 particles, over a
-/// minute here). The assertions record that: the error shrinks, and stays under 3 %.
+/// The hollow-sphere octant at dx = 1, 2/3 and 1/2 mm (10, 15 and 20 particles across the wall;
+/// 3 666, 12 347 and 29 318 particles; the 0.5 mm level alone took 293 s at a load of 14 on 2
+/// cores). At the finest level the radial and hoop stress of the interior layers are within 3 %
+/// of p and the bore's displacement within 2 % — the issue's targets, met: 0.52 %, 0.71 %,
+/// 0.19 % (2/3 mm: 1.2 %, 1.6 %, 2.56 %; 1 mm: bore 4.3 %). The coarse levels' bore error is
+/// mostly the load itself: the bore's area vectors (14.7) add up to 3.3 %, 2.5 % and 1.0 % more
+/// than the octant's projected bore πa²/4 at 1, 2/3 and 1/2 mm (the staircase of a doubly curved
+/// surface), close to the displacement error at 2/3 mm. The bore error shrinks level by level.
 #[test]
 fn hollow_sphere_against_lame() {
     let l = lame(Vessel::Sphere);
     let mut errors = Vec::new();
-    for dx in [1e-3, 2.0e-3 / 3.0] {
+    for dx in [1e-3, 2.0e-3 / 3.0, 5e-4] {
         let sim = run_to_end::<3>(&sphere(dx));
         let e = wall_errors(&layers(&sim, &l, dx), &l, dx);
         eprintln!("sphere dx = {dx:e} m, {} particles: {e:?}", sim.n_real());
         errors.push(e);
     }
-    let (c, f) = (errors[0], errors[1]);
+    let f = errors[2];
     assert!(f.radial < 0.03 && f.hoop < 0.03, "{f:?}");
-    assert!(f.bore_displacement < c.bore_displacement, "{c:?} {f:?}");
-    assert!(f.bore_displacement < 0.03, "{f:?}");
+    assert!(f.bore_displacement < 0.02, "{f:?}");
+    assert!(errors.windows(2).all(|w| w[1].bore_displacement < w[0].bore_displacement), "{errors:?}");
 }

@@ -100,7 +100,16 @@ fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
 
 /// The gap of the test above closes with the spacing: at dx = 0.25 mm the wall's foot is nearer
 /// the symmetry plane's than at 0.5 mm (measured −1.004 % against −1.66 %; about 5 s). A wall
-/// model whose error did not fall with the spacing would fail here.
+/// model whose error did not fall with the spacing would fail here. Where the 0.25 mm gap sits
+/// (measured, largest x of each initial layer after 30 µs, layers 0–3 from the bottom): on the
+/// symmetry plane 11.629, 11.610, 11.584, 11.556 mm (the foot flares), on the wall 11.512,
+/// 11.516, 11.519, 11.514 mm (no flare): −1.0, −0.8, −0.6, −0.4 %, a boundary layer of the
+/// bottom few spacings, where the wall leaves the SPH sums cut (a free surface loaded by point
+/// springs) and the mirror ghosts complete them. Not the stand-off (the wall's bottom layer sits
+/// at 0.128 mm against the plane's 0.107 mm, which at constant volume narrows the foot by
+/// ≈ 0.1 % only) nor the stiffness (κ = 2 moves the foot by −0.14 %, away from the plane). So
+/// the 1 % target is missed at 0.25 mm by 0.004 %; a wall that closes it needs the wall to
+/// complete the sums of the particles it presses (mirror images while in contact).
 #[test]
 fn foot_gap_closes_with_the_spacing() {
     let (coarse_plane, coarse_wall) = impact_feet(5e-4);

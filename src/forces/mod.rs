@@ -56,7 +56,7 @@ pub struct ForceModel<'a, const D: usize> {
     pub viscosity: Option<MonaghanViscosity>,
     pub artificial_stress: Option<ArtificialStressTerm>,
     pub contact: Option<PenaltyContact<'a>>,
-    /// The surface-normal contact with friction (14.14)–(14.17), in place of `contact`.
+    /// The surface-normal contact with friction (14.14)–(14.19), in place of `contact`.
     pub surface_contact: Option<SurfaceContact<'a, D>>,
     /// The pair loops to run (resolved: `Plain` or `Avx512`).
     pub backend: Backend,

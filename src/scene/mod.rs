@@ -392,7 +392,7 @@ pub struct Contact {
     /// Penalty factor κ.
     pub stiffness: f64,
     /// Coulomb coefficient µ ≥ 0 of the surface-normal penalty contact (docs/theory.md
-    /// (14.14)–(14.17)); `None`: the pair-direction contact of (13.1).
+    /// (14.14)–(14.19)); `None`: the pair-direction contact of (13.1).
     pub friction: Option<f64>,
 }
 

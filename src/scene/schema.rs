@@ -317,7 +317,7 @@ pub struct ContactFile {
     #[serde(default = "default_contact_stiffness")]
     pub stiffness: f64,
     /// Coulomb coefficient µ ≥ 0 (0: frictionless); given, the penalty contact acts along the
-    /// surface normals (docs/theory.md (14.14)–(14.17)); absent, along each pair's direction
+    /// surface normals (docs/theory.md (14.14)–(14.19)); absent, along each pair's direction
     /// (13.1). Only used by `"penalty"`.
     #[serde(default)]
     pub friction: Option<f64>,
