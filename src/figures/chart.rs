@@ -20,6 +20,25 @@ fn tick_step(hi: f64, n: f64) -> f64 {
     [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * mag).find(|&s| s >= raw).unwrap_or(10.0 * mag)
 }
 
+/// `text` broken at spaces into lines at most `max_width` px wide at `size` (a single word wider
+/// than that stays whole on its own line).
+fn wrap_words(text: &str, max_width: usize, size: TextSize, bold: bool) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut current = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if current.is_empty() { word.to_string() } else { format!("{current} {word}") };
+        if current.is_empty() || Canvas::text_width(&candidate, size, bold) <= max_width {
+            current = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut current, word.to_string()));
+        }
+    }
+    if !current.is_empty() || lines.is_empty() {
+        lines.push(current);
+    }
+    lines
+}
+
 /// One line of a [`LineChart`].
 pub struct Line<'a> {
     pub label: &'a str,
@@ -57,7 +76,12 @@ pub fn stress_strain_chart(path: &Path, points: &[StressStrainPoint], law: Optio
 pub fn line_chart(path: &Path, chart: &LineChart<'_>, size: Size) -> Result<()> {
     let mut c = Canvas::new(size.width, size.height, WHITE);
     let (w, h) = (size.width as f64, size.height as f64);
-    let (left, right, top, bottom) = (90.0, w - 30.0, 70.0, h - 70.0);
+    // The title, broken at spaces into lines that fit the image (a long title must not run off
+    // its right edge); the plot starts below its last line.
+    let title_lines = wrap_words(chart.title, (w - 20.0).max(1.0) as usize, TextSize::Large, true);
+    let title_step = TextSize::Large.height() as f64 + 4.0;
+    let extra = title_step * (title_lines.len().max(1) - 1) as f64;
+    let (left, right, top, bottom) = (90.0, w - 30.0, 70.0 + extra, h - 70.0);
     let all = chart.lines.iter().flat_map(|l| l.points.iter());
     let x_hi = all.clone().map(|p| p.0).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
     let y_hi = all.map(|p| p.1).filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-9);
@@ -84,7 +108,15 @@ pub fn line_chart(path: &Path, chart: &LineChart<'_>, size: Size) -> Result<()> 
     }
     c.line(left, bottom, right, bottom, 1.5, BLACK);
     c.line(left, top, left, bottom, 1.5, BLACK);
-    c.text(left, 18.0, chart.title, TextSize::Large, true, BLACK);
+    for (i, line) in title_lines.iter().enumerate() {
+        // One line starts above the y axis as before; wrapped lines are centred on the image.
+        let x = if title_lines.len() == 1 && left + Canvas::text_width(line, TextSize::Large, true) as f64 <= w - 10.0 {
+            left
+        } else {
+            0.5 * (w - Canvas::text_width(line, TextSize::Large, true) as f64)
+        };
+        c.text(x.max(0.0), 18.0 + title_step * i as f64, line, TextSize::Large, true, BLACK);
+    }
     c.text(left - 60.0, top - 28.0, chart.y_label, TextSize::Medium, false, BLACK);
     c.text(
         0.5 * (left + right) - 0.5 * Canvas::text_width(chart.x_label, TextSize::Medium, false) as f64,
@@ -132,4 +164,20 @@ pub fn line_chart(path: &Path, chart: &LineChart<'_>, size: Size) -> Result<()> 
         ly += 24.0;
     }
     c.save_png(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_title_is_wrapped_into_lines_that_fit() {
+        let title = "Perforation of the pipe, pipe_perforation: force against beam displacement";
+        assert!(Canvas::text_width(title, TextSize::Large, true) > 780, "the example must be too wide for one line");
+        let lines = wrap_words(title, 780, TextSize::Large, true);
+        assert!(lines.len() >= 2);
+        assert!(lines.iter().all(|l| Canvas::text_width(l, TextSize::Large, true) <= 780));
+        assert_eq!(lines.join(" "), title);
+        assert_eq!(wrap_words("short", 780, TextSize::Large, true), vec!["short".to_string()]);
+    }
 }
