@@ -29,7 +29,7 @@ use rayon::prelude::*;
 #[derive(Clone, Debug, Default)]
 pub struct SurfaceNormals<const D: usize> {
     pub area: Vec<Vector<D>>,
-    pub touching: Vec<f64>,
+    pub weight_sum: Vec<f64>,
     /// By body index.
     pub rigid: Vec<bool>,
 }
@@ -56,7 +56,7 @@ impl<const D: usize> SurfaceNormals<D> {
         self.rigid.extend(rigid);
         let n = particles.mass.len();
         self.area.resize(n, Vector::<D>::zeros());
-        self.touching.resize(n, 0.0);
+        self.weight_sum.resize(n, 0.0);
         let surface = Surface { particles, neighbours: sph, kernel };
         self.area[..n_real].par_iter_mut().enumerate().for_each(|(i, g)| {
             *g = if contact.of(i).is_empty() { Vector::<D>::zeros() } else { surface.area_vector(i) };
@@ -67,14 +67,14 @@ impl<const D: usize> SurfaceNormals<D> {
         // Φ_I needs every particle's normal, so it is a second pass.
         let p = PairData { spacing: &particles.spacing, mass: &particles.mass, body: &particles.body };
         let x = &particles.position;
-        let mut touching = std::mem::take(&mut self.touching);
-        touching[..n_real].par_iter_mut().enumerate().for_each(|(i, phi)| {
+        let mut weight_sum = std::mem::take(&mut self.weight_sum);
+        weight_sum[..n_real].par_iter_mut().enumerate().for_each(|(i, phi)| {
             *phi = contact.of(i).iter().map(|&j| self.geometry(i, j as usize, &p, &(x[i] - x[j as usize])).map_or(0.0, |g| g.weight)).sum();
         });
         for (k, &s) in ghost_source.iter().enumerate() {
-            touching[n_real + k] = touching[s as usize];
+            weight_sum[n_real + k] = weight_sum[s as usize];
         }
-        self.touching = touching;
+        self.weight_sum = weight_sum;
     }
 
     /// The contact normal of the pair, the direction of the push on I (14.14): the rigid
@@ -233,7 +233,7 @@ impl<const D: usize> SurfaceContact<'_, D> {
                         (true, false) => mj,
                         _ => mi * mj / (mi + mj),
                     };
-                    let shares = self.normals.touching[i].max(self.normals.touching[j]).max(g.weight);
+                    let shares = self.normals.weight_sum[i].max(self.normals.weight_sum[j]).max(g.weight);
                     f = f.min(m * speed * g.weight / (self.kick_dt * shares));
                 }
                 friction = vt * (-f / speed);
