@@ -1,11 +1,11 @@
 //! What the pressure loads (docs/theory.md (14.7)–(14.10)) cost: the area vectors of the loaded
 //! particles are recomputed every step; this compares that pass with the whole step, on the
 //! shipped quarter ring (`thick_cylinder_pressure_2d.toml`) at dx = 0.25 mm (3 770 particles)
-//! and on the hollow-sphere octant at dx = 1 mm (tests/common/vessel.rs), 1 thread.
+//! and on the hollow-sphere octant at dx = 1 mm (tests/integration/common/vessel.rs), 1 thread.
 //!
 //! Run: `cargo bench --bench pressure` (about 20 s).
 
-#[path = "../tests/common/vessel.rs"]
+#[path = "../tests/integration/common/vessel.rs"]
 #[allow(dead_code)]
 mod vessel;
 

@@ -155,7 +155,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 figure: "fig12_perforation",
                 title: "Fig. 12 carried on — perforation of the pipe".into(),
                 caption: "The same pipe and beam with a failure strain for the aluminium (ε̄f = 0.3, docs/theory.md §26), the beam driven \
-                          at 2 m/s with the artificial viscosity at α = 0.05, quasi-static as tests/failure.rs checks, through 4.5 mm. The crown under the beam's face is sheared off \
+                          at 2 m/s with the artificial viscosity at α = 0.05, quasi-static as tests/integration/long/failure.rs checks, through 4.5 mm. The crown under the beam's face is sheared off \
                           along the face's edges and pushed in. Cuts through the pipe's middle (y = 0, seen along y) coloured by failure: red \
                           particles have failed and carry only pressure."
                     .into(),

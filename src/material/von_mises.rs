@@ -103,7 +103,7 @@ impl VonMises {
     ///    Δε̄p = 3G s:((1−α)Δε) / ((H' + 3G) σ̄). Unloading or neutral (s:Δε ≤ 0): De.
     ///
     /// No return to the surface: the stress drifts off it by O(Δε) over a path, measured in
-    /// `tests/material_point.rs`.
+    /// `tests/integration/material_point.rs`.
     pub fn update_dp_matrix(&self, stress: &mut SymTensor, de: &SymTensor, point: &mut PlasticPoint) {
         let g = self.elastic.shear_modulus();
         let de_el = self.elastic.stress_increment(de); // De:Δε

@@ -28,7 +28,7 @@
 //! The lane sums are reduced by a fixed tree (eight sums at a time, `reduce8`), so the result
 //! does not depend on the number of threads; it equals the plain loops beside each dispatch
 //! (`kinematics`, `forces`, `formulation::total_lagrangian`) to round-off (tested in
-//! `tests/optimised_step.rs`; the primitives have unit tests in [`avx512`]).
+//! `tests/integration/optimised_step.rs`; the primitives have unit tests in [`avx512`]).
 //!
 //! The total-Lagrangian sums have their own two loops here (`tl_deformation_rate_sums`,
 //! `tl_force_sums`): their reference gradients are stored per pair, one array per component,
@@ -111,7 +111,7 @@ pub struct Scratch {
     /// Pass 1's partition of the SPH lists and its kernel factors, for pass 2.
     pub active_pairs: ActivePairs,
     /// Largest particle count whose X is packed ([`PACKED_X_MAX_PARTICLES`] by default; 0:
-    /// always gather, as `tests/optimised_step.rs` does to check that loop too).
+    /// always gather, as `tests/integration/optimised_step.rs` does to check that loop too).
     pub packed_x_max_particles: usize,
     /// Passes run by the vectorised loops since set-up.
     pub vectorised_passes: u64,

@@ -143,10 +143,11 @@ pub fn cases(root: &Path, quick: bool) -> Result<Vec<Case>> {
         search: Some(Search { knob: Knob::Viscosity { beta_per_alpha: 2.0 }, grid: vec![0.0, 0.1, 0.25, 0.5, 1.0, 2.0], nominal: 1.0 }),
     });
 
-    // Offset collision carried to 5 ms (1 ms in --quick), at the shipped 1 mm.
+    // Offset collision carried to 5 ms (0.25 ms in --quick: it only has to tell the methods apart;
+    // at 1 ms its four stable runs were 180 of the 400 s that --quick took), at the shipped 1 mm.
     let mut offset = shipped(root, "paper_offset_collision_5ms.toml")?;
     if quick {
-        offset.run.end_time = 1e-3;
+        offset.run.end_time = 2.5e-4;
     }
     offset.run.output_interval = offset.run.end_time / 5.0;
     offset.name = "map_offset".into();

@@ -244,7 +244,7 @@ fn triplet_order(f1: f64, f2: f64, f3: f64, r21: f64, r32: f64) -> Result<(f64, 
 }
 
 /// Least-squares slope of ln(error) against ln(spacing) (errors > 0): the fitted order of a
-/// set of errors, as `tests/verification.rs` measures it. `None` with fewer than two positive
+/// set of errors, as `tests/integration/long/verification.rs` measures it. `None` with fewer than two positive
 /// errors.
 pub fn fitted_order(spacing: &[f64], error: &[f64]) -> Option<f64> {
     let pts: Vec<(f64, f64)> = spacing.iter().zip(error).filter(|(_, e)| **e > 0.0).map(|(h, e)| (h.ln(), e.ln())).collect();

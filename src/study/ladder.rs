@@ -12,7 +12,7 @@
 //! lattice box along that axis and the slice it cuts off is a whole number k of spacings
 //! thinner than the kernel's support h = `sph.support_ratio`·dx: features thinner than the
 //! kernel are resolution artefacts, not geometry. It moves to the same face ∓ k·dx at the new
-//! spacing — the rule `tests/verification.rs` applies by hand to the punch's fixed bottom and
+//! spacing — the rule `tests/integration/long/verification.rs` applies by hand to the punch's fixed bottom and
 //! footprint (one layer at every spacing). Every other bound stays where it is. Each level is
 //! checked to leave every boundary at least one particle.
 

@@ -1,5 +1,5 @@
 //! The first period of a vibration started by an initial velocity field (the oscillating
-//! plate): the verification report's plate measure, shared with `tests/oscillating_plate.rs`.
+//! plate): the verification report's plate measure, shared with `tests/integration/long/oscillating_plate.rs`.
 
 use crate::{Result, Simulation};
 

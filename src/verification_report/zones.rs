@@ -3,7 +3,7 @@
 //! the finest mesh on the 0.25 mm lattice, plastic where the nearest quadrature point has
 //! ε̄p > 0), on the cut plane through the footprint's centre line (the lattice row nearest
 //! y = 5 mm), at the FEM's three zone depths. Both at the material points' initial positions
-//! (x across, z up), as `tests/verification.rs` compares them; black = plastic.
+//! (x across, z up), as `tests/integration/long/verification.rs` compares them; black = plastic.
 
 use super::fem::Table;
 use super::problems::{level_dir, Problem};

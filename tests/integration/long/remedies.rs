@@ -13,12 +13,12 @@
 //!   punch, and 1 vs 2 threads bit for bit.
 //!
 //! Slow (minutes: punch runs of 4000 particles × 3900 steps and two 2 ms collisions), so not in
-//! `cargo test-fast`; `cargo test --release --test remedies -- --nocapture` prints the numbers.
+//! `cargo test-fast`; `cargo test --release --test integration long::remedies:: -- --nocapture` prints the numbers.
 
+use crate::common;
+use common::edited_shipped_scene as edited;
 use sphsolid::scene::Scene;
 use sphsolid::Simulation;
-mod common;
-use common::edited_shipped_scene as edited;
 use std::path::Path;
 
 /// Runs to the scene's end time; `each(sim)` after every step.
@@ -144,7 +144,7 @@ fn stress_smoothing_lowers_the_roughness_without_stiffening_the_punch() {
 
 /// σzz of the probe particles P1–P3 (the particle nearest each FEM probe point at t = 0, what
 /// `probes.csv` reports) at the scene's output times, relative L2 against the FEM history of
-/// `reference/punch_offset_probes.csv` at the same depths (tests/verification.rs compares the
+/// `reference/punch_offset_probes.csv` at the same depths (tests/integration/long/verification.rs compares the
 /// Shepard interpolation the same way); and the run's end state.
 fn probe_particle_errors(scene: &Scene) -> (Simulation<3>, [f64; 3]) {
     let refs = common::reference::Reference::load("punch_offset_probes.csv");

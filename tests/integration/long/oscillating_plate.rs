@@ -28,7 +28,7 @@
 //! shape (`sphsolid::verification_report::period::first_period_of_initial_mode`): its zero crossings, down then up, are
 //! half a period apart.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::analytical::cantilever;
 use sphsolid::scene::{self, *};

@@ -3,7 +3,7 @@
 //! gradient stays exact for an affine velocity, a P-wave passes with little reflection, and
 //! momentum and energy are conserved as on one lattice.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::math::Vector;
 use sphsolid::scene::refine::Refine;
@@ -80,7 +80,7 @@ fn momentum<const D: usize>(sim: &Simulation<D>) -> (Vector<D>, f64) {
 /// Item 3: a free refined body in a non-uniform motion: every pair force is antisymmetric
 /// (h_IJ = h_JI), so the momentum stays at its initial value to round-off (1e-12 of Σ m|v| after
 /// 400 steps; one lattice gives ~1e-15 per step), and nothing dissipates, so the energy balance
-/// closes within 1 % as in the uniform tests (`tests/collision.rs`).
+/// closes within 1 % as in the uniform tests (`tests/integration/collision.rs`).
 #[test]
 fn a_refined_body_conserves_momentum_and_energy() {
     let mut sim = Simulation::<2>::new(&refined_box(2, 0.5e-3, 2.0)).unwrap();
@@ -107,7 +107,7 @@ fn a_refined_body_conserves_momentum_and_energy() {
 }
 
 /// Item 1 and 3: bodies of spacings 1 : 1/4 collide through the penalty contact: momentum to
-/// round-off (1e-10 of Σ m|v|, the bound of `tests/collision.rs`) and the energy balance within
+/// round-off (1e-10 of Σ m|v|, the bound of `tests/integration/collision.rs`) and the energy balance within
 /// 1 %, as two bodies of one spacing.
 #[test]
 fn bodies_of_different_spacings_collide_conserving_momentum_and_energy() {

@@ -1,10 +1,10 @@
 //! Coulomb friction in the penalty contact between bodies, along the surface normals (issue 15,
-//! item 6; docs/theory.md (14.14)–(14.17), (19.7)): the aluminium block of tests/walls.rs
+//! item 6; docs/theory.md (14.14)–(14.17), (19.7)): the aluminium block of tests/integration/walls.rs
 //! (10 × 5 mm, plane strain, dx = 0.5 mm, 1 m/s, 0.1 MPa on its top ramped over 20 µs) sliding
-//! on a rigid aluminium slab instead of a wall, and the bar impact of tests/walls.rs on a rigid
+//! on a rigid aluminium slab instead of a wall, and the bar impact of tests/integration/walls.rs on a rigid
 //! slab instead of a symmetry plane.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::*;
 use sphsolid::Simulation;
@@ -123,10 +123,10 @@ fn coulomb_friction_between_bodies_decelerates_the_block() {
     assert!(relative_error(a, coulomb) < 0.02);
 }
 
-/// The bar impact of tests/walls.rs (plastic aluminium 10 × 20 mm half model, 100 m/s, foot
+/// The bar impact of tests/integration/walls.rs (plastic aluminium 10 × 20 mm half model, 100 m/s, foot
 /// half-width after 30 µs) on a rigid slab with µ = 0 against the same impact on a symmetry
 /// plane (the exact frictionless rigid wall). Target 1 % (the issue's), NOT met at this spacing:
-/// measured −1.66 % (11.177 vs 11.366 mm), the plane wall's own gap (tests/walls.rs, −1.66 % at
+/// measured −1.66 % (11.177 vs 11.366 mm), the plane wall's own gap (tests/integration/walls.rs, −1.66 % at
 /// 0.5 mm, −1.004 % at 0.25 mm: the bottom layers' sums are cut at the wall where the mirror
 /// ghosts complete them). With the overlap d − r of (13.1) it read −0.13 %: the slab lattice's
 /// bumps, which (14.18) removes, happened to offset that gap. Recorded with the bound 2 %.

@@ -1,7 +1,7 @@
 //! Issue 14, "Bad input": `[[bodies.refine]]` zones that would not tile their body are refused
 //! with the file, the field and the allowed range named (docs/theory.md (27.3)–(27.4)); a valid
 //! nested zone keeps the body's volume and mass exact. Edits of one valid base, as in
-//! `tests/scene_validation.rs`.
+//! `tests/integration/scene_validation.rs`.
 
 use sphsolid::error::Error;
 use sphsolid::scene::{self, refine::MAX_REFINEMENT_RATIO};

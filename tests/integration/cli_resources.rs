@@ -2,7 +2,7 @@
 //! memory, wall-time and output estimates (docs/theory.md §24) and refuse a scene above the
 //! machine's available memory before allocating it, and output above `run.max_output_bytes`.
 //! (A fixed `run.dt` above the stable step and `output_interval = 1e-300` refused by `check`,
-//! and `--threads` checked before the pool: `tests/cli_input.rs`.)
+//! and `--threads` checked before the pool: `tests/integration/cli_input.rs`.)
 
 use sphsolid::resources::{self, Budget};
 use std::path::{Path, PathBuf};

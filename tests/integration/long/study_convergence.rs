@@ -1,5 +1,5 @@
 //! `sphsolid study` (issue 12) on a shipped scene: the centred quarter punch at three small
-//! levels, its force–depth convergence order against the one `tests/verification.rs` measures.
+//! levels, its force–depth convergence order against the one `tests/integration/long/verification.rs` measures.
 //! About 30 s of CPU (the finest level, 3375 particles × 5 900 steps, dominates).
 
 use sphsolid::study::analysis::Convergence;
@@ -12,7 +12,7 @@ fn root() -> PathBuf {
 
 /// The centred quarter punch at dx = 1, 0.5 and 1/3 mm (125, 1000, 3375 particles; the third
 /// ratio is 1.5, so the non-uniform-ratio order is exercised; 5 mm and the 2 mm footprint are
-/// whole numbers of every spacing). `tests/verification.rs` measures, at dx = 1, 0.5, 0.25 mm,
+/// whole numbers of every spacing). `tests/integration/long/verification.rs` measures, at dx = 1, 0.5, 0.25 mm,
 /// the force–depth relative L2 against the FEM Richardson curve falling 16.7, 7.3, 4.0 % with
 /// least-squares order 1.03 (pairwise 1.19, 0.87). Band stated before the run: the study's
 /// least-squares order of the same L2 errors within 1.03 ± 0.3, monotone; the extrapolated

@@ -6,7 +6,7 @@
 //! small deformation alone (the accuracy tests keep their exact results) but restores the order
 //! of a shuffled one.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::{self, Reorder, Scene};
 use sphsolid::simulation::{RESORT_MIN_SPREAD, RESORT_SPREAD_GROWTH};

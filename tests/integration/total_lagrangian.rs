@@ -1,9 +1,9 @@
 //! The total-Lagrangian formulation (`src/total_lagrangian.rs`, docs/theory.md §12): closed-form
 //! checks of its kinematics, its conservation of momentum, its symmetry-plane ghosts and its
-//! independence of the thread count. The oscillating plate (tests/oscillating_plate.rs) is its
+//! independence of the thread count. The oscillating plate (tests/integration/long/oscillating_plate.rs) is its
 //! accuracy test.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::math::Vector;
 use sphsolid::scene::{self, *};

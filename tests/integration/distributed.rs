@@ -5,7 +5,7 @@
 //! term, and everything global runs on the full state with the serial code. The same holds
 //! under MPI (`tests/mpi.rs`).
 
-mod common;
+use crate::common;
 
 use common::edited_shipped_scene;
 use sphsolid::distributed::{Comm, DistributedPasses, RankLoad, SharedComm, ThreadComm};

@@ -16,7 +16,7 @@
 //! ≈ θΔθ and a stress error ≈ E θ Δθ that has nothing to do with the Jaumann term). So v is
 //! set to the fixed point v = (I − WΔt)⁻¹ W x_old, which satisfies v = W x_new exactly: the
 //! velocity field at the end-of-drift positions is the affine field W x, whose corrected SPH
-//! gradient is exact (tests/affine_velocity.rs), so L = W and ε̇ = 0 to round-off, and
+//! gradient is exact (tests/integration/affine_velocity.rs), so L = W and ε̇ = 0 to round-off, and
 //! the stress change is purely the solver's rotation term. (The body then shrinks by
 //! (1 + Δθ²)^(−N/2), harmless: no strain rate is seen.)
 //!
@@ -39,7 +39,7 @@ use sphsolid::material::Material;
 use sphsolid::math::SymTensor;
 use sphsolid::Simulation;
 
-mod common;
+use crate::common;
 
 /// The pre-stress σ₀ (Pa): a full tensor with σ̄ ≈ 105 MPa, below the yield of the plastic
 /// variant (σy raised to 200 MPa there).

@@ -1,4 +1,4 @@
-//! The bar impact of tests/walls.rs and tests/contact_friction.rs: a plastic aluminium bar
+//! The bar impact of tests/integration/walls.rs and tests/integration/long/contact_friction.rs: a plastic aluminium bar
 //! 10 × 20 mm (plane strain, power hardening of the paper's scenes) at 100 m/s onto y = 0, as
 //! the half model x ≥ 0; what stops it (a symmetry plane, a wall, a body) each test adds.
 

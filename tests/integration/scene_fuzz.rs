@@ -15,7 +15,7 @@ use sphsolid::scene::{self, geometry};
 use std::path::{Path, PathBuf};
 
 /// Cases per run: ≥ 2000 (the floor), ~10 s in the test profile. A deeper search:
-/// `SPHSOLID_FUZZ_CASES=50000 SPHSOLID_FUZZ_SEED=7 cargo test --test scene_fuzz`.
+/// `SPHSOLID_FUZZ_CASES=50000 SPHSOLID_FUZZ_SEED=7 cargo test --test integration scene_fuzz::`.
 const CASES: u32 = 2500;
 
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {

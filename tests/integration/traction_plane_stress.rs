@@ -7,7 +7,7 @@
 //! - Plane stress: a thin free bar carries a long wave at the bar speed sqrt(E/ρ) (plane strain
 //!   would give sqrt(E/((1 − ν²)ρ)), 4.8 % faster for ν = 0.3); 2 % as for the P-wave test.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::*;
 use sphsolid::Simulation;

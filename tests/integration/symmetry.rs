@@ -9,7 +9,7 @@
 //! - The CLI: `check` prints the planes and the reduced count; `reduce` refuses bad requests
 //!   with exit 2 and writes nothing.
 
-mod common;
+use crate::common;
 
 use sphsolid::output::Mode;
 use sphsolid::run::{run, RunOptions};
@@ -90,7 +90,8 @@ fn detection_on_every_shipped_scene() {
         .collect();
     files.sort();
     for f in &files {
-        let expect = EXPECTED.iter().find(|(n, _)| n == f).unwrap_or_else(|| panic!("{f}: no expected planes in tests/symmetry.rs"));
+        let expect =
+            EXPECTED.iter().find(|(n, _)| n == f).unwrap_or_else(|| panic!("{f}: no expected planes in tests/integration/symmetry.rs"));
         let s = load(&dir.join(f));
         let found = symmetry::detect(&s);
         for d in &found {

@@ -5,7 +5,7 @@
 //! (kinetic + strain + contact − external work) must close; the leapfrog's O(Δt²) error and
 //! the SPH stress-power consistency allow under 1 % (issue).
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::*;
 use sphsolid::Simulation;

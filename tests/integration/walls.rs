@@ -2,7 +2,7 @@
 //! aluminium block (10 × 5 mm, plane strain, dx = 0.5 mm) sliding at 1 m/s along the wall
 //! y = 0 under a normal load, a traction of 0.1 MPa on its top ramped over 20 µs.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::*;
 use sphsolid::Simulation;

@@ -1,6 +1,6 @@
 //! `sphsolid study` (issue 12), the fast part: the command's refusals (exit 2, nothing
 //! written, the known names in the message) and the page's structure. The study of the shipped
-//! punch against the verification order is `tests/study_convergence.rs`; the analysis itself is
+//! punch against the verification order is `tests/integration/long/study_convergence.rs`; the analysis itself is
 //! unit-tested against manufactured sequences in `src/study/analysis.rs`.
 
 use sphsolid::study::analysis::Convergence;

@@ -4,11 +4,11 @@
 //! case is a shipped scene with a stated edit, so the expectation (a blow-up, or a fault put in
 //! by hand) is independent of the detector under test.
 
+use crate::common;
+use common::{edited_shipped_scene as edited, shipped_scene_path as scene_path};
 use sphsolid::scene::Scene;
 use sphsolid::simulation::{Cause, Detector, Diagnosis, CLUMP_INTERVAL};
 use sphsolid::{Error, Simulation};
-mod common;
-use common::{edited_shipped_scene as edited, shipped_scene_path as scene_path};
 
 /// Steps until a detector stops the run (or `max_steps`): the steps taken and the finding.
 fn run_until_stop<const D: usize>(sim: &mut Simulation<D>, max_steps: u64) -> Option<(u64, Diagnosis)> {

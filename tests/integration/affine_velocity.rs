@@ -11,7 +11,7 @@
 //! particle (to 1e-10 — i.e. nothing but the moment), below 2 %, and that surface particles
 //! are far off (the boundary deficiency the correction removes).
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::Simulation;
 

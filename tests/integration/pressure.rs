@@ -1,9 +1,9 @@
 //! Pressure boundaries (issue 15, item 5; docs/theory.md (14.7)–(14.10)), the fast tier: the
 //! surface found from the particles (normals, areas, resultant), the refusal of a region
 //! without surface, and the quarter ring against Lamé at two coarse spacings (the fine
-//! spacing and the sphere are in tests/lame.rs).
+//! spacing and the sphere are in tests/integration/long/lame.rs).
 
-mod common;
+use crate::common;
 use common::vessel::*;
 use sphsolid::analytical::lame::Vessel;
 use sphsolid::scene::{BoundaryKind, Region};
@@ -76,7 +76,7 @@ fn pressure_region_without_surface_is_refused() {
 /// The quarter ring settles to Lamé at dx = 0.5 and 0.25 mm (20 and 40 particles across the
 /// wall), and every error shrinks with the spacing: the radial and hoop stress more than 2h
 /// from the surfaces (over p) and the bore layer's displacement (measured: 1.7, 4.7, 3.4 % at
-/// 0.5 mm; 0.97, 1.5, 0.46 % at 0.25 mm). tests/lame.rs checks the 3 % / 2 % targets at the
+/// 0.5 mm; 0.97, 1.5, 0.46 % at 0.25 mm). tests/integration/long/lame.rs checks the 3 % / 2 % targets at the
 /// finest spacing, 0.125 mm.
 #[test]
 fn quarter_ring_converges_to_lame() {

@@ -1,11 +1,11 @@
 //! Pressure loads against Lamé's thick-walled vessels under internal pressure (issue 15, item
 //! 5; docs/theory.md (14.7)–(14.10), (19.5)–(19.6)), the full tier (~7 min in all under load; not in
-//! `cargo test-fast`, whose tests/pressure.rs runs the ring at 0.5 and 0.25 mm). Scenes and
-//! error measures in tests/common/vessel.rs: stresses as |σ − Lamé|/p in the layers more than
+//! `cargo test-fast`, whose tests/integration/pressure.rs runs the ring at 0.5 and 0.25 mm). Scenes and
+//! error measures in tests/integration/common/vessel.rs: stresses as |σ − Lamé|/p in the layers more than
 //! 2h from both surfaces, the bore layer's mean radial displacement relative to Lamé's at the
 //! same particles. Static states by damping (settled to < 0.05 %).
 
-mod common;
+use crate::common;
 use common::vessel::*;
 use sphsolid::analytical::lame::Vessel;
 

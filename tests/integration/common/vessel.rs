@@ -1,4 +1,4 @@
-//! Thick-walled vessels under internal pressure (tests/pressure.rs, tests/lame.rs): the shipped
+//! Thick-walled vessels under internal pressure (tests/integration/pressure.rs, tests/integration/long/lame.rs): the shipped
 //! cylinder scene and its 3D twin, the hollow-sphere octant, at a chosen spacing, and the
 //! through-the-wall profile of a run against Lamé (src/analytical/lame.rs).
 

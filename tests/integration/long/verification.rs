@@ -1,7 +1,7 @@
 //! SPH against the scikit-fem references of `reference/` (issue 4; docs/theory.md §19, flat
 //! punch): the flat punch on the 10 × 10 × 5 mm aluminium block, the paper's collision of A onto
 //! B with A as a prescribed-velocity (sticking) footprint. Run with
-//! `cargo test --test verification -- --nocapture` to see every measured number.
+//! `cargo test --test integration long::verification:: -- --nocapture` to see every measured number.
 //!
 //! Targets (issue 4) and how they are measured here:
 //! - force–depth: relative L2 error over the FEM depth samples ≤ 5 % (SPH force = minus the
@@ -20,7 +20,7 @@
 //! Where SPH misses a target, the assertion is the measured value as a regression bound and
 //! says so; the issue stays open on it.
 
-mod common;
+use crate::common;
 use common::reference::{interpolate, relative_l2, Reference};
 use serde_json::json;
 use sphsolid::math::Vector;

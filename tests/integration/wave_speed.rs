@@ -5,7 +5,7 @@
 //! apart, so start-up and the ramp shape cancel. Tolerance 2 % (issue), about the dispersion
 //! of the front at 100 particles per 0.1 m with h = 2.4 dx.
 
-mod common;
+use crate::common;
 use common::*;
 use sphsolid::scene::{Boundary, BoundaryKind, Ramp, Region, SymmetryPlane};
 use sphsolid::Simulation;

@@ -5,7 +5,7 @@
 //! Checked: lattice sums Σ V_J W_IJ = 1 and Σ V_J ∇W_IJ = 0; normalisation ∫W = 1 by exact
 //! quadrature; ∇W against a central finite difference of W; W ≥ 0, W non-increasing,
 //! W(h) = dW/dr(h) = 0, W = 0 beyond h; continuity of W and dW/dr at S = ½ (cubic spline).
-//! Each test prints the error it measured (`cargo test --test kernel -- --nocapture`).
+//! Each test prints the error it measured (`cargo test --test integration kernel:: -- --nocapture`).
 
 use sphsolid::kernel::{cubic_spline, wendland_c2, Kernel, KernelKind};
 use sphsolid::math::{Matrix, Vector};
