@@ -389,17 +389,18 @@ fn offset_punch_against_fem() {
 /// 1 mm, 0.5 mm over the FEM's 30 µm plastic set (x ≤ 7 mm, every y and z) and 0.25 mm over its
 /// 10 µm set with one kernel radius to spare (x ≤ 5.5, y ≤ 8, z ≥ 1 mm) (docs/theory.md §27;
 /// the layout's reasoning is in the scene), against the same FEM references. 5171 particles.
-/// The uniform 0.25 mm half model of [`offset_punch_against_fem`] (16 000 particles, 535 CPU s)
+/// The uniform 0.25 mm half model of [`offset_punch_against_fem`] (16 000 particles, 465.9 CPU s)
 /// measured L2 2.63 % and IoU 0.846, 0.899, 0.910. Targets: L2 ≤ 3 %, IoU ≥ 0.85 at 10, 20,
 /// 30 µm with ≤ 1/3 of the particles and ≤ 1/3 of the CPU time.
 ///
 /// Measured (21 Dec, 1 thread): force–depth L2 1.94 % (met); IoU 0.811, 0.828, 0.847 at 10, 20,
 /// 30 µm — the 0.85 target MISSED at all three depths (the SPH plastic set at 10 µm is 14 %
 /// larger than the FEM's: 2023 against 1781 cells; the uniform 0.25 mm model itself reaches only
-/// 0.846 there); 5171 particles, 32.3 % of 16 000 (met); 7820 steps, 229.9 and 213.7 CPU s in two runs
-/// (user + sys, `/usr/bin/time`, nice 19 on a shared machine) against the uniform model's 535 CPU
-/// s recorded earlier (a rerun was stopped for want of CPU time before the deadline), 40–43 % — the 1/3 CPU target MISSED (the refined run takes
-/// the plain pair loops, and every particle steps at the 0.25 mm zone's Δt, (27.6)). Probes P1
+/// 0.846 there); 5171 particles, 32.3 % of 16 000 (met); 7820 steps, 174.7 CPU s against the
+/// uniform test's 465.9 s (user + sys, `/usr/bin/time`, 1 thread, one A/B sitting on the AMD
+/// machine, both on the plain pair loops), 37.5 % — the 1/3 CPU target MISSED (a refined
+/// particle-step costs 1.16× a uniform one, and every particle steps at the 0.25 mm zone's Δt,
+/// (27.6)). Probes P1
 /// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
 /// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
 /// in a threshold quantity), so a regression fails while the miss stays recorded. The CPU time is
@@ -414,7 +415,7 @@ fn refined_offset_punch_against_fem() {
     let e = compare("punch_offset_refined (half model)", &scene, &run, &refs);
     let n = run.sim.n_real();
     eprintln!(
-        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU (uniform 0.25 mm model: 535 CPU s)",
+        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU (uniform 0.25 mm model: 465.9 CPU s on the AMD machine, 21 Dec)",
         100.0 * n as f64 / 16000.0,
         run.steps,
         run.wall_s,
