@@ -154,19 +154,58 @@ fn strip(refined: bool) -> Simulation<2> {
     Simulation::<2>::new(&s).unwrap()
 }
 
+/// The mean of v_x over each lattice column x (the strip is uniform in y) of the coarse particles
+/// x < 15 mm, by initial x (column keys in 0.1 µm), in order of x.
+fn coarse_columns(sim: &Simulation<2>) -> Vec<(i64, f64)> {
+    let mut cols: std::collections::BTreeMap<i64, (f64, usize)> = Default::default();
+    let p = sim.particles();
+    for i in 0..sim.n_real() {
+        let x = p.initial_position[i][0];
+        if x < 15e-3 {
+            let c = cols.entry((x * 1e7).round() as i64).or_insert((0.0, 0));
+            c.0 += p.velocity[i][0];
+            c.1 += 1;
+        }
+    }
+    cols.into_iter().map(|(k, (s, n))| (k, s / n as f64)).collect()
+}
+
+/// The largest |long-wave| and |grid-scale| parts of a column profile over the columns x < 13 mm:
+/// the long-wave part is the [¼, ½, ¼] average of neighbouring columns, which removes the
+/// lattice's shortest wave (k = π/dx, alternating columns) exactly and changes a wave of the
+/// pulse's length w = 6 dx by less than (k dx)²/4 ≈ 0.7 %; the grid-scale part is the rest.
+fn long_and_grid_parts(cols: &[(i64, f64)]) -> (f64, f64) {
+    let (mut long, mut grid) = (0.0f64, 0.0f64);
+    for w in cols.windows(3) {
+        if w[1].0 < 130_000 {
+            let f = 0.25 * w[0].1 + 0.5 * w[1].1 + 0.25 * w[2].1;
+            long = long.max(f.abs());
+            grid = grid.max((w[1].1 - f).abs());
+        }
+    }
+    (long, grid)
+}
+
 /// Item 3: a right-going P-wave pulse (v = V exp(−((x − x₀)/w)²), σxx = −ρ c_p v, σyy = σzz =
 /// ν/(1 − ν) σxx: uniaxial strain) crosses the 2:1 interface at x = 15 mm. The material is the
 /// same on both sides, so the physical reflection is zero; what comes back is the lattices'
 /// (27.5): |R| ≲ (dx/w)² for the jump in the discrete dispersion, (1/6)² = 2.8 % for w = 6 dx.
-/// Measured as the largest |Δv_x| between the refined and an all-coarse run over the coarse
-/// particles x < 13 mm once the pulse has crossed (the coarse lattice's own dispersion tail is
-/// in both runs and cancels), relative to V.
+/// Measured on Δv_x = v_x(refined) − v_x(all-coarse run) averaged over each coarse column
+/// x < 13 mm once the pulse has crossed, relative to V, with both runs at one fixed Δt (the
+/// refined run's: the lattice's start-up tail depends on Δt, 1.2 % of V at the coarse run's own
+/// step, and cancels only at the same one), split as in (27.7): the long-wave reflection (the
+/// pulse's own content, the quantity (27.5) bounds) and the grid-scale packet (the k = π/dx_c
+/// mode the interface's force error excites, which (27.5) does not cover).
 #[test]
 fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     let (v0, x0, w) = (0.1, 7.5e-3, 1.5e-3);
     let (e, nu, rho): (f64, f64, f64) = (68.6e9, 0.3, 2700.0);
     let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
     let c = (m / rho).sqrt();
+    // The pulse's centre to 12.5 mm past its start: a long-wave reflection is back at ~10 mm.
+    let t_end = 5e-3 / c + (15e-3 - x0) / c;
+    // One Δt for both runs, below both stable steps (|v| ≤ V changes them by < 1e-4).
+    let dt = 0.95 * strip(true).stable_time_step();
     let run = |refined: bool| {
         let mut sim = strip(refined);
         for i in 0..sim.n_real() {
@@ -181,32 +220,73 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
         }
         let e = sim.energy_state();
         sim.state.energy.start(&e);
-        // The pulse's centre to 12.5 mm past its start: the reflection is back at ~10 mm.
-        let t_end = 5e-3 / c + (15e-3 - x0) / c;
         while sim.time() < t_end {
-            sim.step(t_end - sim.time()).unwrap();
+            sim.step(dt.min(t_end - sim.time())).unwrap();
         }
         sim
     };
     let (coarse, refined) = (run(false), run(true));
-    let key = |x: Vector<2>| ((x[0] * 1e7).round() as i64, (x[1] * 1e7).round() as i64);
-    let lookup: std::collections::HashMap<_, _> =
-        (0..coarse.n_real()).map(|i| (key(coarse.particles().initial_position[i]), coarse.particles().velocity[i][0])).collect();
-    let mut reflected = 0.0f64;
-    let mut transmitted = 0.0f64;
-    for i in 0..refined.n_real() {
-        let p = refined.particles();
-        let x0i = p.initial_position[i];
-        if x0i[0] < 13e-3 {
-            reflected = reflected.max((p.velocity[i][0] - lookup[&key(x0i)]).abs());
-        } else if x0i[0] > 15e-3 {
-            transmitted = transmitted.max(p.velocity[i][0]);
-        }
-    }
-    let r = reflected / v0;
-    eprintln!("P-wave through 2:1: reflected |Δv|/V = {r:.3e}, transmitted peak v/V = {:.4} (c_p = {c:.0} m/s)", transmitted / v0);
+    let (cc, rc) = (coarse_columns(&coarse), coarse_columns(&refined));
+    assert_eq!(cc.iter().map(|c| c.0).collect::<Vec<_>>(), rc.iter().map(|c| c.0).collect::<Vec<_>>());
+    let difference: Vec<(i64, f64)> = rc.iter().zip(&cc).map(|(r, c)| (r.0, r.1 - c.1)).collect();
+    let (long, grid) = long_and_grid_parts(&difference);
+    let (own_long, own_grid) = long_and_grid_parts(&cc);
+    let p = refined.particles();
+    let transmitted = (0..refined.n_real()).filter(|&i| p.initial_position[i][0] > 15e-3).map(|i| p.velocity[i][0]).fold(0.0, f64::max);
+    let (r_long, r_grid) = (long / v0, grid / v0);
+    eprintln!(
+        "P-wave through 2:1: reflected long-wave |Δv|/V = {r_long:.3e}, grid-scale {r_grid:.3e}; the coarse run's own \
+         content there {:.3e} / {:.3e}; transmitted peak v/V = {:.4} (c_p = {c:.0} m/s)",
+        own_long / v0,
+        own_grid / v0,
+        transmitted / v0
+    );
     assert!(transmitted / v0 > 0.9, "the pulse did not cross: peak {transmitted}");
-    // Target (27.5): r < (dx/w)² = 2.8 %. Missed: measured 13.4 % (21 Dec run of this test);
-    // the bound records the measured value + 10 % of it, so a regression fails.
-    assert!(r < 0.148, "reflection {r:.3e} above its recorded 13.4 % + 10 % (target (dx/w)² = 2.8 %)");
+    // Target (27.5) on the long-wave reflection: r < (dx/w)² = 2.8 %.
+    assert!(r_long < (1.0f64 / 6.0).powi(2), "long-wave reflection {r_long:.3e} above (dx/w)² = 2.8 %");
+    // The grid-scale packet: no bound met (missed; (27.7)): measured 12.8 % (21 Dec run of this
+    // test; 13.4 % as the largest single-particle |Δv| before the split); the bound records the
+    // measured value + 10 % of it, so a regression fails.
+    assert!(r_grid < 0.141, "grid-scale packet {r_grid:.3e} above its recorded 12.8 % + 10 %");
+}
+
+/// (27.7): the patch test of the momentum equation across the interface. The strip in uniform
+/// uniaxial strain at rest: on one lattice every particle away from the free ends feels no force
+/// (reference: zero, round-off 1e-10 of σ/(ρ dx)); with the 2:1 zone the interface particles do.
+/// Target zero, missed: the largest |a| ρ dx_c/σ is 0.227 (21 Dec run), alternating from column
+/// to column, while the net traction on the coarse side stays below 1 % of σ; the bound records
+/// the measured value + 10 %, so a regression fails.
+#[test]
+fn a_uniform_stress_gives_forces_only_at_the_interface() {
+    let sigma: f64 = 1.0e6;
+    let nu = 0.3;
+    let worst = |refined: bool| {
+        let mut sim = strip(refined);
+        for i in 0..sim.n_real() {
+            let s = &mut sim.state.particles.stress[i].0;
+            s[0] = -sigma;
+            s[1] = -nu / (1.0 - nu) * sigma;
+            s[2] = -nu / (1.0 - nu) * sigma;
+        }
+        // One step short enough that nothing moves: the accelerations of this stress.
+        sim.step(1e-14).unwrap();
+        let p = sim.particles();
+        let (mut worst, mut net) = (0.0f64, 0.0);
+        for i in 0..sim.n_real() {
+            let x = p.position[i][0];
+            // Away from the free ends x = 0 and 30 mm by more than three kernel radii.
+            if x > 2e-3 && x < 28e-3 {
+                worst = worst.max(p.acceleration[i].norm() * 2700.0 * 0.25e-3 / sigma);
+                if x < 15e-3 {
+                    net += p.mass[i] * p.acceleration[i][0] / (0.004 * sigma);
+                }
+            }
+        }
+        (worst, net.abs())
+    };
+    let ((uniform, _), (refined, net)) = (worst(false), worst(true));
+    eprintln!("uniform stress: largest |a| ρ dx_c/σ one lattice {uniform:.2e}, 2:1 interface {refined:.3e} (net coarse-side traction {net:.2e} σ)");
+    assert!(uniform < 1e-10, "one lattice: {uniform:e}");
+    assert!(net < 0.01, "net traction {net:e} σ");
+    assert!(refined < 0.25, "interface force {refined:.3e} above its recorded 0.227 + 10 %");
 }
