@@ -193,7 +193,7 @@ fn long_and_grid_parts(cols: &[(i64, f64)]) -> (f64, f64) {
 /// Measured on Δv_x = v_x(refined) − v_x(all-coarse run) averaged over each coarse column
 /// x < 13 mm once the pulse has crossed, relative to V, with both runs at one fixed Δt (the
 /// refined run's: the lattice's start-up tail depends on Δt, 1.2 % of V at the coarse run's own
-/// step, and cancels only at the same one), split as in (27.7): the long-wave reflection (the
+/// step, and cancels only at the same one), split as in (27.5): the long-wave reflection (the
 /// pulse's own content, the quantity (27.5) bounds) and the grid-scale packet (the k = π/dx_c
 /// mode the interface's force error excites, which (27.5) does not cover).
 #[test]
