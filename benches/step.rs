@@ -19,7 +19,8 @@
 //! Run: `cargo bench --bench step` (about 5 minutes; the 1 M case needs ~1 GB and ~30 s to set
 //! up); `cargo bench --bench step -- shuffled` for the shuffled group alone.
 //! `SPHSOLID_PLAIN_LOOPS=1` measures the plain (non-vectorised) loops (the bench passes it to
-//! each simulation as its backend).
+//! each simulation as its backend); `SPHSOLID_BACKEND=plain|avx2|avx512|auto` picks any backend
+//! (it wins over `SPHSOLID_PLAIN_LOOPS`; a backend this CPU lacks stops the bench at set-up).
 
 #[path = "common/bench_scene.rs"]
 mod bench_scene;
@@ -33,10 +34,20 @@ use sphsolid::Simulation;
 use std::time::Duration;
 
 /// The bench_3d scene resized to a cube of `side` particles, run without output.
-/// The simulation options of the bench: the plain loops with `SPHSOLID_PLAIN_LOOPS=1`.
+/// The simulation options of the bench: the backend named by `SPHSOLID_BACKEND`, else the plain
+/// loops with `SPHSOLID_PLAIN_LOOPS=1`, else `auto`.
 fn options() -> SimulationOptions {
     let plain = std::env::var("SPHSOLID_PLAIN_LOOPS").is_ok_and(|v| !v.is_empty() && v != "0");
-    SimulationOptions { backend: if plain { Backend::Plain } else { Backend::Auto }, ..SimulationOptions::default() }
+    let backend = match std::env::var("SPHSOLID_BACKEND").as_deref() {
+        Ok("plain") => Backend::Plain,
+        Ok("avx2") => Backend::Avx2,
+        Ok("avx512") => Backend::Avx512,
+        Ok("auto") => Backend::Auto,
+        Ok(other) if !other.is_empty() => panic!("SPHSOLID_BACKEND={other}: expected plain, avx2, avx512 or auto"),
+        _ if plain => Backend::Plain,
+        _ => Backend::Auto,
+    };
+    SimulationOptions { backend, ..SimulationOptions::default() }
 }
 
 fn scene(side: usize) -> Scene {

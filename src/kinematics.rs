@@ -2,8 +2,8 @@
 //! (docs/theory.md (4.2), the paper's eq. 8 in difference form and eq. 11; ε̇ and ω (4.3)), with the optional
 //! Bonet–Lok kernel gradient correction (4.1), and the density rate by continuity (4.4).
 //! A gather loop: each particle sums over its own neighbour list, so the result does not
-//! depend on the number of threads. The plain pair loop ([`plain_sums`]) and the AVX-512 one
-//! (`fast_sums`, `crate::simd::avx512`) sit side by side; the vectorised loop also moves each
+//! depend on the number of threads. The plain pair loop ([`plain_sums`]) and the AVX-512 and
+//! AVX2 ones (`fast_sums`, `crate::simd::avx512`, `crate::simd::avx2`) sit side by side; the vectorised loop also moves each
 //! list's neighbours inside the support to its front (`crate::simd::ActivePairs`), for the
 //! momentum pass.
 
@@ -21,7 +21,7 @@ use rayon::prelude::*;
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
 ///
 /// With `density_from_strain_rate`, dρ/dt = −ρ_I tr L_I instead (docs/theory.md (4.5)).
-/// Writes L, dρ/dt and B into `fields`. The vectorised loop (`backend` AVX-512) reorders each
+/// Writes L, dρ/dt and B into `fields`. The vectorised loop (`backend` AVX-512 or AVX2) reorders each
 /// list (neighbours inside the support first) and records their number in
 /// `scratch.active_pairs`; the plain loop clears it.
 #[allow(clippy::too_many_arguments)]
@@ -83,7 +83,7 @@ pub fn velocity_gradient<const D: usize>(
             let list = unsafe { std::slice::from_raw_parts_mut(lists.at(offsets[i]), offsets[i + 1] - offsets[i]) };
             let cache = factors.at(offsets[i]);
             let (mut l, m, drho) = if fast {
-                let (l, m, drho, n) = fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts);
+                let (l, m, drho, n) = fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts, backend);
                 *n_active = n as u32;
                 (l, m, drho)
             } else {
@@ -159,27 +159,35 @@ fn fast_sums<const D: usize>(
     records: &[simd::Record],
     kernel: &Kernel<D>,
     consts: &simd::KernelConsts,
+    backend: Backend,
 ) -> (Matrix<D>, Matrix<D>, f64, usize) {
     #[cfg(target_arch = "x86_64")]
     {
         use crate::kernel::KernelKind;
-        use crate::simd::avx512::{self, Cubic, Wendland};
+        use crate::simd::{avx2, avx512};
         let _ = (position, velocity, mass, density);
         let rec = records.as_ptr();
         // SAFETY: `fast` is only set for a resolved `Backend::Avx512` (the CPU has
-        // AVX-512F/VL, AVX2 and FMA) and
-        // D ≤ 3; `records` holds every particle's record; every index in `list` is a particle.
+        // AVX-512F/VL, AVX2 and FMA) or `Backend::Avx2` (AVX2 and FMA), each calling its own
+        // loops, and D ≤ 3; `records` holds every particle's record; every index in `list` is
+        // a particle.
         let (l, m, drho, n_active) = unsafe {
-            match kernel.kind {
-                KernelKind::CubicSpline => avx512::velocity_gradient_sums_packed::<D, Cubic>(i, list, rec, cache, consts),
-                KernelKind::WendlandC2 => avx512::velocity_gradient_sums_packed::<D, Wendland>(i, list, rec, cache, consts),
+            match (backend, kernel.kind) {
+                (Backend::Avx2, KernelKind::CubicSpline) => {
+                    avx2::velocity_gradient_sums_packed::<D, avx2::Cubic>(i, list, rec, cache, consts)
+                }
+                (Backend::Avx2, KernelKind::WendlandC2) => {
+                    avx2::velocity_gradient_sums_packed::<D, avx2::Wendland>(i, list, rec, cache, consts)
+                }
+                (_, KernelKind::CubicSpline) => avx512::velocity_gradient_sums_packed::<D, avx512::Cubic>(i, list, rec, cache, consts),
+                (_, KernelKind::WendlandC2) => avx512::velocity_gradient_sums_packed::<D, avx512::Wendland>(i, list, rec, cache, consts),
             }
         };
         (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho, n_active)
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (consts, records, cache);
+        let _ = (consts, records, cache, backend);
         let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, PairKernel::uniform(kernel));
         (l, m, drho, list.len())
     }

@@ -61,7 +61,9 @@ enum Command {
         #[arg(long)]
         ignore_memory_limit: bool,
         /// Pair loops: auto (AVX-512 where the CPU has it, else plain), plain (the reference
-        /// loops), avx512 (refused on a CPU without it). Results agree to round-off.
+        /// loops), avx512 (refused on a CPU without it), avx2 (the two updated-Lagrangian passes
+        /// in AVX2 blocks, the rest plain; refused on a CPU without AVX2 and FMA). Results agree
+        /// to round-off.
         #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
         backend: BackendArg,
     },
@@ -132,6 +134,7 @@ enum BackendArg {
     Auto,
     Plain,
     Avx512,
+    Avx2,
 }
 
 impl From<BackendArg> for Backend {
@@ -140,6 +143,7 @@ impl From<BackendArg> for Backend {
             BackendArg::Auto => Backend::Auto,
             BackendArg::Plain => Backend::Plain,
             BackendArg::Avx512 => Backend::Avx512,
+            BackendArg::Avx2 => Backend::Avx2,
         }
     }
 }

@@ -58,7 +58,7 @@ pub struct ForceModel<'a, const D: usize> {
     pub contact: Option<PenaltyContact<'a>>,
     /// The surface-normal contact with friction (14.14)–(14.19), in place of `contact`.
     pub surface_contact: Option<SurfaceContact<'a, D>>,
-    /// The pair loops to run (resolved: `Plain` or `Avx512`).
+    /// The pair loops to run (resolved: `Plain`, `Avx512` or `Avx2`).
     pub backend: Backend,
 }
 
@@ -232,7 +232,7 @@ fn pack_records<const D: usize>(
     });
 }
 
-/// Σ w_J (X_I + X_J)·∇W and the viscous sum of particle i in blocks of 8 neighbours
+/// Σ w_J (X_I + X_J)·∇W and the viscous sum of particle i in blocks of 8 (AVX-512) or 4 (AVX2) neighbours
 /// (`crate::simd`) over `list`; the same as the plain loop above to round-off.
 #[cfg(target_arch = "x86_64")]
 #[inline]
@@ -252,35 +252,45 @@ fn fast_sums<const D: usize>(
 ) -> (Vector<D>, Vector<D>) {
     {
         use crate::kernel::KernelKind;
-        use crate::simd::avx512::{momentum_sums_packed as sums, Cubic, Wendland};
+        use crate::simd::{avx2, avx512};
         let v = simd::ViscConsts::from(model.viscosity);
         let (rec, xrec, f) = (records.as_ptr(), xrecords.as_ptr(), factor.as_ptr() as *const f64);
         let (c, w) = (sound_speed.as_ptr(), weight.as_ptr());
-        // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) and
-        // D ≤ 3; both record arrays were packed for every particle; nalgebra matrices are
-        // contiguous f64 (column-major); every index in `list` is a particle.
+        // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) or
+        // `Backend::Avx2` (AVX2, FMA), each calling its own loops, and D ≤ 3; both record
+        // arrays were packed for every particle; nalgebra matrices are contiguous f64
+        // (column-major); every index in `list` is a particle.
         let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
         macro_rules! call {
-            ($k:ty, $visc:expr, $xrec:expr, $cached:expr) => {
-                sums::<D, $k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v)
+            ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr) => {
+                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v)
+            };
+        }
+        macro_rules! dispatch {
+            ($m:ident) => {
+                match (cache.is_some(), kernel_kind(model), model.viscosity.is_some(), pack_x) {
+                    // The stored factors stand for the kernel: its kind no longer matters.
+                    (true, _, true, true) => call!($m, Cubic, true, true, true),
+                    (true, _, false, true) => call!($m, Cubic, false, true, true),
+                    (true, _, true, false) => call!($m, Cubic, true, false, true),
+                    (true, _, false, false) => call!($m, Cubic, false, false, true),
+                    (false, KernelKind::CubicSpline, true, true) => call!($m, Cubic, true, true, false),
+                    (false, KernelKind::CubicSpline, false, true) => call!($m, Cubic, false, true, false),
+                    (false, KernelKind::WendlandC2, true, true) => call!($m, Wendland, true, true, false),
+                    (false, KernelKind::WendlandC2, false, true) => call!($m, Wendland, false, true, false),
+                    (false, KernelKind::CubicSpline, true, false) => call!($m, Cubic, true, false, false),
+                    (false, KernelKind::CubicSpline, false, false) => call!($m, Cubic, false, false, false),
+                    (false, KernelKind::WendlandC2, true, false) => call!($m, Wendland, true, false, false),
+                    (false, KernelKind::WendlandC2, false, false) => call!($m, Wendland, false, false, false),
+                }
             };
         }
         // SAFETY: as above; `kf` (when used) holds one kernel factor per entry of `list`.
         let (a, n) = unsafe {
-            match (cache.is_some(), kernel_kind(model), model.viscosity.is_some(), pack_x) {
-                // The stored factors stand for the kernel: its kind no longer matters.
-                (true, _, true, true) => call!(Cubic, true, true, true),
-                (true, _, false, true) => call!(Cubic, false, true, true),
-                (true, _, true, false) => call!(Cubic, true, false, true),
-                (true, _, false, false) => call!(Cubic, false, false, true),
-                (false, KernelKind::CubicSpline, true, true) => call!(Cubic, true, true, false),
-                (false, KernelKind::CubicSpline, false, true) => call!(Cubic, false, true, false),
-                (false, KernelKind::WendlandC2, true, true) => call!(Wendland, true, true, false),
-                (false, KernelKind::WendlandC2, false, true) => call!(Wendland, false, true, false),
-                (false, KernelKind::CubicSpline, true, false) => call!(Cubic, true, false, false),
-                (false, KernelKind::CubicSpline, false, false) => call!(Cubic, false, false, false),
-                (false, KernelKind::WendlandC2, true, false) => call!(Wendland, true, false, false),
-                (false, KernelKind::WendlandC2, false, false) => call!(Wendland, false, false, false),
+            if model.backend == simd::Backend::Avx2 {
+                dispatch!(avx2)
+            } else {
+                dispatch!(avx512)
             }
         };
         (Vector::<D>::from_fn(|k, _| a[k]), Vector::<D>::from_fn(|k, _| n[k]))

@@ -138,7 +138,7 @@ impl<const D: usize> TotalLagrangian<D> {
         let StepFields { velocity_gradient, density_rate, correction, .. } = &mut ws.fields;
         let (velocity, density, b0) = (&velocity[..], &density[..], &correction[..]);
         let (nl, grad, vol, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.reference_density);
-        let fast = model.backend.vectorised() && D <= 3;
+        let fast = model.backend.avx512() && D <= 3;
         ws.simd.count_pass(fast);
         state.deformation_gradient[..n_real]
             .par_iter_mut()
@@ -284,7 +284,7 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         // The current pair geometry is needed only by the hourglass and viscous terms.
         let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
         let with_pair_geometry = hourglass || viscosity.is_some();
-        let fast = model.backend.vectorised() && D <= 3;
+        let fast = model.backend.avx512() && D <= 3;
         ws.simd.count_pass(fast);
         #[cfg(target_arch = "x86_64")]
         let arrays = simd::avx512::TlArrays {

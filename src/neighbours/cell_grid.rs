@@ -177,7 +177,7 @@ impl<const D: usize> CellGrid<D> {
         let xi = &positions[i];
         let r2 = radius * radius;
         let c = self.cell_coords(xi);
-        let fast = self.backend.vectorised();
+        let fast = self.backend.avx512();
         let mut k = 0usize;
         self.for_each_cell_around(&c, |a, b| {
             if buf.len() < k + (b - a) {

@@ -35,6 +35,8 @@
 //! so a block loads them directly; the neighbours' data are gathered.
 
 #[cfg(target_arch = "x86_64")]
+pub mod avx2;
+#[cfg(target_arch = "x86_64")]
 pub mod avx512;
 
 use crate::kernel::{Kernel, KernelKind};
@@ -52,6 +54,11 @@ pub enum Backend {
     /// The AVX-512 blocks of [`avx512`] (x86-64 with AVX-512F/VL, AVX2 and FMA); requesting it
     /// on another CPU is an error at set-up, never a silent fallback.
     Avx512,
+    /// The AVX2 blocks of [`avx2`] (x86-64 with AVX2 and FMA) for the two updated-Lagrangian
+    /// passes; the total-Lagrangian loops and the neighbour search run plain under it. Only
+    /// when asked for: [`Backend::Auto`] never resolves to it. Refused like `Avx512` on a CPU
+    /// without AVX2 and FMA.
+    Avx2,
 }
 
 impl Backend {
@@ -70,19 +77,48 @@ impl Backend {
         }
     }
 
-    /// The concrete backend (`Plain` or `Avx512`), or `None` if `Avx512` was asked for on a CPU
-    /// without it.
+    /// Whether this CPU can run the AVX2 loops.
+    pub fn avx2_available() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    /// The concrete backend (`Plain`, `Avx512` or `Avx2`), or `None` if `Avx512` or `Avx2` was
+    /// asked for on a CPU without it.
     pub fn resolve(self) -> Option<Backend> {
         match self {
             Backend::Auto => Some(if Self::avx512_available() { Backend::Avx512 } else { Backend::Plain }),
             Backend::Plain => Some(Backend::Plain),
             Backend::Avx512 => Self::avx512_available().then_some(Backend::Avx512),
+            Backend::Avx2 => Self::avx2_available().then_some(Backend::Avx2),
         }
     }
 
-    /// True for a resolved `Avx512`: the passes take their vectorised loops (D ≤ 3).
+    /// What the CPU needs for this backend, for the refusal message of `resolve`'s `None`.
+    pub fn requirement(self) -> &'static str {
+        match self {
+            Backend::Avx2 => "AVX2 and FMA",
+            _ => "AVX-512F/VL, AVX2 and FMA",
+        }
+    }
+
+    /// True for a resolved `Avx512` or `Avx2`: the two updated-Lagrangian passes take their
+    /// vectorised loops (D ≤ 3).
     #[inline]
     pub fn vectorised(self) -> bool {
+        matches!(self, Backend::Avx512 | Backend::Avx2)
+    }
+
+    /// True for a resolved `Avx512`: the total-Lagrangian loops and the neighbour search take
+    /// their vectorised loops too (they have no AVX2 version yet).
+    #[inline]
+    pub fn avx512(self) -> bool {
         self == Backend::Avx512
     }
 
@@ -91,6 +127,7 @@ impl Backend {
             Backend::Auto => "auto",
             Backend::Plain => "plain",
             Backend::Avx512 => "avx512",
+            Backend::Avx2 => "avx2",
         }
     }
 }

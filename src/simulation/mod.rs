@@ -91,7 +91,7 @@ pub struct Model<const D: usize> {
     /// zones): each pair then takes h_IJ = ½(h_I + h_J) (docs/theory.md (27.1)); `None` for one
     /// spacing, where every pair uses `kernel` as before.
     pub pair_support_ratio: Option<f64>,
-    /// The pair loops (resolved: `Plain` or `Avx512`).
+    /// The pair loops (resolved: `Plain`, `Avx512` or `Avx2`).
     pub backend: Backend,
 }
 

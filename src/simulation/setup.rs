@@ -63,8 +63,9 @@ impl<const D: usize> Simulation<D> {
         let backend = options.backend.resolve().ok_or_else(|| Error::Unsupported {
             setting: "backend".into(),
             message: format!(
-                "`{}` needs a CPU with AVX-512F/VL, AVX2 and FMA; this one has not (use `auto` or `plain`)",
-                options.backend.name()
+                "`{}` needs a CPU with {}; this one has not (use `auto` or `plain`)",
+                options.backend.name(),
+                options.backend.requirement()
             ),
         })?;
         let mut particles = Particles::<D>::default();

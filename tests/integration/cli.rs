@@ -22,10 +22,21 @@ fn scene_path(name: &str) -> PathBuf {
 /// Runs `scene` on 1 and 2 threads: every output file but summary.json (which holds wall times)
 /// must be byte-identical. Returns the number of files compared.
 fn assert_thread_independent(scene: &Path, label: &str) -> usize {
+    assert_thread_independent_with(scene, label, &[])
+}
+
+/// As [`assert_thread_independent`], with `extra` arguments to both runs (e.g. a backend).
+fn assert_thread_independent_with(scene: &Path, label: &str, extra: &[&str]) -> usize {
     let mut dirs = Vec::new();
     for threads in ["1", "2"] {
         let out = temp_dir(&format!("{label}_threads{threads}"));
-        let st = bin().args(["run", scene.to_str().unwrap(), "--quiet", "--threads", threads, "--out"]).arg(&out).status().unwrap();
+        let st = bin()
+            .args(["run", scene.to_str().unwrap(), "--quiet", "--threads", threads])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .status()
+            .unwrap();
         assert!(st.success(), "{label}: run on {threads} thread(s) failed");
         dirs.push(out);
     }
@@ -90,6 +101,30 @@ spacing = 0.25e-3\n";
     eprintln!(
         "refined scenes: {n} files (two_blocks_refined) and {m} files (punch_offset_refined to 4 µs) byte-identical on 1 and 2 threads"
     );
+}
+
+/// The AVX2 backend's fixed-order lane sums keep results independent of the thread count too:
+/// `two_blocks_2d` (2D, contact, whole run) and `punch_centred` to 10 µs (3D, viscosity, the
+/// kernel factors stored by pass 1 for pass 2), both with `--backend avx2`. Skipped (SKIPPED on
+/// stderr) on a CPU without AVX2 and FMA.
+#[test]
+fn avx2_backend_gives_bit_identical_outputs_on_one_and_two_threads() {
+    if !sphsolid::simd::Backend::avx2_available() {
+        eprintln!("SKIPPED avx2 thread independence: this CPU has no AVX2 and FMA; nothing was compared");
+        return;
+    }
+    let n = assert_thread_independent_with(&scene_path("two_blocks_2d.toml"), "two_blocks_2d_avx2", &["--backend", "avx2"]);
+    let d = temp_dir("avx2_scenes");
+    std::fs::create_dir_all(&d).unwrap();
+    let punch = std::fs::read_to_string(scene_path("punch_centred.toml")).unwrap();
+    let (end, every) = ("end_time = 1.0e-4", "output_interval = 1.0e-5");
+    assert!(punch.contains(end) && punch.contains(every), "fixture text not in the scene");
+    let short = punch.replacen(end, "end_time = 1.0e-5", 1).replacen(every, "output_interval = 1.0e-6", 1);
+    let short_path = d.join("punch_centred_short.toml");
+    std::fs::write(&short_path, short).unwrap();
+    let m = assert_thread_independent_with(&short_path, "punch_centred_avx2", &["--backend", "avx2"]);
+    std::fs::remove_dir_all(&d).ok();
+    eprintln!("avx2: {n} files (two_blocks_2d) and {m} files (punch_centred to 10 µs) byte-identical on 1 and 2 threads");
 }
 
 fn write_scene(name: &str, text: &str) -> PathBuf {
@@ -185,6 +220,6 @@ fn backend_flag_selects_the_pair_loops() {
         bin().args(["run", scene_path("two_blocks_2d.toml").to_str().unwrap(), "--backend", "gpu", "--out"]).arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--backend") && err.contains("plain") && err.contains("avx512"), "{err}");
+    assert!(err.contains("--backend") && err.contains("plain") && err.contains("avx512") && err.contains("avx2"), "{err}");
     assert!(!out.exists());
 }

@@ -2,10 +2,12 @@
 //! pair-by-pair loops (the reference implementation) to round-off: the same scenes are run for
 //! a number of steps both ways and positions, velocities, stresses and densities compared.
 //! The backend is each simulation's own setting, so the cases run as separate tests in
-//! parallel. Every vectorised run asserts that its passes really took the vectorised loops. On a
-//! CPU without AVX-512 there is nothing to compare: each test says so on stderr (SKIPPED) and
-//! returns; `SPHSOLID_REQUIRE_AVX512=1` turns that into a failure (for a machine that should
-//! have it).
+//! parallel. Every vectorised run asserts that its passes really took the vectorised loops.
+//! Each scene is compared for both vectorised backends, AVX-512 and AVX2 (the AVX2 one only
+//! under the updated-Lagrangian formulation: it runs the total-Lagrangian loops plain). On a
+//! CPU without AVX-512 there is nothing to compare for it: each test says so on stderr
+//! (SKIPPED) and goes on with AVX2; `SPHSOLID_REQUIRE_AVX512=1` turns that into a failure (for a
+//! machine that should have it), and the same for AVX2 with `SPHSOLID_REQUIRE_AVX2=1`.
 
 use sphsolid::kernel::KernelKind;
 use sphsolid::scene::{self, Formulation, HourglassScaling, Scene};
@@ -37,6 +39,11 @@ fn run<const D: usize>(scene: &Scene, steps: usize, backend: Backend, packed_x_m
         Backend::Avx512 => assert!(
             vectorised >= steps as u64,
             "the AVX-512 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"
+        ),
+        // Both updated-Lagrangian passes; the total-Lagrangian loops have no AVX2 version.
+        Backend::Avx2 if scene.sph.formulation == Formulation::UpdatedLagrangian => assert!(
+            vectorised >= steps as u64,
+            "the AVX2 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"
         ),
         _ => assert_eq!(vectorised, 0, "the plain backend ran vectorised passes"),
     }
@@ -78,21 +85,42 @@ fn compare<const D: usize>(label: &str, scene: &Scene, steps: usize) {
     compare_packed::<D>(label, scene, steps, PACKED_X_MAX_PARTICLES)
 }
 
+/// Whether this CPU runs the AVX2 loops (as [`avx512_or_skip`], with `SPHSOLID_REQUIRE_AVX2`).
+fn avx2_or_skip(label: &str) -> bool {
+    if Backend::avx2_available() {
+        return true;
+    }
+    let required = std::env::var("SPHSOLID_REQUIRE_AVX2").is_ok_and(|v| v == "1");
+    assert!(!required, "{label}: SPHSOLID_REQUIRE_AVX2=1 but this CPU has no AVX2/FMA");
+    eprintln!("SKIPPED {label}: this CPU has no AVX2 and FMA; the AVX2 loops cannot run here, nothing was compared");
+    false
+}
+
 fn compare_packed<const D: usize>(label: &str, scene: &Scene, steps: usize, packed_x_max_particles: usize) {
-    if !avx512_or_skip(label) {
+    let mut backends = Vec::new();
+    if avx512_or_skip(&format!("{label}, AVX-512")) {
+        backends.push(Backend::Avx512);
+    }
+    if scene.sph.formulation == Formulation::UpdatedLagrangian && avx2_or_skip(&format!("{label}, AVX2")) {
+        backends.push(Backend::Avx2);
+    }
+    if backends.is_empty() {
         return;
     }
     let plain = run::<D>(scene, steps, Backend::Plain, packed_x_max_particles);
-    let fast = run::<D>(scene, steps, Backend::Avx512, packed_x_max_particles);
-    let errors = [
-        ("position", rel(&fast.x, &plain.x)),
-        ("velocity", rel(&fast.v, &plain.v)),
-        ("stress", rel(&fast.s, &plain.s)),
-        ("density", rel(&fast.rho, &plain.rho)),
-    ];
-    eprintln!("{label} ({steps} steps): {errors:?}");
-    for (what, e) in errors {
-        assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between the vectorised and the plain step");
+    for backend in backends {
+        let fast = run::<D>(scene, steps, backend, packed_x_max_particles);
+        let errors = [
+            ("position", rel(&fast.x, &plain.x)),
+            ("velocity", rel(&fast.v, &plain.v)),
+            ("stress", rel(&fast.s, &plain.s)),
+            ("density", rel(&fast.rho, &plain.rho)),
+        ];
+        let name = backend.name();
+        eprintln!("{label}, {name} ({steps} steps): {errors:?}");
+        for (what, e) in errors {
+            assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between the {name} and the plain step");
+        }
     }
 }
 
@@ -149,7 +177,7 @@ fn total_lagrangian() {
     compare::<3>("punch, total-Lagrangian, no hourglass or viscosity", &punch, 30);
 }
 
-/// Asking for AVX-512 on a CPU without it is refused at set-up, never a silent fallback.
+/// Asking for AVX-512 (or AVX2) on a CPU without it is refused at set-up, never a silent fallback.
 #[test]
 fn avx512_is_refused_where_the_cpu_lacks_it() {
     let scene = load("two_blocks_2d.toml");
@@ -160,7 +188,17 @@ fn avx512_is_refused_where_the_cpu_lacks_it() {
         let e = r.err().expect("AVX-512 accepted on a CPU without it").to_string();
         assert!(e.contains("backend") && e.contains("AVX-512"), "{e}");
     }
+    let r = Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Avx2, ..SimulationOptions::default() });
+    if Backend::avx2_available() {
+        assert_eq!(r.unwrap().backend(), Backend::Avx2);
+    } else {
+        let e = r.err().expect("AVX2 accepted on a CPU without it").to_string();
+        assert!(e.contains("backend") && e.contains("AVX2 and FMA"), "{e}");
+    }
     let plain =
         Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() }).unwrap();
     assert_eq!(plain.backend(), Backend::Plain);
+    // `auto` never picks AVX2: AVX-512 where the CPU has it, else the plain loops.
+    let auto = Simulation::<2>::with_options(&scene, SimulationOptions::default()).unwrap();
+    assert_eq!(auto.backend(), if Backend::avx512_available() { Backend::Avx512 } else { Backend::Plain });
 }

@@ -186,7 +186,7 @@ pub(super) fn tail_mask(n: usize, c: usize) -> __mmask8 {
 /// (X_I g + s)_a for the column-major D×D factor X_I at `factor` + i·D²: the momentum
 /// loops sum Σ w_J (X_I + X_J)·g as X_I Σ w_J g + Σ w_J X_J g and apply X_I once here.
 #[inline(always)]
-pub(super) unsafe fn own_factor_applied<const D: usize>(factor: *const f64, i: usize, g: &[f64], s: &[f64]) -> [f64; D] {
+pub(crate) unsafe fn own_factor_applied<const D: usize>(factor: *const f64, i: usize, g: &[f64], s: &[f64]) -> [f64; D] {
     let mut out = [0.0; D];
     for a in 0..D {
         let mut xi_g = 0.0;

@@ -1,0 +1,229 @@
+//! AVX2 blocks of 4 pairs for the two updated-Lagrangian passes of `crate::simd` (x86-64 only;
+//! that module's doc comment says what each pass does). Every function here needs AVX2 and
+//! FMA: callers reach them only through a resolved [`super::Backend::Avx2`].
+//!
+//! The structure is that of `super::avx512` with 4 f64 lanes per 256-bit register: the same
+//! 64-byte records (a block is 4 × 2 aligned loads and two 4×4 transposes), the same kernel
+//! constants and branch-free kernel, the same list partition and kernel-factor array for pass 2.
+//! What AVX2 lacks is done otherwise:
+//!
+//! - masks are vectors (all ones or zero per lane, from compares) applied by `and`/blend, and
+//!   their 4 bits (`movemask`) drive the partition, which is scalar (no compress store), so a
+//!   list ends up in exactly the order the AVX-512 loop leaves it in;
+//! - 1/√ comes from the 12-bit single-precision estimate and three Newton steps, taken of
+//!   S² = r²/h² (so the estimate stays inside the f32 range for any h): 1/r = (1/S)/h;
+//! - Monaghan's 1/(q ρ̄) is one division per block;
+//! - the few per-particle values outside the records are loaded lane by lane.
+//!
+//! The lane sums are reduced by a fixed tree (four sums at a time, [`reduce4`]), so results do
+//! not depend on the number of threads; they differ from the AVX-512 sums only by round-off
+//! (another summation order).
+//!
+//! - this file: kernel shapes and primitives (reciprocals, transpose, reductions, masks);
+//! - `gradient.rs`: pass 1 (velocity gradient, list partition, kernel factors);
+//! - `momentum.rs`: pass 2 (momentum and viscosity);
+//! - `tests.rs`: unit tests of the primitives against scalar arithmetic.
+
+mod gradient;
+mod momentum;
+#[cfg(test)]
+mod tests;
+
+pub use gradient::velocity_gradient_sums_packed;
+pub use momentum::momentum_sums_packed;
+
+use super::{KernelConsts, ViscConsts};
+use std::arch::x86_64::*;
+
+/// A kernel shape evaluated on 4 lanes: ∂W/∂r / r from S = r/h and 1/r (docs/theory.md, the
+/// kernel of §2 in the form of `crate::simd::KernelConsts`).
+pub trait Shape {
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &KernelConsts) -> __m256d;
+}
+pub struct Cubic;
+pub struct Wendland;
+
+impl Shape for Cubic {
+    #[inline(always)]
+    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &KernelConsts) -> __m256d {
+        let one = _mm256_set1_pd(1.0);
+        let inner = _mm256_mul_pd(_mm256_set1_pd(k.inner), _mm256_fmsub_pd(_mm256_set1_pd(12.0), s, _mm256_set1_pd(8.0)));
+        let t = _mm256_max_pd(_mm256_sub_pd(one, s), _mm256_setzero_pd());
+        let outer = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(k.outer), _mm256_mul_pd(t, t)), inv_r);
+        let is_inner = _mm256_cmp_pd::<_CMP_LE_OQ>(s, _mm256_set1_pd(0.5));
+        _mm256_blendv_pd(outer, inner, is_inner)
+    }
+}
+
+impl Shape for Wendland {
+    #[inline(always)]
+    unsafe fn factor(s: __m256d, _inv_r: __m256d, k: &KernelConsts) -> __m256d {
+        let t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), s), _mm256_setzero_pd());
+        _mm256_mul_pd(_mm256_set1_pd(k.inner), _mm256_mul_pd(_mm256_mul_pd(t, t), t))
+    }
+}
+
+/// 1/√x to about 1 ulp for x inside the f32 normal range (the callers pass S² = r²/h²): the
+/// 12-bit single-precision estimate and three Newton steps (relative error 3.7e-4 → 2e-7 →
+/// 6e-14 → round-off); inf/NaN at x = 0, lanes the callers mask out.
+#[inline(always)]
+pub(super) unsafe fn rsqrt(x: __m256d) -> __m256d {
+    let half_x = _mm256_mul_pd(_mm256_set1_pd(0.5), x);
+    let c = _mm256_set1_pd(1.5);
+    let mut y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(x)));
+    for _ in 0..3 {
+        y = _mm256_mul_pd(y, _mm256_fnmadd_pd(half_x, _mm256_mul_pd(y, y), c));
+    }
+    y
+}
+
+/// S = r/h and 1/r from r² (lanes with r² = 0 hold inf/NaN; callers mask them out).
+#[inline(always)]
+pub(super) unsafe fn scaled_distance(r2: __m256d, k: &KernelConsts) -> (__m256d, __m256d) {
+    let inv_h = _mm256_set1_pd(k.inv_h);
+    let s2 = _mm256_mul_pd(r2, _mm256_mul_pd(inv_h, inv_h));
+    let inv_s = rsqrt(s2);
+    (_mm256_mul_pd(s2, inv_s), _mm256_mul_pd(inv_s, inv_h))
+}
+
+/// Monaghan's Π_IJ on 4 lanes (`forces::MonaghanViscosity::pi`, docs/theory.md (6.1–6.2)) from
+/// vx = v_IJ·x_IJ, r² and the pair's densities and sound speeds; zero in the lanes that do not
+/// approach (vx ≥ 0).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) unsafe fn monaghan_pi(
+    vx: __m256d,
+    r2: __m256d,
+    rho_i: __m256d,
+    rho_j: __m256d,
+    c_i: __m256d,
+    c_j: __m256d,
+    v: &ViscConsts,
+) -> __m256d {
+    let half = _mm256_set1_pd(0.5);
+    let q = _mm256_add_pd(r2, _mm256_set1_pd(v.eps_l2));
+    let rb = _mm256_mul_pd(half, _mm256_add_pd(rho_i, rho_j));
+    let cb = _mm256_mul_pd(half, _mm256_add_pd(c_i, c_j));
+    // One division for 1/q and 1/ρ̄.
+    let inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(q, rb));
+    let inv_rb = _mm256_mul_pd(q, inv);
+    let inv_q = _mm256_mul_pd(rb, inv);
+    let mu = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(v.l), vx), inv_q);
+    // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
+    let pi =
+        _mm256_mul_pd(_mm256_mul_pd(mu, _mm256_fmsub_pd(_mm256_set1_pd(v.beta), mu, _mm256_mul_pd(_mm256_set1_pd(v.alpha), cb))), inv_rb);
+    let approaching = _mm256_cmp_pd::<_CMP_LT_OQ>(vx, _mm256_setzero_pd());
+    _mm256_and_pd(approaching, pi)
+}
+
+/// Transposes 4 rows of 4 f64 (row l = lane l's fields) into 4 columns (column q = field q of
+/// the 4 lanes).
+#[inline(always)]
+pub(super) unsafe fn transpose4(r: [__m256d; 4]) -> [__m256d; 4] {
+    // t0 = [r0_0 r1_0 r0_2 r1_2], t1 = [r0_1 r1_1 r0_3 r1_3], t2, t3 the same for rows 2, 3.
+    let t0 = _mm256_unpacklo_pd(r[0], r[1]);
+    let t1 = _mm256_unpackhi_pd(r[0], r[1]);
+    let t2 = _mm256_unpacklo_pd(r[2], r[3]);
+    let t3 = _mm256_unpackhi_pd(r[2], r[3]);
+    [
+        _mm256_permute2f128_pd::<0x20>(t0, t2),
+        _mm256_permute2f128_pd::<0x20>(t1, t3),
+        _mm256_permute2f128_pd::<0x31>(t0, t2),
+        _mm256_permute2f128_pd::<0x31>(t1, t3),
+    ]
+}
+
+/// The 4 neighbour indices of block `c` of `list`, padded with `i` itself (whose r = 0 is
+/// masked out).
+#[inline(always)]
+pub(super) fn block_indices(list: &[u32], c: usize, i: usize) -> [u32; 4] {
+    let n = list.len();
+    let mut j = [i as u32; 4];
+    if c + 4 <= n {
+        j.copy_from_slice(&list[c..c + 4]);
+    } else {
+        j[..n - c].copy_from_slice(&list[c..]);
+    }
+    j
+}
+
+/// The records of the 4 particles `j`, transposed to their 8 fields.
+#[inline(always)]
+pub(super) unsafe fn load_rows(rec: *const super::Record, j: &[u32; 4]) -> [__m256d; 8] {
+    let p: [*const f64; 4] = std::array::from_fn(|l| rec.add(j[l] as usize) as *const f64);
+    let lo = transpose4(std::array::from_fn(|l| _mm256_load_pd(p[l])));
+    let hi = transpose4(std::array::from_fn(|l| _mm256_load_pd(p[l].add(4))));
+    [lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]]
+}
+
+/// Entry `t` of the `stride` values per particle at `base`, for the 4 particles `j`.
+#[inline(always)]
+pub(super) unsafe fn gather(j: &[u32; 4], base: *const f64, stride: usize, t: usize) -> __m256d {
+    _mm256_setr_pd(
+        *base.add(j[0] as usize * stride + t),
+        *base.add(j[1] as usize * stride + t),
+        *base.add(j[2] as usize * stride + t),
+        *base.add(j[3] as usize * stride + t),
+    )
+}
+
+/// The bits (lane l → bit l) of the lanes of the block starting at entry `c` of an `n`-entry
+/// list that hold entries.
+#[inline(always)]
+pub(super) fn tail_bits(n: usize, c: usize) -> u32 {
+    if n - c >= 4 {
+        0xf
+    } else {
+        (1u32 << (n - c)) - 1
+    }
+}
+
+/// Lane sums of 4 vectors by a fixed tree: lane k of the result is the sum of v[k]'s lanes,
+/// (v_0 + v_1) + (v_2 + v_3) in lane order.
+#[inline(always)]
+pub(super) unsafe fn reduce4(v: &[__m256d; 4]) -> __m256d {
+    // [a0+a1, b0+b1, a2+a3, b2+b3] and the same for c, d.
+    let ab = _mm256_hadd_pd(v[0], v[1]);
+    let cd = _mm256_hadd_pd(v[2], v[3]);
+    _mm256_add_pd(_mm256_permute2f128_pd::<0x20>(ab, cd), _mm256_permute2f128_pd::<0x31>(ab, cd))
+}
+
+/// The lane sums of the first `count` ≤ 16 vectors of `v`, in order (the rest are 0).
+#[inline(always)]
+pub(super) unsafe fn reduce_all(v: &[__m256d; 16], count: usize) -> [f64; 16] {
+    let mut out = [0.0; 16];
+    let mut q = 0;
+    while q < count {
+        let four: &[__m256d; 4] = &*(v.as_ptr().add(q) as *const [__m256d; 4]);
+        _mm256_storeu_pd(out.as_mut_ptr().add(q), reduce4(four));
+        q += 4;
+    }
+    out
+}
+
+/// x_I − x_J and r² for a block (the operations of `avx512::separation`, lane by lane, so both
+/// backends and both passes agree on which pairs are inside the support).
+#[inline(always)]
+pub(super) unsafe fn separation<const D: usize>(xi: &[__m256d; D], f: &[__m256d; 8]) -> ([__m256d; D], __m256d) {
+    let mut dx = [_mm256_setzero_pd(); D];
+    let mut r2 = _mm256_setzero_pd();
+    for a in 0..D {
+        dx[a] = _mm256_sub_pd(xi[a], f[a]);
+        r2 = _mm256_fmadd_pd(dx[a], dx[a], r2);
+    }
+    (dx, r2)
+}
+
+/// Lanes with 0 < r² < h²: real pairs inside the support (a lane mask).
+#[inline(always)]
+pub(super) unsafe fn active(r2: __m256d, k: &KernelConsts) -> __m256d {
+    _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(k.h2)), _mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd()))
+}
+
+/// Particle i's position and velocity from its record, each component broadcast to 4 lanes.
+#[inline(always)]
+pub(super) unsafe fn own_position_velocity<const D: usize>(own: &[f64; 8]) -> ([__m256d; D], [__m256d; D]) {
+    (std::array::from_fn(|a| _mm256_set1_pd(own[a])), std::array::from_fn(|a| _mm256_set1_pd(own[D + a])))
+}

@@ -1,0 +1,103 @@
+//! Pass 2 in blocks of 4: the momentum sum and the Monaghan viscosity.
+
+use super::*;
+use crate::simd::{KernelConsts, ViscConsts};
+use std::arch::x86_64::*;
+
+/// Pass 2 sums of particle i, as `avx512::momentum_sums_packed` (the same contract and
+/// parameters: `XREC` X from the records, else from `factor`; `CACHED` the kernel factors of
+/// pass 1 from `cache`), in blocks of 4.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA; for `i` and every index in `list`, `rec` holds the record
+/// x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c in 2D); `factor`
+/// holds D² values, `weight` and `sound` one per particle; with `CACHED`, `cache` holds
+/// `list.len()` kernel factors; D ≤ 3.
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
+    i: usize,
+    list: &[u32],
+    cache: *const f64,
+    rec: *const crate::simd::Record,
+    xrec: *const crate::simd::Record,
+    factor: *const f64,
+    weight: *const f64,
+    sound: *const f64,
+    k: &KernelConsts,
+    v: &ViscConsts,
+) -> ([f64; D], [f64; D]) {
+    let zero = _mm256_setzero_pd();
+    let own = &(*rec.add(i)).0;
+    let (xi, vi) = own_position_velocity::<D>(own);
+    let rho_i = _mm256_set1_pd(own[2 * D + 1]);
+    let c_i = _mm256_set1_pd(*sound.add(i));
+    let mut acc = [zero; D];
+    let mut gsum = [zero; D];
+    let mut num = [zero; D];
+    let n = list.len();
+    let mut c = 0;
+    while c < n {
+        let j = block_indices(list, c, i);
+        let cached_fk = if CACHED {
+            if c + 4 <= n {
+                _mm256_loadu_pd(cache.add(c))
+            } else {
+                let mut t = [0.0; 4];
+                t[..n - c].copy_from_slice(std::slice::from_raw_parts(cache.add(c), n - c));
+                _mm256_loadu_pd(t.as_ptr())
+            }
+        } else {
+            zero
+        };
+        c += 4;
+        let f = load_rows(rec, &j);
+        let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
+        let (dx, r2) = separation::<D>(&xi, &f);
+        // X_J (D² entries), w_J, c_J: from the record where they fit, else loaded by lane.
+        let x_entry = |t: usize| if XREC && t < 8 { g[t] } else { gather(&j, factor, D * D, t) };
+        let wj = if XREC && D * D < 8 { g[D * D] } else { gather(&j, weight, 1, 0) };
+        let pi = if VISC {
+            let cj = if XREC && D * D + 1 < 8 { g[D * D + 1] } else { gather(&j, sound, 1, 0) };
+            let mut vx = zero;
+            for a in 0..D {
+                let vij = _mm256_sub_pd(vi[a], f[D + a]);
+                vx = _mm256_fmadd_pd(vij, dx[a], vx);
+            }
+            _mm256_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, v), f[2 * D])
+        } else {
+            zero
+        };
+        let fk = if CACHED {
+            cached_fk
+        } else {
+            let (s, inv_r) = scaled_distance(r2, k);
+            _mm256_and_pd(active(r2, k), K::factor(s, inv_r, k))
+        };
+        let gw = _mm256_mul_pd(fk, wj);
+        // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
+        for b in 0..D {
+            let gb = _mm256_mul_pd(dx[b], gw);
+            gsum[b] = _mm256_add_pd(gsum[b], gb);
+            for a in 0..D {
+                acc[a] = _mm256_fmadd_pd(x_entry(b * D + a), gb, acc[a]);
+            }
+        }
+        if VISC {
+            let fp = _mm256_mul_pd(fk, pi);
+            for a in 0..D {
+                num[a] = _mm256_fnmadd_pd(dx[a], fp, num[a]);
+            }
+        }
+    }
+    let mut vs = [zero; 16];
+    for a in 0..D {
+        vs[a] = acc[a];
+        vs[D + a] = gsum[a];
+        vs[2 * D + a] = num[a];
+    }
+    let s = reduce_all(&vs, 3 * D);
+    let ao = crate::simd::avx512::own_factor_applied::<D>(factor, i, &s[D..2 * D], &s[..D]);
+    let no: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
+    (ao, no)
+}
