@@ -138,7 +138,8 @@ impl<const D: usize> TotalLagrangian<D> {
         let StepFields { velocity_gradient, density_rate, correction, .. } = &mut ws.fields;
         let (velocity, density, b0) = (&velocity[..], &density[..], &correction[..]);
         let (nl, grad, vol, rho0) = (&self.neighbours, &self.kernel_gradient, &self.volume, &self.reference_density);
-        let fast = model.backend.avx512() && D <= 3;
+        let fast = model.backend.vectorised() && D <= 3;
+        let avx2 = model.backend == simd::Backend::Avx2;
         ws.simd.count_pass(fast);
         state.deformation_gradient[..n_real]
             .par_iter_mut()
@@ -147,7 +148,7 @@ impl<const D: usize> TotalLagrangian<D> {
             .enumerate()
             .for_each(|(i, ((f, l), rho_rate))| {
                 #[cfg(target_arch = "x86_64")]
-                let vectorised = fast.then(|| fast_deformation_rate(i, nl, grad, velocity, vol));
+                let vectorised = fast.then(|| fast_deformation_rate(i, nl, grad, velocity, vol, avx2));
                 // No other CPU resolves to the vectorised backend (`Backend::resolve`).
                 #[cfg(not(target_arch = "x86_64"))]
                 let vectorised: Option<Matrix<D>> = None;
@@ -284,7 +285,8 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         // The current pair geometry is needed only by the hourglass and viscous terms.
         let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
         let with_pair_geometry = hourglass || viscosity.is_some();
-        let fast = model.backend.avx512() && D <= 3;
+        let fast = model.backend.vectorised() && D <= 3;
+        let avx2 = model.backend == simd::Backend::Avx2;
         ws.simd.count_pass(fast);
         #[cfg(target_arch = "x86_64")]
         let arrays = simd::avx512::TlArrays {
@@ -306,7 +308,7 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
             .enumerate()
             .for_each(|(i, ((acc, num_power), contact_energy))| {
                 #[cfg(target_arch = "x86_64")]
-                let vectorised = fast.then(|| fast_force_sums(i, nl, grad, hg, hg_modulus[i], hourglass, viscosity, &arrays));
+                let vectorised = fast.then(|| fast_force_sums(i, nl, grad, hg, hg_modulus[i], hourglass, viscosity, &arrays, avx2));
                 // No other CPU resolves to the vectorised backend (`Backend::resolve`).
                 #[cfg(not(target_arch = "x86_64"))]
                 let vectorised: Option<(Vector<D>, Vector<D>, Vector<D>)> = None;
@@ -361,7 +363,7 @@ fn gradient_pointers<const D: usize>(nl: &NeighbourList, grad: &[Vec<f64>; D], i
     std::array::from_fn(|a| grad[a][start..].as_ptr())
 }
 
-/// Ḟ before B₀ of particle i in blocks of 8 pairs (`crate::simd`); the plain loop above to
+/// Ḟ before B₀ of particle i in blocks of 8 (AVX-512) or 4 (AVX2) pairs (`crate::simd`); the plain loop above to
 /// round-off.
 #[cfg(target_arch = "x86_64")]
 #[inline]
@@ -371,23 +373,24 @@ fn fast_deformation_rate<const D: usize>(
     grad: &[Vec<f64>; D],
     velocity: &[Vector<D>],
     vol: &[f64],
+    avx2: bool,
 ) -> Matrix<D> {
-    // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) and
-    // D ≤ 3; the gradient arrays hold one value per pair of i's list; every index in the list
-    // is a particle; nalgebra vectors are contiguous f64.
+    let (list, g, v) = (nl.of(i), gradient_pointers(nl, grad, i), velocity.as_ptr() as *const f64);
+    // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) or, with
+    // `avx2`, `Backend::Avx2` (AVX2, FMA), and D ≤ 3; the gradient arrays hold one value per
+    // pair of i's list; every index in the list is a particle; nalgebra vectors are contiguous
+    // f64.
     let s = unsafe {
-        simd::avx512::tl_deformation_rate_sums::<D>(
-            i,
-            nl.of(i),
-            gradient_pointers(nl, grad, i),
-            velocity.as_ptr() as *const f64,
-            vol.as_ptr(),
-        )
+        if avx2 {
+            simd::avx2::tl_deformation_rate_sums::<D>(i, list, g, v, vol.as_ptr())
+        } else {
+            simd::avx512::tl_deformation_rate_sums::<D>(i, list, g, v, vol.as_ptr())
+        }
     };
     Matrix::<D>::from_fn(|a, b| s[a][b])
 }
 
-/// The three force sums of particle i in blocks of 8 pairs (`crate::simd`); the plain loop
+/// The three force sums of particle i in blocks of 8 (AVX-512) or 4 (AVX2) pairs (`crate::simd`); the plain loop
 /// above to round-off.
 #[cfg(target_arch = "x86_64")]
 #[allow(clippy::too_many_arguments)]
@@ -401,18 +404,28 @@ fn fast_force_sums<const D: usize>(
     hourglass: bool,
     viscosity: Option<MonaghanViscosity>,
     arrays: &simd::avx512::TlArrays,
+    avx2: bool,
 ) -> (Vector<D>, Vector<D>, Vector<D>) {
-    use crate::simd::avx512::tl_force_sums as sums;
+    use crate::simd::{avx2 as b2, avx512 as b512};
     let v = simd::ViscConsts::from(viscosity);
     let (list, g, w) = (nl.of(i), gradient_pointers(nl, grad, i), hg_weight[nl.offsets[i]..].as_ptr());
+    macro_rules! dispatch {
+        ($m:ident) => {
+            match (hourglass, viscosity.is_some()) {
+                (true, true) => $m::tl_force_sums::<D, true, true>(i, list, g, w, hg_modulus, arrays, &v),
+                (true, false) => $m::tl_force_sums::<D, true, false>(i, list, g, w, hg_modulus, arrays, &v),
+                (false, true) => $m::tl_force_sums::<D, false, true>(i, list, g, w, hg_modulus, arrays, &v),
+                (false, false) => $m::tl_force_sums::<D, false, false>(i, list, g, w, hg_modulus, arrays, &v),
+            }
+        };
+    }
     // SAFETY: as in `fast_deformation_rate`; `arrays` points at the particles' arrays (ghosts
     // included) and the hourglass weights hold one value per pair.
     let (st, hg, av) = unsafe {
-        match (hourglass, viscosity.is_some()) {
-            (true, true) => sums::<D, true, true>(i, list, g, w, hg_modulus, arrays, &v),
-            (true, false) => sums::<D, true, false>(i, list, g, w, hg_modulus, arrays, &v),
-            (false, true) => sums::<D, false, true>(i, list, g, w, hg_modulus, arrays, &v),
-            (false, false) => sums::<D, false, false>(i, list, g, w, hg_modulus, arrays, &v),
+        if avx2 {
+            dispatch!(b2)
+        } else {
+            dispatch!(b512)
         }
     };
     let vec = |s: [f64; D]| Vector::<D>::from_fn(|a, _| s[a]);

@@ -55,7 +55,7 @@ pub enum Backend {
     /// on another CPU is an error at set-up, never a silent fallback.
     Avx512,
     /// The AVX2 blocks of [`avx2`] (x86-64 with AVX2 and FMA) for the two updated-Lagrangian
-    /// passes; the total-Lagrangian loops and the neighbour search run plain under it. Only
+    /// passes and the total-Lagrangian loops; the neighbour search runs plain under it. Only
     /// when asked for: [`Backend::Auto`] never resolves to it. Refused like `Avx512` on a CPU
     /// without AVX2 and FMA.
     Avx2,
@@ -108,15 +108,15 @@ impl Backend {
         }
     }
 
-    /// True for a resolved `Avx512` or `Avx2`: the two updated-Lagrangian passes take their
-    /// vectorised loops (D ≤ 3).
+    /// True for a resolved `Avx512` or `Avx2`: the pair passes (updated- and total-Lagrangian)
+    /// take their vectorised loops (D ≤ 3).
     #[inline]
     pub fn vectorised(self) -> bool {
         matches!(self, Backend::Avx512 | Backend::Avx2)
     }
 
-    /// True for a resolved `Avx512`: the total-Lagrangian loops and the neighbour search take
-    /// their vectorised loops too (they have no AVX2 version yet).
+    /// True for a resolved `Avx512`: the neighbour search takes its vectorised scan too (it has
+    /// no AVX2 version yet).
     #[inline]
     pub fn avx512(self) -> bool {
         self == Backend::Avx512

@@ -3,8 +3,7 @@
 //! a number of steps both ways and positions, velocities, stresses and densities compared.
 //! The backend is each simulation's own setting, so the cases run as separate tests in
 //! parallel. Every vectorised run asserts that its passes really took the vectorised loops.
-//! Each scene is compared for both vectorised backends, AVX-512 and AVX2 (the AVX2 one only
-//! under the updated-Lagrangian formulation: it runs the total-Lagrangian loops plain). On a
+//! Each scene is compared for both vectorised backends, AVX-512 and AVX2. On a
 //! CPU without AVX-512 there is nothing to compare for it: each test says so on stderr
 //! (SKIPPED) and goes on with AVX2; `SPHSOLID_REQUIRE_AVX512=1` turns that into a failure (for a
 //! machine that should have it), and the same for AVX2 with `SPHSOLID_REQUIRE_AVX2=1`.
@@ -40,8 +39,7 @@ fn run<const D: usize>(scene: &Scene, steps: usize, backend: Backend, packed_x_m
             vectorised >= steps as u64,
             "the AVX-512 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"
         ),
-        // Both updated-Lagrangian passes; the total-Lagrangian loops have no AVX2 version.
-        Backend::Avx2 if scene.sph.formulation == Formulation::UpdatedLagrangian => assert!(
+        Backend::Avx2 => assert!(
             vectorised >= steps as u64,
             "the AVX2 backend ran {vectorised} vectorised passes in {steps} steps: the fast path did not run"
         ),
@@ -101,7 +99,7 @@ fn compare_packed<const D: usize>(label: &str, scene: &Scene, steps: usize, pack
     if avx512_or_skip(&format!("{label}, AVX-512")) {
         backends.push(Backend::Avx512);
     }
-    if scene.sph.formulation == Formulation::UpdatedLagrangian && avx2_or_skip(&format!("{label}, AVX2")) {
+    if avx2_or_skip(&format!("{label}, AVX2")) {
         backends.push(Backend::Avx2);
     }
     if backends.is_empty() {
