@@ -60,10 +60,10 @@ enum Command {
         /// Run even if the memory estimate exceeds this machine's available memory.
         #[arg(long)]
         ignore_memory_limit: bool,
-        /// Pair loops: auto (AVX-512 where the CPU has it, else plain), plain (the reference
-        /// loops), avx512 (refused on a CPU without it), avx2 (the two updated-Lagrangian passes
-        /// in AVX2 blocks, the rest plain; refused on a CPU without AVX2 and FMA). Results agree
-        /// to round-off.
+        /// Pair loops: auto (AVX-512 where the CPU has it, else AVX2 with FMA, else plain), plain
+        /// (the reference loops), avx512 (refused on a CPU without it), avx2 (the updated- and
+        /// total-Lagrangian pair passes in AVX2 blocks; refused on a CPU without AVX2 and FMA).
+        /// Results agree to round-off.
         #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
         backend: BackendArg,
     },

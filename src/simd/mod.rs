@@ -43,7 +43,8 @@ use crate::kernel::{Kernel, KernelKind};
 use crate::neighbours::NeighbourList;
 
 /// Which pair loops a simulation runs. [`Backend::Auto`] (the default) resolves, once, at
-/// set-up, to [`Backend::Avx512`] on a CPU that has it and to [`Backend::Plain`] elsewhere.
+/// set-up, to [`Backend::Avx512`] on a CPU that has it, to [`Backend::Avx2`] on one with AVX2
+/// and FMA only, and to [`Backend::Plain`] elsewhere.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Backend {
     /// The fastest loops this CPU can run.
@@ -55,9 +56,9 @@ pub enum Backend {
     /// on another CPU is an error at set-up, never a silent fallback.
     Avx512,
     /// The AVX2 blocks of [`avx2`] (x86-64 with AVX2 and FMA) for the two updated-Lagrangian
-    /// passes and the total-Lagrangian loops; the neighbour search runs plain under it. Only
-    /// when asked for: [`Backend::Auto`] never resolves to it. Refused like `Avx512` on a CPU
-    /// without AVX2 and FMA.
+    /// passes and the total-Lagrangian loops; the neighbour search runs plain under it.
+    /// [`Backend::Auto`] takes it on a CPU with AVX2 and FMA but without AVX-512. Refused like
+    /// `Avx512` on a CPU without AVX2 and FMA.
     Avx2,
 }
 
@@ -93,7 +94,13 @@ impl Backend {
     /// asked for on a CPU without it.
     pub fn resolve(self) -> Option<Backend> {
         match self {
-            Backend::Auto => Some(if Self::avx512_available() { Backend::Avx512 } else { Backend::Plain }),
+            Backend::Auto => Some(if Self::avx512_available() {
+                Backend::Avx512
+            } else if Self::avx2_available() {
+                Backend::Avx2
+            } else {
+                Backend::Plain
+            }),
             Backend::Plain => Some(Backend::Plain),
             Backend::Avx512 => Self::avx512_available().then_some(Backend::Avx512),
             Backend::Avx2 => Self::avx2_available().then_some(Backend::Avx2),
