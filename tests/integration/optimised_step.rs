@@ -196,7 +196,14 @@ fn avx512_is_refused_where_the_cpu_lacks_it() {
     let plain =
         Simulation::<2>::with_options(&scene, SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() }).unwrap();
     assert_eq!(plain.backend(), Backend::Plain);
-    // `auto` never picks AVX2: AVX-512 where the CPU has it, else the plain loops.
+    // `auto`: AVX-512 where the CPU has it, else AVX2 with FMA, else the plain loops.
     let auto = Simulation::<2>::with_options(&scene, SimulationOptions::default()).unwrap();
-    assert_eq!(auto.backend(), if Backend::avx512_available() { Backend::Avx512 } else { Backend::Plain });
+    let expected = if Backend::avx512_available() {
+        Backend::Avx512
+    } else if Backend::avx2_available() {
+        Backend::Avx2
+    } else {
+        Backend::Plain
+    };
+    assert_eq!(auto.backend(), expected);
 }
