@@ -177,7 +177,7 @@ impl<const D: usize> CellGrid<D> {
         let xi = &positions[i];
         let r2 = radius * radius;
         let c = self.cell_coords(xi);
-        let fast = self.backend.avx512();
+        let (fast, avx2) = (self.backend.vectorised(), self.backend == crate::simd::Backend::Avx2);
         let mut k = 0usize;
         self.for_each_cell_around(&c, |a, b| {
             if buf.len() < k + (b - a) {
@@ -187,12 +187,20 @@ impl<const D: usize> CellGrid<D> {
             #[cfg(target_arch = "x86_64")]
             if fast {
                 let coords: [&[f64]; D] = std::array::from_fn(|d| &self.sorted_coord[d][a..b]);
+                let idx = &self.sorted[a..b];
                 // SAFETY: `fast` only for a resolved `Backend::Avx512` (the CPU has
-                // AVX-512F/VL); all slices have b − a entries.
-                k += unsafe { crate::simd::avx512::select_within::<D>(xi, &coords, &self.sorted[a..b], i as u32, r2, out) };
+                // AVX-512F/VL) or, with `avx2`, `Backend::Avx2` (AVX2); all slices have b − a
+                // entries.
+                k += unsafe {
+                    if avx2 {
+                        crate::simd::avx2::select_within::<D>(xi, &coords, idx, i as u32, r2, out)
+                    } else {
+                        crate::simd::avx512::select_within::<D>(xi, &coords, idx, i as u32, r2, out)
+                    }
+                };
                 return;
             }
-            let _ = fast;
+            let _ = (fast, avx2);
             let mut q = 0usize;
             for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
                 let xj = Vector::<D>::from_fn(|d, _| self.sorted_coord[d][t]);

@@ -33,6 +33,14 @@
 //! The total-Lagrangian sums have their own two loops here (`tl_deformation_rate_sums`,
 //! `tl_force_sums`): their reference gradients are stored per pair, one array per component,
 //! so a block loads them directly; the neighbours' data are gathered.
+//!
+//! [`avx2`] holds the same four pair loops and the search scan in blocks of 4 (one 256-bit register of f64; x86-64
+//! with AVX2 and FMA, [`Backend::Avx2`], chosen only explicitly): the same records, kernel
+//! constants and kernel, the same list partition (done by lane from the compare's bits, as AVX2
+//! has no compress store) and kernel factors, reciprocal square roots from the f32 estimate with
+//! three Newton steps, and a fixed-tree reduction four sums at a time (`reduce4`). Its sums equal
+//! the plain loops' to round-off (the same tests); its search scan selects the same neighbours as
+//! the scalar one, bit for bit.
 
 #[cfg(target_arch = "x86_64")]
 pub mod avx2;
@@ -54,8 +62,8 @@ pub enum Backend {
     /// The AVX-512 blocks of [`avx512`] (x86-64 with AVX-512F/VL, AVX2 and FMA); requesting it
     /// on another CPU is an error at set-up, never a silent fallback.
     Avx512,
-    /// The AVX2 blocks of [`avx2`] (x86-64 with AVX2 and FMA) for the two updated-Lagrangian
-    /// passes and the total-Lagrangian loops; the neighbour search runs plain under it. Only
+    /// The AVX2 blocks of [`avx2`] (x86-64 with AVX2 and FMA): the two updated-Lagrangian
+    /// passes, the total-Lagrangian loops and the neighbour search's scan. Only
     /// when asked for: [`Backend::Auto`] never resolves to it. Refused like `Avx512` on a CPU
     /// without AVX2 and FMA.
     Avx2,
@@ -109,17 +117,10 @@ impl Backend {
     }
 
     /// True for a resolved `Avx512` or `Avx2`: the pair passes (updated- and total-Lagrangian)
-    /// take their vectorised loops (D ≤ 3).
+    /// and the neighbour search take their vectorised loops (D ≤ 3).
     #[inline]
     pub fn vectorised(self) -> bool {
         matches!(self, Backend::Avx512 | Backend::Avx2)
-    }
-
-    /// True for a resolved `Avx512`: the neighbour search takes its vectorised scan too (it has
-    /// no AVX2 version yet).
-    #[inline]
-    pub fn avx512(self) -> bool {
-        self == Backend::Avx512
     }
 
     pub fn name(self) -> &'static str {

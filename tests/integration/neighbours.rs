@@ -2,12 +2,13 @@
 //! and 3D: the same neighbour *sets* for every particle, on clouds built to hit the grid's weak
 //! spots (particles exactly on cell faces and corners, coincident particles, pairs at distances
 //! just inside, at and just outside the radius), and a result that does not depend on the number
-//! of threads. Comparisons are exact: both searches test `distance_squared(x_i, x_j) < r²` with the
+//! of threads, nor on the backend's scan (plain, AVX2, AVX-512: the same lists). Comparisons are exact: both searches test `distance_squared(x_i, x_j) < r²` with the
 //! same function, so any difference is a particle the grid failed to visit (or visited twice).
 
 use rayon::ThreadPoolBuilder;
 use sphsolid::math::Vector;
 use sphsolid::neighbours::{brute_force, CellGrid, NeighbourList};
+use sphsolid::simd::Backend;
 
 /// splitmix64 (Steele, Lea & Flood 2014): a tiny deterministic generator, so failures reproduce.
 struct SplitMix(u64);
@@ -159,6 +160,16 @@ fn grid_matches_brute_force<const D: usize>(seed: u64) {
     assert!(pts.len() >= 5000);
     assert!(inside > 0 && at > 0 && outside > 0, "the cloud must probe the radius");
     assert_same_sets(&grid, &reference, &format!("{D}D"));
+    // Each vectorised scan (where the CPU has it) gives the plain scan's lists, entry for entry.
+    let plain = CellGrid::build(&pts, R).with_backend(Backend::Plain).neighbour_list(&pts, R);
+    for (backend, available) in [(Backend::Avx2, Backend::avx2_available()), (Backend::Avx512, Backend::avx512_available())] {
+        if !available {
+            eprintln!("SKIPPED {D}D {} scan: not on this CPU", backend.name());
+            continue;
+        }
+        let fast = CellGrid::build(&pts, R).with_backend(backend).neighbour_list(&pts, R);
+        assert_eq!((&fast.offsets, &fast.indices), (&plain.offsets, &plain.indices), "{D}D: the {} scan", backend.name());
+    }
 }
 
 /// Grid and brute force give exactly the same neighbour sets for ≈ 7600 particles in 2D (no

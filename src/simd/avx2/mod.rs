@@ -1,5 +1,5 @@
-//! AVX2 blocks of 4 pairs for the passes of `crate::simd` (the two updated-Lagrangian passes
-//! and the two total-Lagrangian loops; the neighbour search runs its scalar scan) (x86-64 only;
+//! AVX2 blocks of 4 pairs for the passes of `crate::simd` (the two updated-Lagrangian passes,
+//! the two total-Lagrangian loops and the candidate scan of the neighbour search) (x86-64 only;
 //! that module's doc comment says what each pass does). Every function here needs AVX2 and
 //! FMA: callers reach them only through a resolved [`super::Backend::Avx2`].
 //!
@@ -25,16 +25,19 @@
 //! - `momentum.rs`: pass 2 (momentum and viscosity);
 //! - `total_lagrangian.rs`: the two total-Lagrangian pair loops (all gathers by lane; 1/r of
 //!   the hourglass term by a correctly rounded square root and division);
+//! - `search.rs`: the candidate scan of the neighbour search;
 //! - `tests.rs`: unit tests of the primitives against scalar arithmetic.
 
 mod gradient;
 mod momentum;
+mod search;
 #[cfg(test)]
 mod tests;
 mod total_lagrangian;
 
 pub use gradient::velocity_gradient_sums_packed;
 pub use momentum::momentum_sums_packed;
+pub use search::select_within;
 pub use total_lagrangian::{tl_deformation_rate_sums, tl_force_sums};
 
 use super::{KernelConsts, ViscConsts};

@@ -303,3 +303,36 @@ fn pass1_partitions_the_list_and_sums_like_the_scalar_loop() {
         }
     }
 }
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn selected(x: &Vector<3>, coords: &[&[f64]; 3], idx: &[u32], skip: u32, r2: f64) -> Vec<u32> {
+    let mut out = vec![0u32; idx.len()];
+    let k = select_within::<3>(x, coords, idx, skip, r2, &mut out);
+    out.truncate(k);
+    out
+}
+
+/// The candidate scan keeps exactly the candidates within the radius, the particle itself
+/// excluded, in their order — as the scalar test does (full blocks, a partial tail, one entry).
+#[test]
+fn select_within_equals_the_scalar_test() {
+    if !available("select_within") {
+        return;
+    }
+    for n in [1usize, 3, 4, 5, 8, 31] {
+        let xs: Vec<[f64; 3]> = (0..n).map(|t| [0.1 * t as f64 - 1.0, (t % 3) as f64 * 0.3, -(t as f64) * 0.05]).collect();
+        let coords: [Vec<f64>; 3] = std::array::from_fn(|a| xs.iter().map(|p| p[a]).collect());
+        let idx: Vec<u32> = (0..n as u32).map(|t| 1000 + 3 * t).collect();
+        let x = Vector::<3>::new(-0.5, 0.2, -0.3);
+        let r2 = 0.5;
+        let skip = idx[n / 2];
+        let refs: [&[f64]; 3] = std::array::from_fn(|a| &coords[a][..]);
+        // SAFETY: AVX2 checked above; all slices have n entries.
+        let got = unsafe { selected(&x, &refs, &idx, skip, r2) };
+        let expect: Vec<u32> = (0..n)
+            .filter(|&t| idx[t] != skip && crate::neighbours::cell_grid::distance_squared(&x, &Vector::<3>::from(xs[t])) < r2)
+            .map(|t| idx[t])
+            .collect();
+        assert_eq!(got, expect, "{n} candidates");
+    }
+}
