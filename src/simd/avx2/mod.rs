@@ -1,5 +1,5 @@
 //! AVX2 blocks of 4 pairs for the passes of `crate::simd` (the two updated-Lagrangian passes,
-//! the two total-Lagrangian loops and the candidate scan of the neighbour search) (x86-64 only;
+//! the two total-Lagrangian loops and the candidate scan of the neighbour search; x86-64 only;
 //! that module's doc comment says what each pass does). Every function here needs AVX2 and
 //! FMA: callers reach them only through a resolved [`super::Backend::Avx2`].
 //!
@@ -16,7 +16,7 @@
 //! - Monaghan's 1/(q ρ̄) is one division per block;
 //! - the few per-particle values outside the records are loaded lane by lane.
 //!
-//! The lane sums are reduced by a fixed tree (four sums at a time, [`reduce4`]), so results do
+//! The lane sums are reduced by a fixed tree (four sums at a time, `reduce4`), so results do
 //! not depend on the number of threads; they differ from the AVX-512 sums only by round-off
 //! (another summation order).
 //!
