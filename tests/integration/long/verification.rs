@@ -400,7 +400,8 @@ fn offset_punch_against_fem() {
 /// uniform test's 465.9 s (user + sys, `/usr/bin/time`, 1 thread, one A/B sitting on the AMD
 /// machine, both on the plain pair loops), 37.5 % — the 1/3 CPU target MISSED (a refined
 /// particle-step costs 1.16× a uniform one, and every particle steps at the 0.25 mm zone's Δt,
-/// (27.6)). Probes P1
+/// (27.6)). The uniform test with the AVX2 loops, the default here since: 172.1 CPU s, as much
+/// as the refined run, which still takes the plain loops (per-pair h is not vectorised). Probes P1
 /// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
 /// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
 /// in a threshold quantity), so a regression fails while the miss stays recorded. The CPU time is
@@ -415,7 +416,7 @@ fn refined_offset_punch_against_fem() {
     let e = compare("punch_offset_refined (half model)", &scene, &run, &refs);
     let n = run.sim.n_real();
     eprintln!(
-        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU (uniform 0.25 mm model: 465.9 CPU s on the AMD machine, 21 Dec)",
+        "punch_offset_refined: {n} particles ({:.1} % of 16 000), {} steps, {:.1} s wall, {} CPU (uniform 0.25 mm model on the AMD machine, 21 Dec: 465.9 CPU s plain, 172.1 s AVX2)",
         100.0 * n as f64 / 16000.0,
         run.steps,
         run.wall_s,
