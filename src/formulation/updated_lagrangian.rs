@@ -32,6 +32,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
     }
 
     fn velocity_gradient(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, dt: f64) {
+        if !model.walls.is_empty() {
+            gate_walls(state, ws, model, true);
+        }
         kinematics::velocity_gradient(
             &state.particles,
             state.n_real,
@@ -45,6 +48,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         );
         if model.scene.sph.ul_hourglass.is_some() {
             ul_stabilisation::advance(state, ws, dt);
+        } else if !state.deformation_gradient.is_empty() {
+            // F only, for the contact thickness of walls and rigid bodies (14.20).
+            ul_stabilisation::advance_deformation(state, ws, dt);
         }
     }
 
@@ -97,6 +103,9 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
+        if !model.walls.is_empty() {
+            gate_walls(state, ws, model, false);
+        }
         let penalty = model.scene.contact.model == ContactModel::Penalty;
         let friction = model.scene.contact.friction.filter(|_| penalty);
         if friction.is_some() {
@@ -137,6 +146,31 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         );
         if model.scene.sph.ul_hourglass.is_some() {
             ul_stabilisation::add_forces(state, ws, model, kick_dt);
+        }
+    }
+}
+
+/// The wall images (14.22): with `kinematic`, those where the contact is closed carry their
+/// sources' mass into the velocity-gradient and continuity sums; without, every wall image has
+/// mass and pair weight 0, so the momentum, colour and pressure sums see the wall's cut.
+fn gate_walls<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kinematic: bool) {
+    let n = state.n_real;
+    crate::wall::gate_wall_images(
+        &mut state.particles,
+        n,
+        &ws.ghosts,
+        &model.walls,
+        &model.scene.symmetry,
+        &model.damped[..n],
+        &state.deformation_gradient,
+        &ws.sph_neighbours,
+        kinematic,
+    );
+    if !kinematic {
+        for k in 0..ws.ghosts.len() {
+            if state.particles.mass[n + k] == 0.0 {
+                ws.fields.pair_weight[n + k] = 0.0;
+            }
         }
     }
 }
