@@ -124,7 +124,7 @@ impl<const D: usize> WallPlane<D> {
 pub fn gate_wall_images<const D: usize>(
     particles: &mut Particles<D>,
     n_real: usize,
-    ghosts: &Ghosts<D>,
+    ghosts: &mut Ghosts<D>,
     walls: &[WallPlane<D>],
     symmetry: &[SymmetryPlane],
     free: &[bool],
@@ -132,6 +132,7 @@ pub fn gate_wall_images<const D: usize>(
     sph: &NeighbourList,
     kinematic: bool,
 ) {
+    ghosts.wall_image.resize(ghosts.len(), false);
     for k in 0..ghosts.len() {
         let s = ghosts.source[k] as usize;
         let mut across = false;
@@ -149,6 +150,7 @@ pub fn gate_wall_images<const D: usize>(
                 closed = press(s) || sph.of(s).iter().any(|&j| press(j as usize));
             }
         }
+        ghosts.wall_image[k] = across;
         if across {
             particles.mass[n_real + k] = if kinematic && closed { particles.mass[s] } else { 0.0 };
         }

@@ -147,6 +147,12 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         if model.scene.sph.ul_hourglass.is_some() {
             ul_stabilisation::add_forces(state, ws, model, kick_dt);
         }
+        if !model.walls.is_empty() {
+            // (14.23): the stress power of the wall images, which the momentum sums do not see.
+            for (p, q) in ws.force_work.numerical_power.iter_mut().zip(ws.wall_image_power.iter()) {
+                *p += q;
+            }
+        }
     }
 }
 
@@ -155,10 +161,13 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
 /// mass and pair weight 0, so the momentum, colour and pressure sums see the wall's cut.
 fn gate_walls<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kinematic: bool) {
     let n = state.n_real;
+    if !kinematic {
+        image_power(state, ws, model);
+    }
     crate::wall::gate_wall_images(
         &mut state.particles,
         n,
-        &ws.ghosts,
+        &mut ws.ghosts,
         &model.walls,
         &model.scene.symmetry,
         &model.damped[..n],
@@ -173,4 +182,35 @@ fn gate_walls<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, model
             }
         }
     }
+}
+
+/// P_I = V_I σ_I : ΔL_I of every real particle (14.23), ΔL_I = [Σ_J' V_J' (v_J' − v_I) ⊗ ∇_I W_IJ'] B_I
+/// the part of its velocity gradient (4.2) from the wall images J' that carry mass (before they
+/// are set to zero for the momentum sums), into `ws.wall_image_power`.
+fn image_power<const D: usize>(state: &State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
+    let n = state.n_real;
+    let p = &state.particles;
+    let kernel = model.pair_kernel(&p.spacing);
+    let first_image = n;
+    let (lists, fields, ghosts) = (&ws.sph_neighbours, &ws.fields, &ws.ghosts);
+    ws.wall_image_power.resize(n, 0.0);
+    ws.wall_image_power.par_iter_mut().enumerate().for_each(|(i, power)| {
+        let mut dl = crate::math::Matrix::<D>::zeros();
+        for &j in lists.of(i) {
+            let j = j as usize;
+            if j < first_image || p.mass[j] == 0.0 || !ghosts.wall_image.get(j - first_image).copied().unwrap_or(false) {
+                continue;
+            }
+            let x_ij = p.position[i] - p.position[j];
+            let grad = kernel.gradient(i, j, &x_ij, x_ij.norm());
+            dl += ((p.velocity[j] - p.velocity[i]) * (p.mass[j] / p.density[j])) * grad.transpose();
+        }
+        *power = if dl == crate::math::Matrix::<D>::zeros() {
+            0.0
+        } else {
+            let sigma = in_plane::<D>(&p.stress[i]);
+            let b = if model.scene.sph.gradient_correction { fields.correction[i] } else { crate::math::Matrix::<D>::identity() };
+            (p.mass[i] / p.density[i]) * (sigma.component_mul(&(dl * b))).sum()
+        };
+    });
 }
