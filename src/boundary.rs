@@ -74,9 +74,6 @@ pub struct Ghosts<const D: usize> {
     /// Per-axis sign of the mirror map x' = sign ∘ x + offset.
     pub sign: Vec<Vector<D>>,
     pub offset: Vec<Vector<D>>,
-    /// Whether each ghost is an image across a rigid wall (docs/theory.md (14.22)); set by
-    /// `crate::wall::gate_wall_images` at every step, empty until then.
-    pub wall_image: Vec<bool>,
 }
 
 impl<const D: usize> Ghosts<D> {
@@ -94,7 +91,7 @@ impl<const D: usize> Ghosts<D> {
     ) -> Self {
         particles.truncate(n_real);
         fields.truncate(n_real);
-        let mut g = Ghosts { source: Vec::new(), sign: Vec::new(), offset: Vec::new(), wall_image: Vec::new() };
+        let mut g = Ghosts { source: Vec::new(), sign: Vec::new(), offset: Vec::new() };
         let artificial_stress = !fields.artificial_stress.is_empty();
         if planes.is_empty() {
             fields.resize(&particles.mass, artificial_stress);

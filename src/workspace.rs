@@ -65,9 +65,6 @@ impl<const D: usize> StepFields<D> {
 pub struct Workspace<const D: usize> {
     /// Mirror-ghost maps of the symmetry planes (the ghosts' data sit in the state's tail).
     pub ghosts: Ghosts<D>,
-    /// Stress power of the wall images per real particle (W; docs/theory.md (14.23)), booked
-    /// with the numerical power after each force pass; recomputed every step.
-    pub wall_image_power: Vec<f64>,
     /// SPH neighbours (same body, or any body under the paper's contact model).
     pub sph_neighbours: NeighbourList,
     /// Contact neighbours (other bodies, penalty model).

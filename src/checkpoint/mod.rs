@@ -227,7 +227,7 @@ fn read_body<const D: usize>(r: &mut Reader) -> ReadResult<Checkpoint<D>> {
     let state = read_state(r)?;
     let sph_neighbours = read_list(r)?;
     let contact_neighbours = read_list(r)?;
-    let ghosts = crate::boundary::Ghosts { source: r.u32s()?, sign: r.vectors()?, offset: r.vectors()?, wall_image: Vec::new() };
+    let ghosts = crate::boundary::Ghosts { source: r.u32s()?, sign: r.vectors()?, offset: r.vectors()? };
     let fields = StepFields {
         velocity_gradient: r.matrices()?,
         density_rate: r.f64s()?,

@@ -20,22 +20,6 @@ use rayon::prelude::*;
 /// copies F' = S F S, their initial positions X' = S X + offset and the pair moduli of all
 /// particles (23.6). Leaves F alone when `dt` is 0 (a diagnostic evaluation of L).
 pub fn advance<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, dt: f64) {
-    advance_deformation(state, ws, dt);
-    let n = state.n_real;
-    let ghosts = &ws.ghosts;
-    let x0 = &mut ws.reference_position;
-    x0.clear();
-    x0.extend_from_slice(&state.particles.initial_position[..n]);
-    for k in 0..ghosts.len() {
-        let s = ghosts.source[k] as usize;
-        x0.push(state.particles.initial_position[s].component_mul(&ghosts.sign[k]) + ghosts.offset[k]);
-    }
-}
-
-/// F ← (I − ½Δt L)⁻¹ (I + ½Δt L) F for the real particles (23.4) and the ghosts' mirrored
-/// copies F' = S F S and L' = S L S (the contact thickness (14.20) and its rate read both);
-/// F alone when `dt` is 0.
-pub fn advance_deformation<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, dt: f64) {
     let n = state.n_real;
     let total = state.particles.len();
     let f = &mut state.deformation_gradient;
@@ -51,13 +35,13 @@ pub fn advance_deformation<const D: usize>(state: &mut State<D>, ws: &mut Worksp
         });
     }
     let ghosts = &ws.ghosts;
-    let l = &mut ws.fields.velocity_gradient;
+    let x0 = &mut ws.reference_position;
+    x0.clear();
+    x0.extend_from_slice(&state.particles.initial_position[..n]);
     for k in 0..ghosts.len() {
         let s = ghosts.source[k] as usize;
         f[n + k] = ghosts.mirror_matrix(k, &f[s]);
-        if n + k < l.len() {
-            l[n + k] = ghosts.mirror_matrix(k, &l[s]);
-        }
+        x0.push(state.particles.initial_position[s].component_mul(&ghosts.sign[k]) + ghosts.offset[k]);
     }
 }
 

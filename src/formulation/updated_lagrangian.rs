@@ -32,9 +32,6 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
     }
 
     fn velocity_gradient(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, dt: f64) {
-        if !model.walls.is_empty() {
-            gate_walls(state, ws, model, true);
-        }
         kinematics::velocity_gradient(
             &state.particles,
             state.n_real,
@@ -48,9 +45,6 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         );
         if model.scene.sph.ul_hourglass.is_some() {
             ul_stabilisation::advance(state, ws, dt);
-        } else if !state.deformation_gradient.is_empty() {
-            // F only, for the contact thickness of walls and rigid bodies (14.20).
-            ul_stabilisation::advance_deformation(state, ws, dt);
         }
     }
 
@@ -103,9 +97,6 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
     }
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
-        if !model.walls.is_empty() {
-            gate_walls(state, ws, model, false);
-        }
         let penalty = model.scene.contact.model == ContactModel::Penalty;
         let friction = model.scene.contact.friction.filter(|_| penalty);
         if friction.is_some() {
@@ -147,70 +138,5 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         if model.scene.sph.ul_hourglass.is_some() {
             ul_stabilisation::add_forces(state, ws, model, kick_dt);
         }
-        if !model.walls.is_empty() {
-            // (14.23): the stress power of the wall images, which the momentum sums do not see.
-            for (p, q) in ws.force_work.numerical_power.iter_mut().zip(ws.wall_image_power.iter()) {
-                *p += q;
-            }
-        }
     }
-}
-
-/// The wall images (14.22): with `kinematic`, those where the contact is closed carry their
-/// sources' mass into the velocity-gradient and continuity sums; without, every wall image has
-/// mass and pair weight 0, so the momentum, colour and pressure sums see the wall's cut.
-fn gate_walls<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kinematic: bool) {
-    let n = state.n_real;
-    if !kinematic {
-        image_power(state, ws, model);
-    }
-    crate::wall::gate_wall_images(
-        &mut state.particles,
-        n,
-        &mut ws.ghosts,
-        &model.walls,
-        &model.scene.symmetry,
-        &model.damped[..n],
-        &state.deformation_gradient,
-        &ws.sph_neighbours,
-        kinematic,
-    );
-    if !kinematic {
-        for k in 0..ws.ghosts.len() {
-            if state.particles.mass[n + k] == 0.0 {
-                ws.fields.pair_weight[n + k] = 0.0;
-            }
-        }
-    }
-}
-
-/// P_I = V_I σ_I : ΔL_I of every real particle (14.23), ΔL_I = [Σ_J' V_J' (v_J' − v_I) ⊗ ∇_I W_IJ'] B_I
-/// the part of its velocity gradient (4.2) from the wall images J' that carry mass (before they
-/// are set to zero for the momentum sums), into `ws.wall_image_power`.
-fn image_power<const D: usize>(state: &State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
-    let n = state.n_real;
-    let p = &state.particles;
-    let kernel = model.pair_kernel(&p.spacing);
-    let first_image = n;
-    let (lists, fields, ghosts) = (&ws.sph_neighbours, &ws.fields, &ws.ghosts);
-    ws.wall_image_power.resize(n, 0.0);
-    ws.wall_image_power.par_iter_mut().enumerate().for_each(|(i, power)| {
-        let mut dl = crate::math::Matrix::<D>::zeros();
-        for &j in lists.of(i) {
-            let j = j as usize;
-            if j < first_image || p.mass[j] == 0.0 || !ghosts.wall_image.get(j - first_image).copied().unwrap_or(false) {
-                continue;
-            }
-            let x_ij = p.position[i] - p.position[j];
-            let grad = kernel.gradient(i, j, &x_ij, x_ij.norm());
-            dl += ((p.velocity[j] - p.velocity[i]) * (p.mass[j] / p.density[j])) * grad.transpose();
-        }
-        *power = if dl == crate::math::Matrix::<D>::zeros() {
-            0.0
-        } else {
-            let sigma = in_plane::<D>(&p.stress[i]);
-            let b = if model.scene.sph.gradient_correction { fields.correction[i] } else { crate::math::Matrix::<D>::identity() };
-            (p.mass[i] / p.density[i]) * (sigma.component_mul(&(dl * b))).sum()
-        };
-    });
 }

@@ -96,12 +96,6 @@ pub struct Model<const D: usize> {
 }
 
 impl<const D: usize> Model<D> {
-    /// Whether the updated-Lagrangian formulation integrates F (23.4) for the contact thickness
-    /// of rigid walls (14.20): with walls.
-    pub fn contact_tracks_deformation(&self) -> bool {
-        !self.walls.is_empty()
-    }
-
     /// The pairs' kernels over particles of `spacing` (ghosts included), (27.1).
     pub fn pair_kernel<'a>(&'a self, spacing: &'a [f64]) -> crate::kernel::PairKernel<'a, D> {
         crate::kernel::PairKernel::new(&self.kernel, spacing, self.pair_support_ratio)

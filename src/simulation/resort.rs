@@ -30,12 +30,7 @@ impl<const D: usize> Simulation<D> {
         let t0 = Instant::now();
         let n_real = self.state.n_real;
         let (model, state, ws) = (&self.model, &mut self.state, &mut self.workspace);
-        // Axis-aligned walls mirror like symmetry planes for the kinematic sums (14.22).
-        let mut planes = model.scene.symmetry.clone();
-        if model.scene.sph.formulation == crate::scene::Formulation::UpdatedLagrangian {
-            planes.extend(model.walls.iter().filter_map(|w| w.mirror_plane()));
-        }
-        ws.ghosts = Ghosts::generate(&mut state.particles, &mut ws.fields, n_real, &planes, model.search_radius);
+        ws.ghosts = Ghosts::generate(&mut state.particles, &mut ws.fields, n_real, &model.scene.symmetry, model.search_radius);
         material_constants(model, state, ws);
         // Free the old lists first: the rebuild's peak is then one set of lists.
         ws.sph_neighbours = NeighbourList::default();

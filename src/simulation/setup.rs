@@ -157,10 +157,6 @@ impl<const D: usize> Simulation<D> {
             // F of the updated-Lagrangian hourglass control (23.4), integrated from here.
             sim.state.deformation_gradient = vec![Matrix::<D>::identity(); sim.state.particles.len()];
             crate::formulation::ul_stabilisation::advance(&mut sim.state, &mut sim.workspace, 0.0);
-        } else if sim.model.contact_tracks_deformation() {
-            // F for the contact thickness of walls and rigid bodies (14.20), integrated from here.
-            sim.state.deformation_gradient = vec![Matrix::<D>::identity(); sim.state.particles.len()];
-            crate::formulation::ul_stabilisation::advance_deformation(&mut sim.state, &mut sim.workspace, 0.0);
         }
         let limit = sim.stable_time_step();
         if let Some(dt) = scene.run.dt {

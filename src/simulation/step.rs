@@ -144,8 +144,6 @@ impl<const D: usize> Simulation<D> {
                 &self.model.walls,
                 &self.model.damped[..n],
                 &ws.contact_modulus,
-                &self.state.deformation_gradient,
-                &ws.fields.velocity_gradient,
                 kick_dt,
                 &mut ws.force_work.numerical_power,
                 &mut ws.force_work.contact_energy,
