@@ -127,9 +127,12 @@ fn coulomb_friction_between_bodies_decelerates_the_block() {
 /// half-width after 30 µs) on a rigid slab with µ = 0 against the same impact on a symmetry
 /// plane (the exact frictionless rigid wall). Target 1 % (the issue's), NOT met at this spacing:
 /// measured −1.66 % (11.177 vs 11.366 mm), the plane wall's own gap (tests/walls.rs, −1.66 % at
-/// 0.5 mm, −1.004 % at 0.25 mm: the bottom layers' sums are cut at the wall where the mirror
-/// ghosts complete them). With the overlap d − r of (13.1) it read −0.13 %: the slab lattice's
-/// bumps, which (14.18) removes, happened to offset that gap. Recorded with the bound 2 %.
+/// 0.5 mm, −1.004 % at 0.25 mm). Its cause, measured on the plane wall (docs/theory.md §14): the
+/// contact's fixed rest length, which holds the half-cell under the bottom layer at ½dx while the
+/// symmetry plane lets it compress with the material, together with the bottom layer's one-sided
+/// velocity gradient; completing the sums alone does not change the foot. With the overlap d − r
+/// of (13.1) it read −0.13 %: the slab lattice's bumps, which (14.18) removes, happened to offset
+/// that gap. Recorded with the bound 2 %.
 #[test]
 fn impact_on_a_frictionless_rigid_body_matches_the_symmetry_plane() {
     let (r_plane, r_body) = impact_feet(5e-4);

@@ -87,11 +87,14 @@ fn coulomb_friction_decelerates_the_block() {
 /// (plane strain, dx = 0.5 mm, power hardening of the paper's scenes) at 100 m/s onto y = 0,
 /// foot half-width (largest x of the layer that started at the bottom) after 30 µs. The
 /// issue's target is 1 %; it is NOT met at this spacing: the penalty wall gives a foot 1.66 %
-/// narrower than the symmetry plane (11.18 vs 11.37 mm). The wall lets the bottom layer sink
-/// into it by the spring's overlap and pushes each particle as a point, while the mirror ghosts
-/// complete the bottom layer's SPH sums, so the layer spreads differently. The assertion records
-/// the measured gap (bound 2 %); `foot_gap_closes_with_the_spacing` measures dx = 0.25 mm: −1.00 %
-/// (11.51 vs 11.63 mm), so the gap closes with the spacing and reaches the target there.
+/// narrower than the symmetry plane (11.177 vs 11.366 mm). The cause, measured with variants of
+/// the wall (docs/theory.md §14, "Why a frictionless wall is not yet a symmetry plane"): the
+/// spring's fixed rest length ½dx keeps the half-cell under the bottom layer at its initial
+/// thickness, which the plane lets compress with the material, and the bottom layer's velocity
+/// gradient is one-sided; completing the sums alone changes nothing (11.177 mm), a rest length
+/// following F alone makes it worse (−2.04 %), both together remove the gap (−0.02 %). The
+/// assertion records the measured gap (bound 2 %); `foot_gap_closes_with_the_spacing` measures
+/// dx = 0.25 mm: −1.00 % (11.51 vs 11.63 mm).
 #[test]
 fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
     let (r_plane, r_wall) = impact_feet(5e-4);
@@ -108,8 +111,11 @@ fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
 /// springs) and the mirror ghosts complete them. Not the stand-off (the wall's bottom layer sits
 /// at 0.128 mm against the plane's 0.107 mm, which at constant volume narrows the foot by
 /// ≈ 0.1 % only) nor the stiffness (κ = 2 moves the foot by −0.14 %, away from the plane). So
-/// the 1 % target is missed at 0.25 mm by 0.004 %; a wall that closes it needs the wall to
-/// complete the sums of the particles it presses (mirror images while in contact).
+/// the 1 % target is missed at 0.25 mm by 0.004 %. Completing the sums alone does not close it
+/// (0.5 mm: 11.177 mm with the plane's mirror images and the spring together); the images in the
+/// kinematic sums with a rest length ½dx|Fᵀn| do (−0.02 % at 0.5 mm), but in the push-only form
+/// tried (images switched on by contact) the sliding blocks above fail their energy balance, so
+/// it is not shipped (docs/theory.md §14).
 #[test]
 fn foot_gap_closes_with_the_spacing() {
     let (coarse_plane, coarse_wall) = impact_feet(5e-4);
