@@ -46,6 +46,8 @@
 pub mod avx2;
 #[cfg(target_arch = "x86_64")]
 pub mod avx512;
+#[cfg(all(test, target_arch = "x86_64"))]
+mod scatter_check;
 
 use crate::kernel::{Kernel, KernelKind};
 use crate::neighbours::NeighbourList;

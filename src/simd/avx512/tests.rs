@@ -6,6 +6,7 @@
 use super::*;
 use crate::kernel::{Kernel, KernelKind};
 use crate::math::Vector;
+use crate::simd::scatter_check::Scatter;
 use crate::simd::{Backend, KernelConsts, Record};
 
 fn available(what: &str) -> bool {
@@ -140,84 +141,13 @@ fn pass1_partitions_the_list_and_sums_like_the_scalar_loop() {
     let kernel = Kernel::<3>::new(KernelKind::CubicSpline, h);
     let consts = KernelConsts::from(&kernel);
     for n_neighbours in [5usize, 8, 13, 40, MAX_PARTITION + 3] {
-        // Deterministic pseudo-random positions in [−1.2, 1.2]³ (some beyond h = 1).
-        let mut state = 0x9e37_79b9_7f4a_7c15u64 ^ n_neighbours as u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let n = n_neighbours + 1;
-        let x: Vec<Vector<3>> =
-            (0..n).map(|j| if j == 0 { Vector::<3>::zeros() } else { Vector::<3>::from_fn(|_, _| 2.4 * next() - 1.2) }).collect();
-        let v: Vec<Vector<3>> = (0..n).map(|_| Vector::<3>::from_fn(|_, _| next() - 0.5)).collect();
-        let m: Vec<f64> = (0..n).map(|_| 1.0 + next()).collect();
-        let rho: Vec<f64> = (0..n).map(|_| 2.0 + next()).collect();
-        let rec: Vec<Record> = (0..n)
-            .map(|j| {
-                let mut r = Record::default();
-                for a in 0..3 {
-                    r.0[a] = x[j][a];
-                    r.0[3 + a] = v[j][a];
-                }
-                r.0[6] = m[j];
-                r.0[7] = m[j] / rho[j];
-                r
-            })
-            .collect();
-        let original: Vec<u32> = (1..n as u32).collect();
+        let s = Scatter::new(n_neighbours);
+        let original = s.list();
         let mut list = original.clone();
         let mut cache = vec![f64::NAN; list.len()];
         // SAFETY: AVX-512 checked above; records for every index; cache sized to the list.
-        let (l, mm, drho, n_active) = unsafe { pass1(0, &mut list, &rec, &mut cache, &consts) };
-        let inside = |j: u32| {
-            let r = x[j as usize].norm();
-            r > 0.0 && r < h
-        };
-        let expect_active: Vec<u32> = original.iter().copied().filter(|&j| inside(j)).collect();
-        if n_neighbours <= MAX_PARTITION {
-            let expect: Vec<u32> = expect_active.iter().copied().chain(original.iter().copied().filter(|&j| !inside(j))).collect();
-            assert_eq!(list, expect, "{n_neighbours} neighbours: inside first, then the skin, each in order");
-            assert_eq!(n_active, expect_active.len());
-        } else {
-            assert_eq!(list, original, "a list above MAX_PARTITION keeps its order");
-            assert_eq!(n_active, list.len());
-        }
-        // Scalar sums over the same pairs.
-        let mut ls = [[0.0; 3]; 3];
-        let mut ms = [[0.0; 3]; 3];
-        let mut drs = 0.0;
-        for (k, &j) in list.iter().enumerate() {
-            let j = j as usize;
-            let x_ij = x[0] - x[j];
-            let r = x_ij.norm();
-            let g = kernel.gradient(&x_ij, r);
-            let vol = m[j] / rho[j];
-            let v_ji = v[j] - v[0];
-            if inside(j as u32) {
-                let factor = if r > 0.0 { g.norm() / r } else { 0.0 };
-                let stored = cache[k].abs();
-                assert!((stored - factor).abs() <= 1e-14 * factor.max(1.0), "kernel factor of pair {k}: {stored} vs {factor}");
-            }
-            for a in 0..3 {
-                for b in 0..3 {
-                    ls[a][b] += v_ji[a] * vol * g[b];
-                    ms[a][b] -= x_ij[a] * vol * g[b];
-                }
-            }
-            drs -= m[j] * v_ji.dot(&g);
-        }
-        let scale = ls.iter().flatten().chain(ms.iter().flatten()).fold(drs.abs(), |s, v| s.max(v.abs()));
-        for a in 0..3 {
-            for b in 0..3 {
-                assert!((l[a][b] - ls[a][b]).abs() <= 1e-13 * scale, "L[{a}][{b}]: {} vs {}", l[a][b], ls[a][b]);
-                if b >= a {
-                    assert!((mm[a][b] - ms[a][b]).abs() <= 1e-13 * scale, "M[{a}][{b}]: {} vs {}", mm[a][b], ms[a][b]);
-                }
-            }
-        }
-        assert!((drho - drs).abs() <= 1e-13 * scale, "dρ/dt: {drho} vs {drs}");
+        let sums = unsafe { pass1(0, &mut list, &s.rec, &mut cache, &consts) };
+        s.check_pass1(&kernel, h, &original, &list, &cache, sums, MAX_PARTITION, false);
     }
 }
 
