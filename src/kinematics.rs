@@ -39,8 +39,9 @@ pub fn velocity_gradient<const D: usize>(
     let Particles { position, velocity, mass, density, .. } = particles;
     let StepFields { velocity_gradient, density_rate, correction, .. } = fields;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
-    // The vectorised loop assumes one support radius (§27: variable resolution runs plain).
-    let fast = backend.vectorised() && D <= 3 && !pairs.is_variable();
+    // Variable resolution (§27): the AVX2 loop takes h_IJ per lane; the AVX-512 one runs plain.
+    let fast = backend.vectorised() && D <= 3 && (!pairs.is_variable() || backend == Backend::Avx2);
+    let spacing = simd::pair_spacing(&pairs, false);
     scratch.count_pass(fast);
     let kernel = pairs.kernel;
     let consts = simd::KernelConsts::from(kernel);
@@ -83,7 +84,8 @@ pub fn velocity_gradient<const D: usize>(
             let list = unsafe { std::slice::from_raw_parts_mut(lists.at(offsets[i]), offsets[i + 1] - offsets[i]) };
             let cache = factors.at(offsets[i]);
             let (mut l, m, drho) = if fast {
-                let (l, m, drho, n) = fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts, backend);
+                let (l, m, drho, n) =
+                    fast_sums(i, list, cache, position, velocity, mass, density, records, kernel, &consts, spacing.as_ref(), backend);
                 *n_active = n as u32;
                 (l, m, drho)
             } else {
@@ -159,6 +161,7 @@ fn fast_sums<const D: usize>(
     records: &[simd::Record],
     kernel: &Kernel<D>,
     consts: &simd::KernelConsts,
+    spacing: Option<&simd::PairSpacing<'_>>,
     backend: Backend,
 ) -> (Matrix<D>, Matrix<D>, f64, usize) {
     #[cfg(target_arch = "x86_64")]
@@ -174,10 +177,10 @@ fn fast_sums<const D: usize>(
         let (l, m, drho, n_active) = unsafe {
             match (backend, kernel.kind) {
                 (Backend::Avx2, KernelKind::CubicSpline) => {
-                    avx2::velocity_gradient_sums_packed::<D, avx2::Cubic>(i, list, rec, cache, consts)
+                    avx2::velocity_gradient_sums_packed::<D, avx2::Cubic>(i, list, rec, cache, consts, spacing)
                 }
                 (Backend::Avx2, KernelKind::WendlandC2) => {
-                    avx2::velocity_gradient_sums_packed::<D, avx2::Wendland>(i, list, rec, cache, consts)
+                    avx2::velocity_gradient_sums_packed::<D, avx2::Wendland>(i, list, rec, cache, consts, spacing)
                 }
                 (_, KernelKind::CubicSpline) => avx512::velocity_gradient_sums_packed::<D, avx512::Cubic>(i, list, rec, cache, consts),
                 (_, KernelKind::WendlandC2) => avx512::velocity_gradient_sums_packed::<D, avx512::Wendland>(i, list, rec, cache, consts),
@@ -187,7 +190,7 @@ fn fast_sums<const D: usize>(
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (consts, records, cache, backend);
+        let _ = (consts, records, cache, backend, spacing);
         let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, PairKernel::uniform(kernel));
         (l, m, drho, list.len())
     }

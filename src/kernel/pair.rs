@@ -40,6 +40,11 @@ impl<'a, const D: usize> PairKernel<'a, D> {
         self.variable.is_some()
     }
 
+    /// Per-particle spacings dx (m, ghosts included) and h/dx under variable resolution.
+    pub fn variable_spacing(&self) -> Option<(&'a [f64], f64)> {
+        self.variable
+    }
+
     /// Mean lattice spacing ½(dx_I + dx_J) of the pair (m); `uniform` for a uniform scene.
     #[inline]
     pub fn spacing(&self, i: usize, j: usize, uniform: f64) -> f64 {

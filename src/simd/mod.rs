@@ -47,7 +47,7 @@ pub mod avx2;
 #[cfg(target_arch = "x86_64")]
 pub mod avx512;
 
-use crate::kernel::{Kernel, KernelKind};
+use crate::kernel::{Kernel, KernelKind, PairKernel};
 use crate::neighbours::NeighbourList;
 
 /// Which pair loops a simulation runs. [`Backend::Auto`] (the default) resolves, once, at
@@ -210,6 +210,29 @@ impl<const D: usize> From<&Kernel<D>> for KernelConsts {
             KernelKind::WendlandC2 => KernelConsts { inv_h, h2: h * h, inner: -20.0 * nh * inv_h, outer: 0.0 },
         }
     }
+}
+
+/// Per-particle lattice spacings under variable resolution (docs/theory.md §27): `spacing`
+/// holds dx of every particle (ghosts included), h_I = `ratio`·dx_I; `unit` the kernel
+/// constants of h = 1 m (`KernelConsts::from` of a unit kernel), which scale as
+/// inner ∝ h^−(D+2), outer ∝ h^−(D+1); `viscous` whether Monaghan's ℓ applies.
+#[derive(Clone, Copy, Debug)]
+pub struct PairSpacing<'a> {
+    pub spacing: &'a [f64],
+    pub ratio: f64,
+    pub unit: KernelConsts,
+    pub viscous: bool,
+}
+
+/// The spacings of the pairs' h_IJ for the AVX2 loops under variable resolution (docs/theory.md
+/// (27.1)), None for one support radius; `viscous` whether Monaghan's ℓ = ½h_IJ is wanted.
+pub fn pair_spacing<'a, const D: usize>(pairs: &PairKernel<'a, D>, viscous: bool) -> Option<PairSpacing<'a>> {
+    pairs.variable_spacing().map(|(spacing, ratio)| PairSpacing {
+        spacing,
+        ratio,
+        unit: KernelConsts::from(&Kernel::<D>::new(pairs.kernel.kind, 1.0)),
+        viscous,
+    })
 }
 
 /// Viscosity constants (Monaghan): α, β, ℓ, 0.01 ℓ²; all zero without viscosity (the

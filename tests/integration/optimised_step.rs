@@ -152,6 +152,42 @@ fn two_dimensional() {
     compare::<2>("oscillating plate", &load("oscillating_plate_updated_lagrangian.toml"), 40);
 }
 
+/// Variable resolution (docs/theory.md §27): the refined off-centre punch (1, 0.5 and 0.25 mm
+/// lattices, h_IJ = ½(h_I + h_J) per pair (27.1), Monaghan's ℓ = ½h_IJ). The AVX2 loops take
+/// h_IJ per lane; the AVX-512 ones run plain there (their pass counts are not vectorised, so
+/// only AVX2 is compared). The same 1e-9 bound as the uniform scenes: the per-lane constants
+/// (1/h by division, h^−(D+2) by products of it) differ from the plain kernel's by round-off
+/// only. Also: one thread and two give the same AVX2 step, bit for bit.
+#[test]
+fn variable_resolution() {
+    let label = "punch, refined zones";
+    if !avx2_or_skip(label) {
+        return;
+    }
+    let scene = load("punch_offset_refined.toml");
+    let steps = 40;
+    let plain = run::<3>(&scene, steps, Backend::Plain, PACKED_X_MAX_PARTICLES);
+    let fast = run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES);
+    let errors = [
+        ("position", rel(&fast.x, &plain.x)),
+        ("velocity", rel(&fast.v, &plain.v)),
+        ("stress", rel(&fast.s, &plain.s)),
+        ("density", rel(&fast.rho, &plain.rho)),
+    ];
+    eprintln!("{label}, avx2 ({steps} steps): {errors:?}");
+    for (what, e) in errors {
+        assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between AVX2 and plain");
+    }
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let one = pool(1).install(|| run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES));
+    let two = pool(2).install(|| run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES));
+    for (what, a, b) in
+        [("position", &one.x, &two.x), ("velocity", &one.v, &two.v), ("stress", &one.s, &two.s), ("density", &one.rho, &two.rho)]
+    {
+        assert!(a == b, "{label}: the AVX2 {what} depends on the thread count");
+    }
+}
+
 /// Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
 /// control, viscosity and a prescribed punch, and 3D without either. The hourglass force is
 /// the small difference (F_I + F_J) X_IJ − 2 x_IJ of two lengths of the pair's size, so the

@@ -3,16 +3,18 @@
 
 use super::*;
 use crate::simd::avx512::MAX_PARTITION;
-use crate::simd::KernelConsts;
+use crate::simd::{KernelConsts, ViscConsts};
 use std::arch::x86_64::*;
 
 /// Pass 1 sums of particle i from packed records, as `avx512::velocity_gradient_sums_packed`
 /// (the same contract: sums, partition of `list` in the same order, kernel factors in
-/// `cache`), in blocks of 4.
+/// `cache`), in blocks of 4. With `pairs` (variable resolution, docs/theory.md (27.1)) each
+/// pair takes its own h_IJ, also in the support test of the partition; without, the scene's `k`.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA; `rec` holds an aligned record (x, v, m, V) for `i` and every
-/// index in `list`; `cache` is null or valid for `list.len()` writes; D ≤ 3.
+/// index in `list`; `cache` is null or valid for `list.len()` writes; `pairs` holds a spacing
+/// for every particle; D ≤ 3.
 #[target_feature(enable = "avx2,fma")]
 pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     i: usize,
@@ -20,6 +22,21 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     rec: *const crate::simd::Record,
     cache: *mut f64,
     k: &KernelConsts,
+    pairs: Option<&PairSpacing<'_>>,
+) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
+    match pairs {
+        None => sums::<D, K, _>(i, list, rec, cache, Uniform(Lanes::splat(k, &ViscConsts::default()))),
+        Some(p) => sums::<D, K, _>(i, list, rec, cache, PerPair::<D>::new(p, i)),
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn sums<const D: usize, K: Shape, S: Support>(
+    i: usize,
+    list: &mut [u32],
+    rec: *const crate::simd::Record,
+    cache: *mut f64,
+    sup: S,
 ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
     let zero = _mm256_setzero_pd();
     let own = &(*rec.add(i)).0;
@@ -36,6 +53,8 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     while c < n {
         let j = block_indices(list, c, i);
         let f = load_rows(rec, &j);
+        let kl = sup.lanes(&j);
+        let k = &kl;
         let lanes = tail_bits(n, c);
         let real = (n - c).min(4);
         c += 4;

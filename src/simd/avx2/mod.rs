@@ -40,7 +40,7 @@ pub use momentum::momentum_sums_packed;
 pub use search::select_within;
 pub use total_lagrangian::{tl_deformation_rate_sums, tl_force_sums};
 
-use super::{KernelConsts, ViscConsts};
+use super::{KernelConsts, PairSpacing, ViscConsts};
 use std::arch::x86_64::*;
 
 /// A kernel shape evaluated on 4 lanes: ∂W/∂r / r from S = r/h and 1/r (docs/theory.md, the
@@ -48,18 +48,18 @@ use std::arch::x86_64::*;
 pub trait Shape {
     /// # Safety
     /// The CPU must have AVX2 and FMA.
-    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &KernelConsts) -> __m256d;
+    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &Lanes) -> __m256d;
 }
 pub struct Cubic;
 pub struct Wendland;
 
 impl Shape for Cubic {
     #[inline(always)]
-    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &KernelConsts) -> __m256d {
+    unsafe fn factor(s: __m256d, inv_r: __m256d, k: &Lanes) -> __m256d {
         let one = _mm256_set1_pd(1.0);
-        let inner = _mm256_mul_pd(_mm256_set1_pd(k.inner), _mm256_fmsub_pd(_mm256_set1_pd(12.0), s, _mm256_set1_pd(8.0)));
+        let inner = _mm256_mul_pd(k.inner, _mm256_fmsub_pd(_mm256_set1_pd(12.0), s, _mm256_set1_pd(8.0)));
         let t = _mm256_max_pd(_mm256_sub_pd(one, s), _mm256_setzero_pd());
-        let outer = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(k.outer), _mm256_mul_pd(t, t)), inv_r);
+        let outer = _mm256_mul_pd(_mm256_mul_pd(k.outer, _mm256_mul_pd(t, t)), inv_r);
         let is_inner = _mm256_cmp_pd::<_CMP_LE_OQ>(s, _mm256_set1_pd(0.5));
         _mm256_blendv_pd(outer, inner, is_inner)
     }
@@ -67,9 +67,9 @@ impl Shape for Cubic {
 
 impl Shape for Wendland {
     #[inline(always)]
-    unsafe fn factor(s: __m256d, _inv_r: __m256d, k: &KernelConsts) -> __m256d {
+    unsafe fn factor(s: __m256d, _inv_r: __m256d, k: &Lanes) -> __m256d {
         let t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), s), _mm256_setzero_pd());
-        _mm256_mul_pd(_mm256_set1_pd(k.inner), _mm256_mul_pd(_mm256_mul_pd(t, t), t))
+        _mm256_mul_pd(k.inner, _mm256_mul_pd(_mm256_mul_pd(t, t), t))
     }
 }
 
@@ -89,8 +89,8 @@ pub(super) unsafe fn rsqrt(x: __m256d) -> __m256d {
 
 /// S = r/h and 1/r from r² (lanes with r² = 0 hold inf/NaN; callers mask them out).
 #[inline(always)]
-pub(super) unsafe fn scaled_distance(r2: __m256d, k: &KernelConsts) -> (__m256d, __m256d) {
-    let inv_h = _mm256_set1_pd(k.inv_h);
+pub(super) unsafe fn scaled_distance(r2: __m256d, k: &Lanes) -> (__m256d, __m256d) {
+    let inv_h = k.inv_h;
     let s2 = _mm256_mul_pd(r2, _mm256_mul_pd(inv_h, inv_h));
     let inv_s = rsqrt(s2);
     (_mm256_mul_pd(s2, inv_s), _mm256_mul_pd(inv_s, inv_h))
@@ -109,16 +109,17 @@ pub(super) unsafe fn monaghan_pi(
     c_i: __m256d,
     c_j: __m256d,
     v: &ViscConsts,
+    k: &Lanes,
 ) -> __m256d {
     let half = _mm256_set1_pd(0.5);
-    let q = _mm256_add_pd(r2, _mm256_set1_pd(v.eps_l2));
+    let q = _mm256_add_pd(r2, k.eps_l2);
     let rb = _mm256_mul_pd(half, _mm256_add_pd(rho_i, rho_j));
     let cb = _mm256_mul_pd(half, _mm256_add_pd(c_i, c_j));
     // One division for 1/q and 1/ρ̄.
     let inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(q, rb));
     let inv_rb = _mm256_mul_pd(q, inv);
     let inv_q = _mm256_mul_pd(rb, inv);
-    let mu = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(v.l), vx), inv_q);
+    let mu = _mm256_mul_pd(_mm256_mul_pd(k.l, vx), inv_q);
     // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
     let pi =
         _mm256_mul_pd(_mm256_mul_pd(mu, _mm256_fmsub_pd(_mm256_set1_pd(v.beta), mu, _mm256_mul_pd(_mm256_set1_pd(v.alpha), cb))), inv_rb);
@@ -226,12 +227,109 @@ pub(super) unsafe fn separation<const D: usize>(xi: &[__m256d; D], f: &[__m256d;
 
 /// Lanes with 0 < r² < h²: real pairs inside the support (a lane mask).
 #[inline(always)]
-pub(super) unsafe fn active(r2: __m256d, k: &KernelConsts) -> __m256d {
-    _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(k.h2)), _mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd()))
+pub(super) unsafe fn active(r2: __m256d, k: &Lanes) -> __m256d {
+    _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, k.h2), _mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd()))
 }
 
 /// Particle i's position and velocity from its record, each component broadcast to 4 lanes.
 #[inline(always)]
 pub(super) unsafe fn own_position_velocity<const D: usize>(own: &[f64; 8]) -> ([__m256d; D], [__m256d; D]) {
     (std::array::from_fn(|a| _mm256_set1_pd(own[a])), std::array::from_fn(|a| _mm256_set1_pd(own[D + a])))
+}
+
+/// The kernel and viscosity constants of a block's 4 pairs (those of `KernelConsts` and
+/// `ViscConsts`, one value per lane): the scene's, broadcast, or those of each pair's h_IJ.
+#[derive(Clone, Copy)]
+pub struct Lanes {
+    pub inv_h: __m256d,
+    pub h2: __m256d,
+    pub inner: __m256d,
+    pub outer: __m256d,
+    /// Monaghan's ℓ and 0.01 ℓ² (zero without viscosity).
+    pub l: __m256d,
+    pub eps_l2: __m256d,
+}
+
+impl Lanes {
+    /// One support radius: the scene's constants in every lane.
+    #[inline(always)]
+    pub unsafe fn splat(k: &KernelConsts, v: &ViscConsts) -> Self {
+        Lanes {
+            inv_h: _mm256_set1_pd(k.inv_h),
+            h2: _mm256_set1_pd(k.h2),
+            inner: _mm256_set1_pd(k.inner),
+            outer: _mm256_set1_pd(k.outer),
+            l: _mm256_set1_pd(v.l),
+            eps_l2: _mm256_set1_pd(v.eps_l2),
+        }
+    }
+}
+
+/// Where a block's constants come from.
+pub(super) trait Support: Copy {
+    /// # Safety
+    /// The CPU must have AVX2 and FMA; every index in `j` is a particle.
+    unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes;
+}
+
+/// One support radius for every pair (the constants hoisted out of the loop).
+#[derive(Clone, Copy)]
+pub(super) struct Uniform(pub Lanes);
+
+impl Support for Uniform {
+    #[inline(always)]
+    unsafe fn lanes(&self, _j: &[u32; 4]) -> Lanes {
+        self.0
+    }
+}
+
+/// h_IJ = ratio·½(dx_I + dx_J) per lane (27.1), dx_J loaded lane by lane, with the constants of
+/// that h: 1/h (one division per block), h², the kernel factors and ℓ = ½h_IJ (as
+/// `MonaghanViscosity::of_pair`).
+#[derive(Clone, Copy)]
+pub(super) struct PerPair<const D: usize> {
+    pub spacing: *const f64,
+    pub dx_i: __m256d,
+    pub ratio: __m256d,
+    pub inner: __m256d,
+    pub outer: __m256d,
+    pub viscous: __m256d,
+}
+
+impl<const D: usize> PerPair<D> {
+    #[inline(always)]
+    pub unsafe fn new(p: &PairSpacing<'_>, i: usize) -> Self {
+        PerPair {
+            spacing: p.spacing.as_ptr(),
+            dx_i: _mm256_set1_pd(p.spacing[i]),
+            ratio: _mm256_set1_pd(p.ratio),
+            inner: _mm256_set1_pd(p.unit.inner),
+            outer: _mm256_set1_pd(p.unit.outer),
+            viscous: _mm256_set1_pd(if p.viscous { 1.0 } else { 0.0 }),
+        }
+    }
+}
+
+impl<const D: usize> Support for PerPair<D> {
+    #[inline(always)]
+    unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes {
+        let dx_j = gather(j, self.spacing, 1, 0);
+        // The operations of `PairKernel::support`: q·(½(dx_I + dx_J)).
+        let h = _mm256_mul_pd(self.ratio, _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(self.dx_i, dx_j)));
+        let inv_h = _mm256_div_pd(_mm256_set1_pd(1.0), h);
+        // inv_h^(D+1)
+        let mut p = inv_h;
+        for _ in 0..D {
+            p = _mm256_mul_pd(p, inv_h);
+        }
+        let l = _mm256_mul_pd(self.viscous, _mm256_mul_pd(_mm256_set1_pd(0.5), h));
+        Lanes {
+            inv_h,
+            h2: _mm256_mul_pd(h, h),
+            inner: _mm256_mul_pd(_mm256_mul_pd(self.inner, p), inv_h),
+            outer: _mm256_mul_pd(self.outer, p),
+            l,
+            eps_l2: _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.01), l), l),
+        }
+    }
 }

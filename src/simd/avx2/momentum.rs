@@ -12,7 +12,8 @@ use std::arch::x86_64::*;
 /// The CPU must have AVX2 and FMA; for `i` and every index in `list`, `rec` holds the record
 /// x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c in 2D); `factor`
 /// holds D² values, `weight` and `sound` one per particle; with `CACHED`, `cache` holds
-/// `list.len()` kernel factors; D ≤ 3.
+/// `list.len()` kernel factors; `pairs` (variable resolution, docs/theory.md (27.1): h_IJ and
+/// ℓ = ½h_IJ per pair, as the plain loop) holds a spacing for every particle; D ≤ 3.
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
@@ -26,6 +27,27 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
     sound: *const f64,
     k: &KernelConsts,
     v: &ViscConsts,
+    pairs: Option<&PairSpacing<'_>>,
+) -> ([f64; D], [f64; D]) {
+    match pairs {
+        None => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(Lanes::splat(k, v))),
+        Some(p) => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, PerPair::<D>::new(p, i)),
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, S: Support>(
+    i: usize,
+    list: &[u32],
+    cache: *const f64,
+    rec: *const crate::simd::Record,
+    xrec: *const crate::simd::Record,
+    factor: *const f64,
+    weight: *const f64,
+    sound: *const f64,
+    v: &ViscConsts,
+    sup: S,
 ) -> ([f64; D], [f64; D]) {
     let zero = _mm256_setzero_pd();
     let own = &(*rec.add(i)).0;
@@ -52,6 +74,8 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
         };
         c += 4;
         let f = load_rows(rec, &j);
+        let kl = sup.lanes(&j);
+        let k = &kl;
         let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
         let (dx, r2) = separation::<D>(&xi, &f);
         // X_J (D² entries), w_J, c_J: from the record where they fit, else loaded by lane.
@@ -64,7 +88,7 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
                 let vij = _mm256_sub_pd(vi[a], f[D + a]);
                 vx = _mm256_fmadd_pd(vij, dx[a], vx);
             }
-            _mm256_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, v), f[2 * D])
+            _mm256_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, v, k), f[2 * D])
         } else {
             zero
         };

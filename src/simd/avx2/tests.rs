@@ -152,7 +152,7 @@ unsafe fn pass1(
     cache: &mut [f64],
     k: &KernelConsts,
 ) -> ([[f64; 3]; 3], [[f64; 3]; 3], f64, usize) {
-    velocity_gradient_sums_packed::<3, Cubic>(i, list, rec.as_ptr(), cache.as_mut_ptr(), k)
+    velocity_gradient_sums_packed::<3, Cubic>(i, list, rec.as_ptr(), cache.as_mut_ptr(), k, None)
 }
 
 #[target_feature(enable = "avx2,fma")]
@@ -179,6 +179,7 @@ unsafe fn pass2<const XREC: bool, const CACHED: bool>(
         sound.as_ptr(),
         k,
         v,
+        None,
     )
 }
 

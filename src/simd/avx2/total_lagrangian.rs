@@ -86,6 +86,8 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
     v: &ViscConsts,
 ) -> ([f64; D], [f64; D], [f64; D]) {
     let zero = _mm256_setzero_pd();
+    // Only Monaghan's ℓ of these is read.
+    let vl = Lanes::splat(&crate::simd::KernelConsts { inv_h: 0.0, h2: 0.0, inner: 0.0, outer: 0.0 }, v);
     let (mut xi, mut vi, mut x0i) = ([zero; D], [zero; D], [zero; D]);
     let mut fi = [[zero; D]; D];
     for a in 0..D {
@@ -165,7 +167,7 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
                 let vij = _mm256_sub_pd(vi[a], gather(&j, p.velocity, D, a));
                 vx = _mm256_fmadd_pd(vij, x_ij[a], vx);
             }
-            let pi = _mm256_and_pd(valid, monaghan_pi(vx, r2, rho_i, gather(&j, p.density, 1, 0), c_i, gather(&j, p.sound, 1, 0), v));
+            let pi = _mm256_and_pd(valid, monaghan_pi(vx, r2, rho_i, gather(&j, p.density, 1, 0), c_i, gather(&j, p.sound, 1, 0), v, &vl));
             let mpi = _mm256_mul_pd(gather(&j, p.mass, 1, 0), pi);
             for a in 0..D {
                 a_visc[a] = _mm256_fnmadd_pd(g[a], mpi, a_visc[a]);
