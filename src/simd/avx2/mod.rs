@@ -252,6 +252,9 @@ pub struct Lanes {
 
 impl Lanes {
     /// One support radius: the scene's constants in every lane.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
     #[inline(always)]
     pub unsafe fn splat(k: &KernelConsts, v: &ViscConsts) -> Self {
         Lanes {
