@@ -400,8 +400,8 @@ fn offset_punch_against_fem() {
 /// uniform test's 465.9 s (user + sys, `/usr/bin/time`, 1 thread, one A/B sitting on the AMD
 /// machine, both on the plain pair loops), 37.5 % — the 1/3 CPU target MISSED (a refined
 /// particle-step costs 1.16× a uniform one, and every particle steps at the 0.25 mm zone's Δt,
-/// (27.6)). The uniform test with the AVX2 loops, the default here since: 172.1 CPU s, as much
-/// as the refined run, which still takes the plain loops (per-pair h is not vectorised). Probes P1
+/// (27.6)). With the AVX2 loops, the default here since (refined zones take h_IJ per lane):
+/// uniform 172.1 CPU s, refined 66.1 s, 38.4 % — still MISSED. Probes P1
 /// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
 /// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
 /// in a threshold quantity), so a regression fails while the miss stays recorded. The CPU time is
