@@ -86,9 +86,11 @@ fn coulomb_friction_decelerates_the_block() {
 /// frictionless rigid wall for a body pressed onto it): a plastic aluminium bar 10 × 20 mm
 /// (plane strain, dx = 0.5 mm, power hardening of the paper's scenes) at 100 m/s onto y = 0,
 /// foot half-width (largest x of the layer that started at the bottom) after 30 µs. The
-/// issue's target is 1 %; it is NOT met at this spacing: the penalty wall gives a foot 1.66 %
+/// issue's target is 1 %; it is met at 0.125 mm (+0.30 %,
+/// `long::contact_friction::impacts_on_a_frictionless_wall_and_rigid_slab_match_the_symmetry_plane_at_0_125_mm`),
+/// not at this spacing: the penalty wall gives a foot 1.66 %
 /// narrower than the symmetry plane (11.177 vs 11.366 mm). The cause, measured with variants of
-/// the wall (docs/theory.md §14, "Why a frictionless wall is not yet a symmetry plane"): the
+/// the wall (docs/theory.md §14, "Where a frictionless wall differs from a symmetry plane"): the
 /// spring's fixed rest length ½dx keeps the half-cell under the bottom layer at its initial
 /// thickness, which the plane lets compress with the material, and the bottom layer's velocity
 /// gradient is one-sided; completing the sums alone changes nothing (11.177 mm), a rest length
@@ -111,7 +113,7 @@ fn impact_on_a_frictionless_wall_matches_the_symmetry_plane() {
 /// springs) and the mirror ghosts complete them. Not the stand-off (the wall's bottom layer sits
 /// at 0.128 mm against the plane's 0.107 mm, which at constant volume narrows the foot by
 /// ≈ 0.1 % only) nor the stiffness (κ = 2 moves the foot by −0.14 %, away from the plane). So
-/// the 1 % target is missed at 0.25 mm by 0.004 %. Completing the sums alone does not close it
+/// the 1 % target is missed at 0.25 mm by 0.004 % (met at 0.125 mm, +0.30 %, in the full tier). Completing the sums alone does not close it
 /// (0.5 mm: 11.177 mm with the plane's mirror images and the spring together); the images in the
 /// kinematic sums with a rest length ½dx|Fᵀn| do (−0.02 % at 0.5 mm), but in the push-only form
 /// tried (images switched on by contact) the sliding blocks above fail their energy balance, so

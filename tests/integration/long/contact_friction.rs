@@ -2,7 +2,7 @@
 //! item 6; docs/theory.md (14.14)–(14.17), (19.7)): the aluminium block of tests/integration/walls.rs
 //! (10 × 5 mm, plane strain, dx = 0.5 mm, 1 m/s, 0.1 MPa on its top ramped over 20 µs) sliding
 //! on a rigid aluminium slab instead of a wall, and the bar impact of tests/integration/walls.rs on a rigid
-//! slab instead of a symmetry plane.
+//! slab instead of a symmetry plane, and at 0.125 mm on both the wall and the slab.
 
 use crate::common;
 use common::*;
@@ -125,9 +125,9 @@ fn coulomb_friction_between_bodies_decelerates_the_block() {
 
 /// The bar impact of tests/integration/walls.rs (plastic aluminium 10 × 20 mm half model, 100 m/s, foot
 /// half-width after 30 µs) on a rigid slab with µ = 0 against the same impact on a symmetry
-/// plane (the exact frictionless rigid wall). Target 1 % (the issue's), NOT met at this spacing:
+/// plane (the exact frictionless rigid wall). Target 1 % (the issue's), not met at this spacing:
 /// measured −1.66 % (11.177 vs 11.366 mm), the plane wall's own gap (tests/integration/walls.rs, −1.66 % at
-/// 0.5 mm, −1.004 % at 0.25 mm). Its cause, measured on the plane wall (docs/theory.md §14): the
+/// 0.5 mm, −1.004 % at 0.25 mm); met at 0.125 mm (+0.30 %, the test above). Its cause, measured on the plane wall (docs/theory.md §14): the
 /// contact's fixed rest length, which holds the half-cell under the bottom layer at ½dx while the
 /// symmetry plane lets it compress with the material, together with the bottom layer's one-sided
 /// velocity gradient; completing the sums alone does not change the foot. With the overlap d − r
@@ -137,6 +137,38 @@ fn coulomb_friction_between_bodies_decelerates_the_block() {
 fn impact_on_a_frictionless_rigid_body_matches_the_symmetry_plane() {
     let (r_plane, r_body) = impact_feet(5e-4);
     assert!(relative_error(r_body, r_plane) < 0.02);
+}
+
+/// The 1 % for an impact with µ = 0, met at dx = 0.125 mm (12 800 particles in the half
+/// bar, about 1 min of CPU per run): the bar's foot half-width after 30 µs on the frictionless
+/// plane wall (tests/integration/walls.rs) and on the frictionless rigid slab, each against the
+/// symmetry plane (the exact frictionless rigid wall) at the same spacing. Measured (24 Dec):
+/// plane 11.834 mm, wall and slab both 11.869 mm, +0.30 %. The gap over the spacings 0.5, 0.25
+/// and 0.125 mm reads −1.66, −1.00, +0.30 % for both (−0.189, −0.117, +0.035 mm): the wall's
+/// boundary-layer error (docs/theory.md §14) falls with the spacing and has crossed zero here,
+/// while the plane's own foot still grows with resolution (11.366, 11.629, 11.834 mm), so the
+/// crossing is the two converging at their own rates, not a limit of +0.3 %. Bound: the issue's
+/// 1 %, for each of the two.
+#[test]
+fn impacts_on_a_frictionless_wall_and_rigid_slab_match_the_symmetry_plane_at_0_125_mm() {
+    let dx = 1.25e-4;
+    let mut plane = common::impact::bar(dx);
+    let (mut wall, mut body) = (plane.clone(), plane.clone());
+    plane.symmetry.push(SymmetryPlane { axis: 1, position: 0.0 });
+    wall.walls.push(Wall { point: [0.0; 3], normal: [0.0, 1.0, 0.0], friction: 0.0 });
+    add_slab(&mut body, 0.0, 0.016, 0.003, true, dx);
+    body.contact = Contact { model: ContactModel::Penalty, stiffness: 1.0, friction: Some(0.0) };
+    let r_plane = common::impact::foot(&plane, dx);
+    for (label, scene) in [("frictionless wall", &wall), ("frictionless rigid slab", &body)] {
+        let r = common::impact::foot(scene, dx);
+        eprintln!(
+            "dx = {dx:e} m: foot half-width: symmetry plane {:.4} mm, {label} {:.4} mm ({:+.2} %)",
+            r_plane * 1e3,
+            r * 1e3,
+            100.0 * (r / r_plane - 1.0)
+        );
+        assert!(relative_error(r, r_plane) < 0.01, "{label}: foot {r:e} m against the plane's {r_plane:e} m, more than 1 % apart");
+    }
 }
 
 /// Foot half-widths (m) of the bar's impact on a symmetry plane and on a frictionless rigid slab.
