@@ -11,10 +11,15 @@
 //!   curve that depended on the speed would be dynamics, not the pipe's strength. After the first
 //!   failure the curves are compared and printed but not held to 2 %: with two particles through
 //!   the wall, each failure is one particle's event and the two runs tear the wall in a different
-//!   order (measured: 13 % L2 to 3 mm, perforation at 1.85 and 1.95 mm; docs/theory.md §26);
+//!   order (measured 24 Dec: 14.5 % L2 to 3 mm, perforation at 1.90 and 1.80 mm; docs/theory.md
+//!   §26). That this part of the curve is not reproducible at all, rather than speed-dependent, is
+//!   measured too: a third run at 2 m/s × (1 + 10⁻⁴), whose inertia differs from the first's by
+//!   2·10⁻⁴ relative, agrees with it to 0.001 % before the first failure and differs by 6.5 %
+//!   to 3 mm (perforation at 1.90 mm in both); the test asserts that it exceeds 2 %, so the
+//!   day the tearing becomes reproducible (a finer wall) the 2 % can be held through it;
 //! - the energy balance holds as for every run (the detectors of §15 stop the run otherwise).
 //!
-//! Cost: about 2–3 min on 2 cores (the full tier; not in `cargo test-fast`).
+//! Cost: about 3–4 min on 2 cores (three runs; the full tier, not in `cargo test-fast`).
 
 use sphsolid::figures::perforation::{analyse, relative_l2, Perforation, PerforationSpec};
 use sphsolid::run::{run, RunOptions};
@@ -48,6 +53,7 @@ fn drive(speed: f64, travel: f64) -> (Perforation, PerforationSpec, PathBuf) {
 fn pipe_is_perforated_quasi_statically() {
     let (fast, spec, fast_dir) = drive(2.0, 3.0e-3);
     let (slow, _, slow_dir) = drive(1.0, 3.0e-3);
+    let (nudged, _, nudged_dir) = drive(2.0 * (1.0 + 1e-4), 3.0e-3);
     for (name, r) in [("2 m/s", &fast), ("1 m/s", &slow)] {
         let k = r.perforated_at.unwrap_or_else(|| panic!("{name}: not perforated by 3 mm; plug depth {:?}", r.curve.last()));
         let at = r.curve[k];
@@ -86,6 +92,20 @@ fn pipe_is_perforated_quasi_statically() {
     );
     assert!(up_to >= 0.5e-3, "the first failure at {:.2} mm leaves too little curve to compare", up_to * 1e3);
     assert!(dented < 0.02, "the two drive speeds differ by {:.2} % (L2) before failure: not quasi-static", 100.0 * dented);
+    let nudged_whole = relative_l2(&nudged.curve, &fast.curve, 3.0e-3);
+    let nudged_dented = relative_l2(&nudged.curve, &fast.curve, up_to);
+    eprintln!(
+        "beam force–displacement, 2 m/s against 2 m/s × (1 + 1e-4): relative L2 {:.3} % to the first failure, {:.2} % to 3 mm",
+        100.0 * nudged_dented,
+        100.0 * nudged_whole
+    );
+    assert!(nudged_dented < 1e-3, "a 1e-4 change of speed moved the dented curve by {:.3} %", 100.0 * nudged_dented);
+    assert!(
+        nudged_whole > 0.02,
+        "the torn curve is reproducible to {:.2} % under a 1e-4 change of speed: hold the two speeds to 2 % through the tearing",
+        100.0 * nudged_whole
+    );
     let _ = std::fs::remove_dir_all(fast_dir);
     let _ = std::fs::remove_dir_all(slow_dir);
+    let _ = std::fs::remove_dir_all(nudged_dir);
 }
