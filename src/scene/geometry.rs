@@ -143,7 +143,7 @@ fn kept_fraction(keep_positive: &[bool; 3], dim: usize) -> f64 {
 }
 
 /// Membership test of a lattice site in a shape.
-type Membership = Box<dyn Fn(&[f64; 3]) -> bool>;
+pub type Membership = Box<dyn Fn(&[f64; 3]) -> bool>;
 
 /// One lattice axis: `n` coordinates `start + (i + ½)·dx`.
 fn axis_sites(start: f64, n: usize, spacing: f64) -> Vec<f64> {
@@ -198,10 +198,52 @@ fn within_wall(centre: [f64; 3], axis: usize, dim: usize, inner_radius: f64, out
 /// numbers of spacings along flat extents); a box side that is not a whole number of spacings
 /// is rounded to the nearest one.
 pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
+    let (axes, inside) = lattice(shape, spacing, dim);
+    let mut points = Vec::with_capacity(axes.iter().map(Vec::len).product());
+    for &z in &axes[2] {
+        for &y in &axes[1] {
+            for &x in &axes[0] {
+                let p = [x, y, if dim == 3 { z } else { 0.0 }];
+                if inside(&p) {
+                    points.push(p);
+                }
+            }
+        }
+    }
+    points
+}
+
+/// The box of the cells of the lattice [`fill`] lays in `shape` at `spacing` (its sites'
+/// cells, before the membership test), `(min, max)` (m): the cell faces are at
+/// `min + k·spacing`. A refined zone lies in it with its faces on those faces (docs/theory.md
+/// (27.3)); for a box it is the box.
+pub fn cell_box(shape: &Shape, spacing: f64, dim: usize) -> ([f64; 3], [f64; 3]) {
+    let (axes, _) = lattice(shape, spacing, dim);
+    let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+    for k in 0..dim {
+        if let (Some(&a), Some(&b)) = (axes[k].first(), axes[k].last()) {
+            lo[k] = a - 0.5 * spacing;
+            hi[k] = b + 0.5 * spacing;
+        }
+    }
+    (lo, hi)
+}
+
+/// Whether a point lies in `shape`, as [`fill`] decides for its sites (the round surfaces
+/// widened by 1e-9 of `spacing`; a box by its faces, the same tolerance).
+pub fn membership(shape: &Shape, spacing: f64, dim: usize) -> Membership {
+    if let Shape::Box { min, max } = *shape {
+        let tol = 1e-9 * spacing;
+        return Box::new(move |p| (0..dim).all(|k| p[k] > min[k] - tol && p[k] < max[k] + tol));
+    }
+    lattice(shape, spacing, dim).1
+}
+
+/// The lattice of [`fill`]: per-axis site coordinates and the membership test on a full point.
+fn lattice(shape: &Shape, spacing: f64, dim: usize) -> ([Vec<f64>; 3], Membership) {
     assert!(dim == 2 || dim == 3, "dimension must be 2 or 3");
     assert!(spacing > 0.0, "spacing must be positive");
     let tol = 1e-9 * spacing;
-    // Per-axis site coordinates and the membership test on a full point.
     let mut axes: [Vec<f64>; 3] = [vec![0.0], vec![0.0], vec![0.0]];
     let inside: Membership = match *shape {
         Shape::Box { min, max } => {
@@ -249,18 +291,7 @@ pub fn fill(shape: &Shape, spacing: f64, dim: usize) -> Vec<[f64; 3]> {
             within_wall(centre, 3, dim, inner_radius, outer_radius, tol)
         }
     };
-    let mut points = Vec::with_capacity(axes.iter().map(Vec::len).product());
-    for &z in &axes[2] {
-        for &y in &axes[1] {
-            for &x in &axes[0] {
-                let p = [x, y, if dim == 3 { z } else { 0.0 }];
-                if inside(&p) {
-                    points.push(p);
-                }
-            }
-        }
-    }
-    points
+    (axes, inside)
 }
 
 /// Squared distance of `p` from the line through `centre` along `axis` (0, 1, 2), or from

@@ -151,9 +151,10 @@ impl Body {
     /// alone (before filling, for the resource estimate, docs/theory.md (24.1)): the body's own
     /// lattice first, then one entry per refined zone ([`refine::estimated_counts`]).
     pub fn estimated_counts(&self, dim: usize) -> Vec<(f64, f64)> {
-        match self.shape {
-            Shape::Box { min, max } if !self.refine.is_empty() => refine::estimated_counts(min, max, self.spacing, &self.refine, dim),
-            _ => vec![(self.spacing, geometry::estimated_count(&self.shape, self.spacing, dim))],
+        if self.refine.is_empty() {
+            vec![(self.spacing, geometry::estimated_count(&self.shape, self.spacing, dim))]
+        } else {
+            refine::estimated_counts(&self.shape, self.spacing, &self.refine, dim)
         }
     }
 

@@ -292,7 +292,7 @@ impl Checker<'_> {
             self.resolution(i, b, p, s)?;
         }
         let boxes: Vec<_> = particles.iter().map(|p| geometry::points_bounding_box(p, self.dim)).collect();
-        self.overlaps(&bodies, &particles, &boxes)?;
+        self.overlaps(&bodies, &particles, &spacings, &boxes)?;
 
         // Boundaries.
         let mut boundaries = Vec::new();

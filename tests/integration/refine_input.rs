@@ -80,12 +80,14 @@ fn bad_zones_are_refused_naming_the_field_and_the_allowed_range() {
             vec!["not on a cell face", "0 + k·0.001 m"],
         ),
         (
+            // A round body's zones lie in its lattice's cells (here x ∈ [0.002, 0.008] m).
             edit(
                 "type = \"box\"                                              # shape.type\nmin = [0.0, 0.0]\nmax = [0.01, 0.006]                                       # shape.max",
                 "type = \"sphere\"\ncentre = [0.005, 0.003]\nradius = 0.003",
-            ),
-            "bodies[0].refine",
-            vec!["need a box body"],
+            )
+            .replace("region = { min = [0.002, 0.002], max = [0.006, 0.004] }", "region = { min = [0.001, 0.002], max = [0.006, 0.004] }"),
+            "bodies[0].refine[0].region",
+            vec!["lies outside body \"plate\"", "x ∈ [0.002, 0.008]"],
         ),
     ];
     let mut failures = Vec::new();
@@ -115,5 +117,55 @@ fn the_bad_fixture_names_its_path() {
             assert!(message.contains("outside body \"plate\""), "{message}");
         }
         other => panic!("{other:?}"),
+    }
+}
+
+/// A body touching a refined zone is judged at the zone's spacing (docs/theory.md §27,
+/// `src/scene/validate/overlap.rs`): a 0.5 mm block resting on the base's 0.5 mm zone, pulled to
+/// the plate's top face, touches (accepted; the 1 mm spacing of the plate would have called
+/// the 0.5 mm gap between the two layers' centres an overlap), and pushed a quarter spacing into it,
+/// overlaps (refused, naming the pair's spacing).
+#[test]
+fn a_body_touching_a_refined_zone_is_judged_at_the_zone_spacing() {
+    let zone_at_top = edit(
+        "region = { min = [0.002, 0.002], max = [0.006, 0.004] }   # zone0.region",
+        "region = { min = [0.002, 0.002], max = [0.006, 0.006] }",
+    );
+    let block = |y0: f64| {
+        format!(
+            "{zone_at_top}\n[[bodies]]\nname = \"block\"\nmaterial = \"aluminium\"\nspacing = 0.5e-3\n[bodies.shape]\ntype = \"box\"\nmin = [0.003, {y0}]\nmax = [0.005, {}]\n",
+            y0 + 0.002
+        )
+    };
+    let touching = scene::parse(&block(0.006), Path::new("touching.toml"));
+    assert!(touching.is_ok(), "touching refused: {:?}", touching.err());
+    match scene::parse(&block(0.00575), Path::new("overlapping.toml")) {
+        Err(Error::Scene { field, message, .. }) => {
+            assert_eq!(field, "bodies[1].shape");
+            assert!(message.contains("overlaps body \"plate\"") && message.contains("the spacing 5e-4 m"), "{message}");
+        }
+        other => panic!("an overlap of a quarter spacing was not refused: {other:?}"),
+    }
+}
+
+/// Refined zones in a round body (docs/theory.md (27.3)): the plate replaced by a ring (tube in
+/// 2D) with a 0.5 mm zone over its top, its faces on the ring's 1 mm cell faces: accepted, the
+/// fine particles kept inside the ring.
+#[test]
+fn a_ring_takes_a_refined_zone_on_its_cell_faces() {
+    let text = BASE.replace(
+        "type = \"box\"                                              # shape.type\nmin = [0.0, 0.0]\nmax = [0.01, 0.006]                                       # shape.max",
+        "type = \"tube\"\ncentre = [0.0, 0.0]\ninner_radius = 0.0035\nouter_radius = 0.0055",
+    );
+    let start = text.find("[[bodies.refine]]").unwrap();
+    let text =
+        format!("{}[[bodies.refine]]\nregion = {{ min = [-0.0025, 0.0015], max = [0.0025, 0.0055] }}\nspacing = 0.5e-3\n", &text[..start]);
+    let s = scene::parse(&text, Path::new("ring.toml")).unwrap();
+    let (points, dx) = s.bodies[0].lattice(2);
+    let fine: Vec<&[f64; 3]> = points.iter().zip(&dx).filter(|(_, d)| **d == 0.5e-3).map(|(p, _)| p).collect();
+    assert!(!fine.is_empty());
+    for p in fine {
+        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        assert!((0.0035..=0.0055).contains(&r) && p[1] > 0.0015 && p[0].abs() < 0.0025, "fine particle at {p:?}");
     }
 }

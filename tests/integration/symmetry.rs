@@ -408,3 +408,35 @@ fn reduce_writes_the_file_and_refuses_bad_requests() {
     assert_eq!(scene::load(&out).unwrap().symmetry.len(), 1);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Refined zones (docs/theory.md (27.3)) keep a symmetric scene symmetric: the centred punch
+/// with a 0.25 mm zone centred under the footprint (x, y 2–8 mm, z ≥ 3 mm) is mirror-symmetric
+/// about x = y = 5 mm, its fine and coarse sites mapping onto each other. (Before the site
+/// index took half the finest spacing as its grid, the 0.5 mm grid merged the fine sites and
+/// the planes were reported "not symmetric".)
+#[test]
+fn a_centred_refined_zone_keeps_the_planes() {
+    let s = common::edited_shipped_scene(
+        "punch_centred.toml",
+        &[(
+            "max = [0.01, 0.01, 0.005]",
+            "max = [0.01, 0.01, 0.005]\n[[bodies.refine]]\nregion = { min = [0.002, 0.002, 0.003], max = [0.008, 0.008, 0.005] }\nspacing = 0.25e-3",
+        )],
+    );
+    let d = symmetry::detect(&s);
+    for (axis, at) in [(0, 0.005), (1, 0.005)] {
+        assert!(d[axis].is_symmetric(), "{}", d[axis].describe());
+        assert!((d[axis].plane.position - at).abs() < 1e-12, "{}", d[axis].describe());
+    }
+    // An off-centre zone breaks the plane about x.
+    let off = common::edited_shipped_scene(
+        "punch_centred.toml",
+        &[(
+            "max = [0.01, 0.01, 0.005]",
+            "max = [0.01, 0.01, 0.005]\n[[bodies.refine]]\nregion = { min = [0.002, 0.002, 0.003], max = [0.007, 0.008, 0.005] }\nspacing = 0.25e-3",
+        )],
+    );
+    let d = symmetry::detect(&off);
+    assert!(!d[0].is_symmetric(), "{}", d[0].describe());
+    assert!(d[1].is_symmetric(), "{}", d[1].describe());
+}

@@ -6,7 +6,7 @@
 
 use super::mirror;
 use super::{Images, AXES};
-use crate::scene::{geometry, Scene, SymmetryPlane};
+use crate::scene::{geometry, Body, Scene, SymmetryPlane};
 use std::collections::HashMap;
 
 /// A mirrored site matches a site within this fraction of the spacing: round-off of lattice
@@ -23,7 +23,17 @@ pub enum Fault {
     Irreducible(String),
 }
 
-/// The sites of one lattice by their whole-spacing coordinates from its lowest corner.
+/// The key grid of a body's sites: half its finest spacing. Under refined zones (docs/theory.md
+/// (27.3)) every site of every lattice of the body lies a whole number of half fine spacings
+/// from every other (fine sites dx_f apart, a coarse site ½(n + 1) dx_f from the fine ones
+/// beside it), and two distinct sites are at least dx_f apart on some axis, so the keys are
+/// whole numbers and distinct; with one lattice it is the lattice itself at double density.
+pub(super) fn key_grid(body: &Body) -> f64 {
+    0.5 * body.refine.iter().map(|z| z.spacing).fold(body.spacing, f64::min)
+}
+
+/// The sites of a body's lattices by their coordinates in steps of [`key_grid`] from their
+/// lowest corner.
 pub(super) struct SiteIndex {
     origin: [f64; 3],
     spacing: f64,
@@ -64,7 +74,7 @@ fn point_str(p: &[f64; 3], dim: usize) -> String {
 pub fn confirm(scene: &Scene, plane: &SymmetryPlane, images: &Images) -> Result<(), Fault> {
     let dim = scene.dimension;
     let lattices: Vec<Vec<[f64; 3]>> = scene.bodies.iter().map(|b| b.particles(dim)).collect();
-    let indices: Vec<SiteIndex> = scene.bodies.iter().zip(&lattices).map(|(b, p)| SiteIndex::new(p, b.spacing, dim)).collect();
+    let indices: Vec<SiteIndex> = scene.bodies.iter().zip(&lattices).map(|(b, p)| SiteIndex::new(p, key_grid(b), dim)).collect();
     // The image of each particle: (28.4) as a map from body i's sites onto body images[i]'s.
     let mut maps: Vec<Vec<usize>> = Vec::with_capacity(lattices.len());
     for (i, b) in scene.bodies.iter().enumerate() {
@@ -120,15 +130,15 @@ pub fn kept(full: &[[f64; 3]], planes: &[SymmetryPlane]) -> Vec<[f64; 3]> {
 }
 
 /// Whether `reduced` (a reduced body's lattice) is `kept` of the full body's, site for site
-/// within [`LATTICE_TOLERANCE`]·dx: the reduced model keeps the full model's particles.
-pub fn same_sites(reduced: &[[f64; 3]], kept: &[[f64; 3]], spacing: f64, dim: usize) -> bool {
+/// within [`LATTICE_TOLERANCE`] of `grid` ([`key_grid`]): the reduced model keeps the full model's particles.
+pub fn same_sites(reduced: &[[f64; 3]], kept: &[[f64; 3]], grid: f64, dim: usize) -> bool {
     if reduced.len() != kept.len() {
         return false;
     }
     if reduced.is_empty() {
         return true;
     }
-    let index = SiteIndex::new(kept, spacing, dim);
+    let index = SiteIndex::new(kept, grid, dim);
     let mut seen = vec![false; kept.len()];
     for p in reduced {
         match index.find(kept, p) {

@@ -67,7 +67,7 @@ pub fn reduce(text: &str, scene: &Scene, planes: &[SymmetryPlane], out: &Path) -
         let full = b.particles(dim);
         let kept = lattice::kept(&full, planes);
         let cut = r.particles(dim);
-        if !lattice::same_sites(&cut, &kept, b.spacing, dim) {
+        if !lattice::same_sites(&cut, &kept, lattice::key_grid(b), dim) {
             return Err(refuse(
                 &format!("body \"{}\"", b.name),
                 format!("the reduced lattice ({} particles) is not the full lattice's kept part ({} particles)", cut.len(), kept.len()),

@@ -1,7 +1,8 @@
 //! Bodies may touch but not overlap (rigid bodies may overlap each other, not deformable ones).
 //!
-//! Each particle stands for the cube (2D: square) of side dx centred on it. Two particles of
-//! different bodies overlap if the centre of one lies in the closed cell of the coarser one:
+//! Each particle stands for the cube (2D: square) of side dx centred on it, dx its own lattice's
+//! spacing (a refined zone's inside one, docs/theory.md §27). Two particles of different bodies
+//! overlap if the centre of one lies in the closed cell of the coarser one:
 //! |Δx_k| ≤ ½·dx_coarse on every axis. Bodies that touch face to face have
 //! |Δx| = ½(dx_a + dx_b) > ½·dx_coarse along the normal, so touching is never an overlap;
 //! two lattices that interpenetrate always have such a pair, whatever the dimension. (The
@@ -44,8 +45,15 @@ fn near(p: &[f64; 3], b: &BoundingBox, margin: f64, dim: usize) -> bool {
 
 /// The first particle of `query` (in order) that overlaps one of `other`, with its partner of
 /// lowest index: (index in `other`, index in `query`). Only the particles `o` of `other` and
-/// `q` of `query` (each ascending) take part: those near the other body's box.
-fn first_overlap<const D: usize>(other: &[[f64; 3]], query: &[[f64; 3]], o: &[usize], q: &[usize], coarse: f64) -> Option<(usize, usize)> {
+/// `q` of `query` (each ascending) take part: those near the other body's box. Each particle's
+/// spacing is in `other_dx` / `query_dx`; `coarse` bounds them all (it sizes the search).
+fn first_overlap<const D: usize>(
+    (other, other_dx): (&[[f64; 3]], &[f64]),
+    (query, query_dx): (&[[f64; 3]], &[f64]),
+    o: &[usize],
+    q: &[usize],
+    coarse: f64,
+) -> Option<(usize, usize)> {
     if o.is_empty() || q.is_empty() {
         return None;
     }
@@ -59,7 +67,7 @@ fn first_overlap<const D: usize>(other: &[[f64; 3]], query: &[[f64; 3]], o: &[us
     for (m, &qi) in q.iter().enumerate() {
         let mut found: Option<usize> = None;
         grid.for_each_neighbour(&positions, n + m, radius, |j| {
-            if j < n && found.is_none_or(|k| o[j] < k) && overlapping(&other[o[j]], &query[qi], coarse, D) {
+            if j < n && found.is_none_or(|k| o[j] < k) && overlapping(&other[o[j]], &query[qi], other_dx[o[j]].max(query_dx[qi]), D) {
                 found = Some(o[j]);
             }
         });
@@ -134,7 +142,13 @@ pub(super) fn candidate_pairs(boxes: &[BoundingBox], margin: &[f64], dim: usize)
 }
 
 impl Checker<'_> {
-    pub(super) fn overlaps(&self, bodies: &[Body], particles: &[Vec<[f64; 3]>], boxes: &[BoundingBox]) -> Result<()> {
+    pub(super) fn overlaps(
+        &self,
+        bodies: &[Body],
+        particles: &[Vec<[f64; 3]>],
+        spacings: &[Vec<f64>],
+        boxes: &[BoundingBox],
+    ) -> Result<()> {
         let dim = self.dim;
         // Half of each body's reach: two bodies further apart than the sum cannot overlap.
         let margin: Vec<f64> = bodies.iter().map(|b| reach(b.spacing, dim)).collect();
@@ -146,7 +160,7 @@ impl Checker<'_> {
                 continue;
             }
             let (sa, sb) = (bodies[a].spacing, bodies[b].spacing);
-            let (fine, coarse) = (sa.min(sb), sa.max(sb));
+            let coarse = sa.max(sb);
             // Query with the smaller body.
             let (other, query) = if particles[a].len() >= particles[b].len() { (a, b) } else { (b, a) };
             let radius = reach(coarse, dim);
@@ -154,14 +168,20 @@ impl Checker<'_> {
                 sorted[body].get_or_init(|| Sorted::new(&particles[body], axis)).near(&particles[body], &boxes[of], radius, dim)
             };
             let (o, q) = (sorted_near(other, query), sorted_near(query, other));
+            let (po, pq) = ((&particles[other][..], &spacings[other][..]), (&particles[query][..], &spacings[query][..]));
             let found = match dim {
-                2 => first_overlap::<2>(&particles[other], &particles[query], &o, &q, coarse),
-                _ => first_overlap::<3>(&particles[other], &particles[query], &o, &q, coarse),
+                2 => first_overlap::<2>(po, pq, &o, &q, coarse),
+                _ => first_overlap::<3>(po, pq, &o, &q, coarse),
             };
             let Some((i, j)) = found else {
                 continue;
             };
             let (p, q) = (&particles[other][i], &particles[query][j]);
+            // The pair's own spacings (a refined zone's particle has its zone's).
+            let (fine, coarse) = {
+                let (x, y) = (spacings[other][i], spacings[query][j]);
+                (x.min(y), x.max(y))
+            };
             let (pa, pb) = if other == a { (p, q) } else { (q, p) };
             let d: f64 = (0..dim).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt();
             // Coincident up to round-off: say 0, not 1.4e-17.

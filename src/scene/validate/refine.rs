@@ -1,5 +1,5 @@
-//! `[[bodies.refine]]` (docs/theory.md §27): each zone a box inside its (box) body, faces on the
-//! cell faces of the lattice around it, spacing that lattice's divided by a whole number from 2
+//! `[[bodies.refine]]` (docs/theory.md §27): each zone a box inside its body's box (any shape),
+//! faces on the cell faces of the lattice around it, spacing that lattice's divided by a whole number from 2
 //! to [`MAX_REFINEMENT_RATIO`]; zones of different spacings disjoint or nested (the finer
 //! inside). Together these make the lattices tile the body (27.3).
 
@@ -7,7 +7,7 @@ use super::format::num;
 use super::Checker;
 use crate::error::Result;
 use crate::scene::refine::{Refine, MAX_REFINEMENT_RATIO};
-use crate::scene::{schema, Shape};
+use crate::scene::{geometry, schema, Shape};
 
 /// Relative tolerance of "a whole number of cells" (the lattice's own, `geometry`).
 const WHOLE: f64 = 1e-6;
@@ -20,9 +20,8 @@ impl Checker<'_> {
         if b.refine.is_empty() {
             return Ok(Vec::new());
         }
-        let Shape::Box { min: body_min, max: body_max } = *shape else {
-            return Err(self.err(format!("{at}.refine"), "refined zones need a box body (shape type = \"box\")"));
-        };
+        // The body's lattice cells: a box's own, a round shape's cells about it.
+        let (body_min, body_max) = geometry::cell_box(shape, spacing, self.dim);
         let d = self.dim;
         let mut zones = Vec::with_capacity(b.refine.len());
         for (k, z) in b.refine.iter().enumerate() {
@@ -41,7 +40,7 @@ impl Checker<'_> {
                     return Err(self.err(
                         format!("{f}.region"),
                         format!(
-                            "{} ∈ [{}, {}] lies outside body \"{}\" ({} ∈ [{}, {}]); a refined region must lie within its body",
+                            "{} ∈ [{}, {}] lies outside body \"{}\" ({} ∈ [{}, {}]); a refined region must lie within its body's lattice",
                             AXIS[a],
                             num(min[a]),
                             num(max[a]),
