@@ -5,7 +5,10 @@
 //! `mpirun -n 2 target/release/examples/message_costs` (build: `cargo build --release
 //! --features mpi --example message_costs`). Rank 0 prints one line per size: n, bytes per
 //! rank, seconds per all-gather and per all-to-all (median of the repetitions), and the
-//! effective bandwidth.
+//! effective bandwidth. Then the gather a snapshot would need if the ranks did not each hold
+//! the whole state: every rank's share of N particles × 29 values (the snapshot's fields:
+//! points, velocity, displacement, stress, strain, seven scalars, the id) sent to rank 0 alone
+//! (an all-to-all with empty messages elsewhere), N = 10⁶ or the first argument.
 
 use sphsolid::distributed::mpi_comm::MpiComm;
 use sphsolid::distributed::Comm;
@@ -47,5 +50,27 @@ fn main() {
             let bytes = 8 * n;
             println!("{n:>9} {bytes:>12} {ag:>14.3e} {aa:>14.3e} {:>12.1}", bytes as f64 / ag / 1e6);
         }
+    }
+    let particles: usize = std::env::args().nth(1).map_or(1_000_000, |a| a.parse().expect("a particle count"));
+    const FIELDS: usize = 29;
+    let share = particles / p + usize::from(comm.rank() < particles % p);
+    let mut send = vec![Vec::new(); p];
+    send[0] = (0..share * FIELDS).map(|i| i as f64).collect();
+    let mut times = Vec::new();
+    for _ in 0..5 {
+        let t = Instant::now();
+        let got = comm.all_to_all(&send);
+        times.push(t.elapsed().as_secs_f64());
+        if comm.rank() == 0 {
+            assert_eq!(got.iter().map(Vec::len).sum::<usize>(), particles * FIELDS);
+        }
+    }
+    if comm.rank() == 0 {
+        let t = median(times);
+        let bytes = 8 * FIELDS * particles;
+        println!(
+            "snapshot gather to rank 0: {particles} particles × {FIELDS} values = {bytes} bytes in {t:.3e} s (median of 5), {:.1} MB/s",
+            bytes as f64 / t / 1e6
+        );
     }
 }

@@ -52,7 +52,8 @@ pub struct RunOptions {
     pub stop_at_step: Option<u64>,
     /// The ranks of a distributed run (`mpirun`; `crate::distributed`): the pair passes split
     /// over them; every rank runs this same call, and only rank 0's outputs are meant to be
-    /// kept (the caller gives the other ranks a scratch folder).
+    /// kept (the caller gives the other ranks a scratch folder, where they list their snapshots
+    /// without writing them). Rank 0 alone writes checkpoints; a resume follows rank 0's `mode`.
     pub ranks: Option<Ranks>,
 }
 
@@ -67,7 +68,7 @@ impl std::fmt::Debug for Ranks {
 }
 
 /// A distributed run's passes around the simulation's own (docs/theory.md §29); refuses what
-/// they do not cover yet: fixed (total-Lagrangian) lists, checkpoints and resume.
+/// they do not cover yet: fixed (total-Lagrangian) lists.
 fn distribute<const D: usize>(
     sim: &mut Simulation<D>,
     scene: &Scene,
@@ -77,12 +78,6 @@ fn distribute<const D: usize>(
     let refuse = |field: &str, why: &str| Err(Error::scene(&scene.file, field, format!("{why}: not supported on several MPI ranks yet")));
     if !sim.neighbours_follow_particles() {
         return refuse("sph.formulation", "total_lagrangian (its lists are fixed at set-up, held by the formulation)");
-    }
-    if options.checkpoint_every.is_some() {
-        return refuse("--checkpoint-every", "checkpoints");
-    }
-    if options.mode == Mode::Resume {
-        return refuse("--resume", "resuming from a checkpoint");
     }
     let load = Arc::new(std::sync::Mutex::new(crate::distributed::RankLoad::default()));
     let (c, l) = (comm.clone(), load.clone());
@@ -166,6 +161,8 @@ struct Histories {
 
 /// Where the time loop starts: a new run's first output time, or a checkpoint's position.
 struct LoopStart<const D: usize> {
+    /// From a checkpoint: the output row of the start time is already written.
+    resumed: bool,
     next_output: f64,
     next_tenth: u64,
     last_good: Option<State<D>>,
@@ -185,7 +182,13 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
     let rank_load = distribute(&mut sim, scene, options)?;
-    let resume = options.mode == Mode::Resume;
+    let ranks = options.ranks.as_ref().map(|Ranks(c)| c);
+    // Rank 0 says whether the run resumes: the other ranks write into scratch folders of
+    // their own, taken afresh, and restore from rank 0's checkpoint.
+    let resume = match ranks {
+        Some(c) => c.broadcast(&[if options.mode == Mode::Resume { 1.0 } else { 0.0 }])[0] != 0.0,
+        None => options.mode == Mode::Resume,
+    };
     // The scene's identity for checkpoints; needed (and so refused if unreadable) only when
     // checkpointing or resuming.
     let identity = match SceneIdentity::of_file(&scene.file) {
@@ -193,6 +196,8 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         Err(e) if options.checkpoint_every.is_some() || resume => return Err(e),
         Err(_) => None,
     };
+    // Only rank 0 writes checkpoints (every rank holds the same state).
+    let identity = identity.filter(|_| ranks.is_none_or(|c| c.rank() == 0));
     let mut ckpt = checkpoint::Cadence { identity, every: options.checkpoint_every, next: 0.0, wall_before: 0.0, step_before: 0.0 };
     let probe_particles: Vec<(String, u32)> =
         scene.probes.iter().map(|p| (p.name.clone(), sim.particles().id[sim.nearest_particle(&p.point)])).collect();
@@ -206,19 +211,14 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         }
     }
     let (mut out, _previous) = prepared?;
+    if ranks.is_some_and(|c| c.rank() > 0) {
+        out.list_snapshots_only();
+    }
     let (mut hist, start) = if resume {
-        resume_from_checkpoint(&mut sim, &mut out, scene, &mut ckpt, probe_particles)?
+        resume_from_checkpoint(&mut sim, &mut out, scene, &mut ckpt, probe_particles, ranks)?
     } else {
-        let hist = Histories {
-            energy: out.energy_writer()?,
-            probes: out.probe_writer()?,
-            probe_particles,
-            reactions: out.reaction_writer()?,
-            roughness: indexmap::IndexMap::new(),
-            largest_roughness: indexmap::IndexMap::new(),
-            largest_volume_error: indexmap::IndexMap::new(),
-        };
-        (hist, LoopStart { next_output: scene.run.output_interval, next_tenth: 1, last_good: None })
+        let hist = fresh_histories(&mut out, probe_particles)?;
+        (hist, LoopStart { resumed: false, next_output: scene.run.output_interval, next_tenth: 1, last_good: None })
     };
 
     let progress = if options.quiet {
@@ -358,8 +358,8 @@ fn time_loop<const D: usize>(
     let plain_progress = !options.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
     // `last_good`: a state that passed the checks, newer than the last snapshot written (none
     // right after one is written).
-    let LoopStart { mut next_output, mut next_tenth, mut last_good } = start;
-    if options.mode != Mode::Resume {
+    let LoopStart { resumed, mut next_output, mut next_tenth, mut last_good } = start;
+    if !resumed {
         write_output(sim, out, hist)?;
     }
     ckpt.next = ckpt.next_after(sim.time());
@@ -420,8 +420,12 @@ fn time_loop<const D: usize>(
             write_checkpoint(sim, out, hist, ckpt, (last_good.as_ref(), next_output, next_tenth), (wall, step_start))?;
             ckpt.next = ckpt.next_after(sim.time());
         }
-        let stop_asked =
+        let mut stop_asked =
             options.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) || options.stop_at_step.is_some_and(|n| sim.steps() >= n);
+        // A signal reaches the ranks at different steps: all stop at the first that saw one.
+        if let Some(Ranks(c)) = &options.ranks {
+            stop_asked = c.any(stop_asked);
+        }
         // A request during the last step changes nothing: the run has completed.
         if stop_asked && sim.time() < end - eps {
             // The checkpoint before the final output row: that row's energy report would enter
@@ -436,9 +440,10 @@ fn time_loop<const D: usize>(
     Ok(LoopEnd { status: RunStatus::Completed, failure: None, snapshots: Snapshots::default() })
 }
 
-/// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code)
-/// with the loop's position `at` (last good state, next output time, next progress tenth), and
-/// lists it in the folder's manifest.
+/// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code;
+/// nothing on a distributed run's ranks but 0, which take part in gathering the lists) with the
+/// loop's position `at` (last good state, next output time, next progress tenth), and lists it
+/// in the folder's manifest.
 fn write_checkpoint<const D: usize>(
     sim: &Simulation<D>,
     out: &mut OutputDir,
@@ -454,10 +459,20 @@ fn write_checkpoint<const D: usize>(
         largest_roughness: pairs(&hist.largest_roughness),
         largest_volume_error: pairs(&hist.largest_volume_error),
     };
-    if ckpt.write(sim, out, last_good, (next_output, next_tenth, diagnostics), clocks.0, clocks.1)?.is_some() {
+    let lists = sim.pass_order_lists();
+    if ckpt.write(sim, lists.as_ref(), out, last_good, (next_output, next_tenth, diagnostics), clocks.0, clocks.1)?.is_some() {
         out.note_file(checkpoint::FILE_NAME)?;
     }
     Ok(())
+}
+
+/// `r` on this rank, and an error on every rank where it is one on any: the ranks go on
+/// together or stop together, the failing rank reporting its own error (a plain run: `r`).
+fn on_all_ranks<T>(ranks: Option<&crate::distributed::SharedComm>, r: Result<T>) -> Result<T> {
+    match ranks {
+        Some(c) if c.any(r.is_err()) => r.and(Err(Error::Output("another rank could not resume the run".into()))),
+        _ => r,
+    }
 }
 
 /// A resumed run's set-up, once the folder is accepted: reads the checkpoint and checks it
@@ -465,19 +480,38 @@ fn write_checkpoint<const D: usize>(
 /// checkpoint's record of it, all before anything is changed; then restores the simulation,
 /// takes the folder back to the checkpoint, marks the run as going on in the manifest and opens
 /// the CSV files after their recorded rows.
+///
+/// On several ranks rank 0 reads and checks the checkpoint and sends its bytes to the others
+/// (no shared file system needed), which restore the same state and write afresh into their
+/// scratch folders; the rank count may differ from the run's that wrote it, since the
+/// checkpoint holds the lists as one rank's ([`Simulation::pass_order_lists`]).
 fn resume_from_checkpoint<const D: usize>(
     sim: &mut Simulation<D>,
     out: &mut OutputDir,
     scene: &Scene,
     ckpt: &mut checkpoint::Cadence,
     probe_particles: Vec<(String, u32)>,
+    ranks: Option<&crate::distributed::SharedComm>,
 ) -> Result<(Histories, LoopStart<D>)> {
     let dir = out.path().to_path_buf();
-    let ck = checkpoint::read::<D>(&dir)?;
+    let writer = ranks.is_none_or(|c| c.rank() == 0);
+    let path = checkpoint::path_in(&dir);
+    let bytes = on_all_ranks(ranks, if writer { checkpoint::read_bytes(&dir) } else { Ok(Vec::new()) })?;
+    let bytes = match ranks {
+        Some(c) => c.broadcast_bytes(&bytes),
+        None => bytes,
+    };
+    // The same bytes everywhere: the same checkpoint, or the same refusal, on every rank.
+    let ck = checkpoint::decode::<D>(&path, &bytes)?;
+    drop(bytes);
     // The checkpoint's scene text is the test of "the same scene" (it names the changed
     // fields); the manifest's hash, of the scene file's path too, is not compared.
-    checkpoint::check_compatible(&ck, &dir, &scene.file, ckpt.identity.as_ref().expect("read for a resume"), sim.backend().name())?;
-    let path = checkpoint::path_in(&dir);
+    let compatible = if writer {
+        checkpoint::check_compatible(&ck, &dir, &scene.file, ckpt.identity.as_ref().expect("read for a resume"), sim.backend().name())
+    } else {
+        Ok(())
+    };
+    on_all_ranks(ranks, compatible)?;
     let misfit = |m: String| Error::Checkpoint { path: path.clone(), message: format!("does not fit the scene: {m}") };
     if let Some(g) = &ck.last_good {
         if g.n_real != ck.state.n_real
@@ -489,20 +523,51 @@ fn resume_from_checkpoint<const D: usize>(
     }
     let progress = ck.progress;
     sim.restore(ck.state, ck.carried).map_err(misfit)?;
-    out.rewind(&progress.outputs)?;
+    (ckpt.wall_before, ckpt.step_before) = (progress.wall_s, progress.step_s);
+    let start = LoopStart { resumed: true, next_output: progress.next_output, next_tenth: progress.next_tenth, last_good: ck.last_good };
+    let mut hist = on_all_ranks(
+        ranks,
+        if writer { resumed_folder(out, scene, &progress.outputs, probe_particles) } else { fresh_histories(out, probe_particles) },
+    )?;
+    let d = progress.diagnostics;
+    (hist.roughness, hist.largest_roughness, hist.largest_volume_error) =
+        (d.roughness.into_iter().collect(), d.largest_roughness.into_iter().collect(), d.largest_volume_error.into_iter().collect());
+    Ok((hist, start))
+}
+
+/// The folder of a resumed run taken back to the checkpoint's `outputs`, marked running, the
+/// CSV writers continued after their recorded rows.
+fn resumed_folder(
+    out: &mut OutputDir,
+    scene: &Scene,
+    outputs: &crate::output::OutputPositions,
+    probe_particles: Vec<(String, u32)>,
+) -> Result<Histories> {
+    out.rewind(outputs)?;
     out.mark_running(scene)?;
     out.note_file(checkpoint::FILE_NAME)?;
-    (ckpt.wall_before, ckpt.step_before) = (progress.wall_s, progress.step_s);
-    let hist = Histories {
-        energy: out.energy_continued(&progress.outputs)?,
-        probes: out.probe_continued(&progress.outputs)?,
+    Ok(Histories {
+        energy: out.energy_continued(outputs)?,
+        probes: out.probe_continued(outputs)?,
         probe_particles,
-        reactions: out.reaction_continued(&progress.outputs)?,
-        roughness: progress.diagnostics.roughness.into_iter().collect(),
-        largest_roughness: progress.diagnostics.largest_roughness.into_iter().collect(),
-        largest_volume_error: progress.diagnostics.largest_volume_error.into_iter().collect(),
-    };
-    Ok((hist, LoopStart { next_output: progress.next_output, next_tenth: progress.next_tenth, last_good: ck.last_good }))
+        reactions: out.reaction_continued(outputs)?,
+        roughness: indexmap::IndexMap::new(),
+        largest_roughness: indexmap::IndexMap::new(),
+        largest_volume_error: indexmap::IndexMap::new(),
+    })
+}
+
+/// The history writers of a new folder, nothing accumulated yet.
+fn fresh_histories(out: &mut OutputDir, probe_particles: Vec<(String, u32)>) -> Result<Histories> {
+    Ok(Histories {
+        energy: out.energy_writer()?,
+        probes: out.probe_writer()?,
+        probe_particles,
+        reactions: out.reaction_writer()?,
+        roughness: indexmap::IndexMap::new(),
+        largest_roughness: indexmap::IndexMap::new(),
+        largest_volume_error: indexmap::IndexMap::new(),
+    })
 }
 
 /// The snapshots written when a run stops unstable (file names), and the cause of a stop that
@@ -542,6 +607,9 @@ fn write_unstable<const D: usize>(
 
 /// The VTU snapshot of the current state; returns its path.
 fn write_snapshot<const D: usize>(sim: &Simulation<D>, out: &mut OutputDir) -> Result<PathBuf> {
+    if out.lists_snapshots_only() {
+        return out.write_snapshot(sim.time(), &[], &[]);
+    }
     let n = sim.n_real();
     let p = &sim.particles();
     let points: Vec<[f64; 3]> = p.position[..n].iter().map(pad).collect();

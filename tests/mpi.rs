@@ -1,6 +1,8 @@
 //! Distributed runs under a real MPI launcher (docs/theory.md §29): `mpirun -n 1` and `-n 2`
 //! of the binary, outputs compared byte for byte with each other and with the plain run;
-//! an instability stops both ranks with one message; a scene refused is refused once. Built
+//! a checkpoint written on 2 ranks resumes on 1 (and without the launcher) and one written on 1
+//! resumes on 2, as the uninterrupted run; an instability stops both ranks with one message; a
+//! scene refused is refused once. Built
 //! without the `mpi` feature, the binary started on 2 ranks must say how to build it.
 //!
 //! Needs `mpirun` (Debian: openmpi-bin); without one every test prints SKIPPED, unless
@@ -22,12 +24,16 @@ fn mpirun() -> Option<PathBuf> {
 
 /// `mpirun -n ranks sphsolid run scene --out out --threads 1 --quiet --force`.
 fn launch(mpirun: &Path, ranks: usize, scene: &Path, out: &Path) -> Output {
+    launch_with(mpirun, ranks, scene, &["--out".as_ref(), out.as_os_str(), "--force".as_ref()])
+}
+
+/// `mpirun -n ranks sphsolid run scene ARGS --threads 1 --quiet`.
+fn launch_with(mpirun: &Path, ranks: usize, scene: &Path, args: &[&std::ffi::OsStr]) -> Output {
     Command::new(mpirun)
         .args(["--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string(), BIN, "run"])
         .arg(scene)
-        .arg("--out")
-        .arg(out)
-        .args(["--threads", "1", "--quiet", "--force"])
+        .args(args)
+        .args(["--threads", "1", "--quiet"])
         .output()
         .expect("mpirun starts")
 }
@@ -116,6 +122,61 @@ fn offset_collision_on_1_and_2_ranks() {
 #[test]
 fn punch_with_symmetry_planes_on_1_and_2_ranks() {
     compare_ranks("punch_centred_quarter.toml", &[("end_time = 1.0e-4", "end_time = 1.0e-5")]);
+}
+
+/// A run checkpointed on `write` ranks (`--checkpoint-every`, to its end) and resumed with
+/// `--resume` on `resume` ranks (0: the plain binary, no launcher) from its last checkpoint,
+/// taken between the last two outputs: the folder must end byte for byte as the uninterrupted
+/// plain run's. The last snapshot and summary.json are removed before the resume, so the
+/// resumed run must write them again from the checkpoint's state (the run's lists in pass
+/// order, gathered from the ranks' pieces: docs/theory.md §29).
+fn checkpoint_and_resume(tag: &str, write: usize, resume: usize) {
+    if !cfg!(feature = "mpi") {
+        eprintln!("SKIPPED: checkpoints on MPI ranks need `--features mpi`");
+        return;
+    }
+    let Some(mpirun) = mpirun() else { return };
+    let dir = scratch(tag);
+    // Outputs at 0, 1, 2, 3 × 10⁻⁵ s; checkpoints at 1.3 and 2.6 × 10⁻⁵ s.
+    let scene = edited("two_blocks_2d.toml", &[("end_time = 6.0e-5", "end_time = 3.0e-5")], &dir);
+    ok(&plain(&scene, &dir.join("plain")), "the plain run");
+    let cut = dir.join("cut");
+    let every = ["--out".as_ref(), cut.as_os_str(), "--force".as_ref(), "--checkpoint-every".as_ref(), "1.3e-5".as_ref()];
+    ok(&launch_with(&mpirun, write, &scene, &every), &format!("the checkpointed run on {write} ranks"));
+    assert!(cut.join("checkpoint.bin").is_file(), "rank 0 wrote the checkpoint");
+    let ckpt = std::fs::read(cut.join("checkpoint.bin")).unwrap();
+    for f in ["snapshot_00003.vtu", "summary.json"] {
+        std::fs::remove_file(cut.join(f)).unwrap();
+    }
+    let o = if resume == 0 {
+        Command::new(BIN).arg("run").arg(&scene).arg("--resume").arg(&cut).args(["--threads", "1", "--quiet"]).output().unwrap()
+    } else {
+        launch_with(&mpirun, resume, &scene, &["--resume".as_ref(), cut.as_os_str()])
+    };
+    ok(&o, &format!("the resume on {resume} ranks"));
+    assert!(cut.join("snapshot_00003.vtu").is_file(), "the resumed run wrote the last snapshot again");
+    assert_eq!(std::fs::read(cut.join("checkpoint.bin")).unwrap(), ckpt, "a resume without --checkpoint-every keeps the checkpoint");
+    let n = same_outputs(&dir.join("plain"), &cut);
+    assert!(n >= 7, "{n} files compared");
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(cut.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed", "{summary}");
+    assert_eq!(summary["distributed"]["ranks"].as_u64(), (resume > 0).then_some(resume as u64), "{summary}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn checkpoint_on_2_ranks_resumes_on_1() {
+    checkpoint_and_resume("ckpt21", 2, 1);
+}
+
+#[test]
+fn checkpoint_on_1_rank_resumes_on_2() {
+    checkpoint_and_resume("ckpt12", 1, 2);
+}
+
+#[test]
+fn checkpoint_on_2_ranks_resumes_without_mpirun() {
+    checkpoint_and_resume("ckpt20", 2, 0);
 }
 
 /// A density bound the impact breaks at once: both ranks stop (exit 3) at the same step, the

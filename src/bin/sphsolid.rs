@@ -301,8 +301,9 @@ fn main() -> ExitCode {
                 (None, false) => Mode::Fresh,
             };
             let mut out_dir = resume.or(out).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            // Every rank holds the whole result; rank 0 writes it, the others into a scratch
-            // folder removed at the end.
+            // Every rank holds the whole result; rank 0 writes it, the others their CSVs into a
+            // scratch folder removed at the end (snapshots listed, not written). A resume is
+            // rank 0's: it sends the others the checkpoint.
             let scratch = (rank > 0).then(|| std::env::temp_dir().join(format!("sphsolid-rank{rank}-{}", std::process::id())));
             let mode = if let Some(dir) = &scratch {
                 out_dir = dir.clone();

@@ -2,7 +2,7 @@
 //! `--checkpoint-every` simulated seconds), and what the loop adds to the simulation's state
 //! (its progress, the outputs' positions, the wall seconds of earlier sessions).
 
-use super::{write, OutputDiagnostics, RunProgress, SceneIdentity};
+use super::{write_with_lists, OutputDiagnostics, RunProgress, SceneIdentity};
 use crate::output::OutputDir;
 use crate::simulation::Simulation;
 use crate::state::State;
@@ -27,12 +27,14 @@ impl Cadence {
         self.every.map_or(f64::INFINITY, |e| e * ((t / e * (1.0 + 1e-12)).floor() + 1.0))
     }
 
-    /// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code).
-    /// `at`: the next output time (s), the next progress tenth and the run's output-time
-    /// diagnostics so far.
+    /// Writes the checkpoint (nothing if the scene file could not be read: a scene built in code,
+    /// or on a distributed run's ranks other than 0). `at`: the next output time (s), the next
+    /// progress tenth and the run's output-time diagnostics so far. `sph`: the SPH lists in
+    /// pass order when they are not the workspace's ([`Simulation::pass_order_lists`]).
     pub fn write<const D: usize>(
         &self,
         sim: &Simulation<D>,
+        sph: Option<&crate::neighbours::NeighbourList>,
         out: &OutputDir,
         last_good: Option<&State<D>>,
         at: (f64, u64, OutputDiagnostics),
@@ -49,6 +51,6 @@ impl Cadence {
             step_s: self.step_before + step_start.elapsed().as_secs_f64(),
             outputs: out.positions(&crate::output::resume::APPENDED_FILES)?,
         };
-        write(out.path(), sim, last_good, &progress, identity).map(Some)
+        write_with_lists(out.path(), sim, sph.unwrap_or(&sim.workspace.sph_neighbours), last_good, &progress, identity).map(Some)
     }
 }

@@ -129,6 +129,19 @@ pub fn write<const D: usize>(
     progress: &RunProgress,
     scene: &SceneIdentity,
 ) -> Result<PathBuf> {
+    write_with_lists(dir, sim, &sim.workspace.sph_neighbours, last_good, progress, scene)
+}
+
+/// [`write`] with the SPH lists `sph` in place of the workspace's: a distributed run's, in the
+/// order its passes left them (`Simulation::pass_order_lists`).
+pub(crate) fn write_with_lists<const D: usize>(
+    dir: &Path,
+    sim: &Simulation<D>,
+    sph: &NeighbourList,
+    last_good: Option<&State<D>>,
+    progress: &RunProgress,
+    scene: &SceneIdentity,
+) -> Result<PathBuf> {
     let path = path_in(dir);
     let tmp = dir.join(format!("{FILE_NAME}.tmp"));
     let file = std::fs::File::create(&tmp).map_err(|e| Error::write(&path, e))?;
@@ -139,7 +152,7 @@ pub fn write<const D: usize>(
     w.str(&scene.canonical);
     write_state(&mut w, &sim.state);
     let ws = &sim.workspace;
-    write_list(&mut w, &ws.sph_neighbours);
+    write_list(&mut w, sph);
     write_list(&mut w, &ws.contact_neighbours);
     w.u32s(&ws.ghosts.source);
     w.vectors(&ws.ghosts.sign);
@@ -201,18 +214,26 @@ pub fn write<const D: usize>(
 /// Reads `dir/checkpoint.bin`. A missing, cut, corrupt or foreign file, another format
 /// version or another dimension is an [`Error::Checkpoint`] naming the file and the fault.
 pub fn read<const D: usize>(dir: &Path) -> Result<Checkpoint<D>> {
+    decode(&path_in(dir), &read_bytes(dir)?)
+}
+
+/// The bytes of `dir/checkpoint.bin` (a distributed resume: rank 0 reads, every rank decodes).
+pub fn read_bytes(dir: &Path) -> Result<Vec<u8>> {
     let path = path_in(dir);
-    let fail = |message: String| Error::Checkpoint { path: path.clone(), message };
-    let bytes = match std::fs::read(&path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(fail(
-                "no checkpoint here: --resume DIR needs the output folder of a run made with --checkpoint-every T, or of one stopped by Ctrl-C/SIGTERM".into(),
-            ))
-        }
-        Err(e) => return Err(Error::io(&path, e)),
-    };
-    let (mut r, d) = Reader::open(&bytes).map_err(fail)?;
+    match std::fs::read(&path) {
+        Ok(b) => Ok(b),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Error::Checkpoint {
+            path,
+            message: "no checkpoint here: --resume DIR needs the output folder of a run made with --checkpoint-every T, or of one stopped by Ctrl-C/SIGTERM".into(),
+        }),
+        Err(e) => Err(Error::io(&path, e)),
+    }
+}
+
+/// A checkpoint from the bytes of the file at `path` (named in the errors), as [`read`].
+pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>> {
+    let fail = |message: String| Error::Checkpoint { path: path.to_path_buf(), message };
+    let (mut r, d) = Reader::open(bytes).map_err(fail)?;
     if d != D {
         return Err(fail(format!("the checkpoint is of a {d}D run, the scene is {D}D")));
     }

@@ -26,6 +26,22 @@ pub trait Comm {
     fn min(&self, x: f64) -> f64 {
         self.all_gather(&[x]).iter().map(|v| v[0]).fold(f64::INFINITY, f64::min)
     }
+    /// Rank 0's `bytes` on every rank (a checkpoint file): eight to a value through
+    /// `f64::from_bits`, which keeps every bit pattern, after the length.
+    fn broadcast_bytes(&self, bytes: &[u8]) -> Vec<u8> {
+        let mut words = Vec::with_capacity(1 + bytes.len().div_ceil(8));
+        words.push(bytes.len() as f64);
+        words.extend(bytes.chunks(8).map(|c| {
+            let mut w = [0u8; 8];
+            w[..c.len()].copy_from_slice(c);
+            f64::from_bits(u64::from_le_bytes(w))
+        }));
+        let got = self.broadcast(&words);
+        let n = got[0] as usize;
+        let mut out: Vec<u8> = got[1..].iter().flat_map(|w| w.to_bits().to_le_bytes()).collect();
+        out.truncate(n);
+        out
+    }
 }
 
 /// The communicator of a run on one rank: every collective is the identity.
@@ -64,5 +80,8 @@ mod tests {
         assert_eq!(c.broadcast(&[4.0]), vec![4.0]);
         assert!(c.any(true) && !c.any(false));
         assert_eq!(c.min(-2.5), -2.5);
+        let bytes: Vec<u8> = (0..=255u8).chain([0xff; 7]).collect();
+        assert_eq!(c.broadcast_bytes(&bytes), bytes);
+        assert_eq!(c.broadcast_bytes(&[]), Vec::<u8>::new());
     }
 }

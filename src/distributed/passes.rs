@@ -17,6 +17,7 @@ use super::local::{self, Local};
 use super::partition::{imbalance, particle_work, split_by_work, REBALANCE_IMBALANCE};
 use crate::formulation::Formulation;
 use crate::math::Vector;
+use crate::neighbours::NeighbourList;
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
@@ -165,5 +166,22 @@ impl<const D: usize> Formulation<D> for DistributedPasses<D> {
 
     fn pressure_area_vector(&self, state: &State<D>, workspace: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D> {
         self.inner.pressure_area_vector(state, workspace, model, i)
+    }
+
+    /// The pieces' SPH lists, which pass 1 partitions (the full lists keep their rebuild
+    /// order), sent to rank 0 in the full numbering and joined in rank order: the lists a run
+    /// on one rank would hold now, so a checkpoint resumes on any rank count (docs/theory.md §29).
+    fn pass_order_lists(&self, workspace: &Workspace<D>) -> Option<NeighbourList> {
+        let pieces = self.pieces.lock().expect("pieces");
+        let piece = pieces.local.as_ref()?;
+        let mut send = vec![Vec::new(); self.comm.size()];
+        send[0] = piece.ws.sph_neighbours.indices.iter().map(|&k| piece.global[k as usize] as f64).collect();
+        let got = self.comm.all_to_all(&send);
+        if self.comm.rank() != 0 {
+            return None;
+        }
+        let indices: Vec<u32> = got.iter().flatten().map(|&g| g as u32).collect();
+        assert_eq!(indices.len(), workspace.sph_neighbours.indices.len(), "the pieces' lists cover the full lists");
+        Some(NeighbourList::new(workspace.sph_neighbours.offsets.clone(), indices))
     }
 }

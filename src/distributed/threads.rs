@@ -79,6 +79,10 @@ mod tests {
                     let send: Vec<Vec<f64>> = (0..3).map(|to| vec![(10 * r + to) as f64]).collect();
                     assert_eq!(c.all_to_all(&send), (0..3).map(|from| vec![(10 * from + r) as f64]).collect::<Vec<_>>());
                     assert_eq!(c.broadcast(&[r as f64 + 7.0]), vec![7.0]);
+                    // NaN payloads and a tail shorter than a value arrive as sent.
+                    let nan = f64::from_bits(0x7ff4_0000_dead_beef).to_bits().to_le_bytes();
+                    let bytes: Vec<u8> = nan.iter().copied().chain([r as u8, 9, 8]).collect();
+                    assert_eq!(c.broadcast_bytes(&bytes), [&nan[..], &[0, 9, 8]].concat());
                     assert!(c.any(r == 2));
                     assert_eq!(c.min(5.0 - r as f64), 3.0);
                     // Each rank asks for the first particle past its range (the last asks rank 0).

@@ -14,6 +14,7 @@ pub mod ul_stabilisation;
 pub mod updated_lagrangian;
 
 use crate::math::Vector;
+use crate::neighbours::NeighbourList;
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
@@ -52,4 +53,12 @@ pub trait Formulation<const D: usize>: Send + Sync {
     /// configuration (the reference one mapped by F under total-Lagrangian), so it follows
     /// the deforming surface.
     fn pressure_area_vector(&self, state: &State<D>, workspace: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D>;
+
+    /// The SPH lists in the order the passes left them, for a checkpoint, when that order lives
+    /// outside `workspace` (a distributed run's pieces partition their own copies): on rank 0
+    /// the lists of every rank's particles in the full numbering, `None` on the other ranks.
+    /// `None` when the workspace's lists are the passes' own. Called on every rank at once.
+    fn pass_order_lists(&self, _workspace: &Workspace<D>) -> Option<NeighbourList> {
+        None
+    }
 }

@@ -145,6 +145,9 @@ pub struct OutputDir {
     pvd: PvdCollection,
     /// The run manifest, when the folder was taken by [`OutputDir::prepare`].
     manifest: Option<Manifest>,
+    /// A distributed run's rank other than 0: snapshots are listed, not written (rank 0
+    /// writes the same ones; at 1 M particles a snapshot is ~390 MB).
+    listed_only: bool,
 }
 
 impl OutputDir {
@@ -158,7 +161,8 @@ impl OutputDir {
         let dir = dir.as_ref().to_path_buf();
         let previous = folder::prepare(&dir, scene, mode)?;
         let pvd_path = dir.join(format!("{}.pvd", scene.name));
-        let mut out = OutputDir { dir, format: VtuFormat::Binary, pvd: PvdCollection::unwritten(pvd_path), manifest: None };
+        let mut out =
+            OutputDir { dir, format: VtuFormat::Binary, pvd: PvdCollection::unwritten(pvd_path), manifest: None, listed_only: false };
         if mode != Mode::Resume {
             out.mark_running(scene)?;
             out.pvd.restore(Vec::new())?;
@@ -216,7 +220,7 @@ impl OutputDir {
         }
         std::fs::create_dir_all(&dir).map_err(|e| Error::write(&dir, e))?;
         let pvd = PvdCollection::create(dir.join(format!("{name}.pvd")))?;
-        Ok(OutputDir { dir, format: VtuFormat::Binary, pvd, manifest: None })
+        Ok(OutputDir { dir, format: VtuFormat::Binary, pvd, manifest: None, listed_only: false })
     }
 
     /// Chooses the `.vtu` encoding (default [`VtuFormat::Binary`]).
@@ -245,9 +249,22 @@ impl OutputDir {
     pub fn write_snapshot(&mut self, time: f64, points: &[[f64; 3]], fields: &[Field<'_>]) -> Result<PathBuf> {
         let file = format!("snapshot_{:05}.vtu", self.snapshot_count());
         let path = self.dir.join(&file);
-        write_vtu(&path, points, fields, self.format)?;
+        if !self.listed_only {
+            write_vtu(&path, points, fields, self.format)?;
+        }
         self.pvd.push(time, &file)?;
         Ok(path)
+    }
+
+    /// From now on snapshots are listed in the `.pvd` but not written (a distributed run's
+    /// scratch folders of ranks other than 0).
+    pub fn list_snapshots_only(&mut self) {
+        self.listed_only = true;
+    }
+
+    /// Whether snapshots are only listed ([`OutputDir::list_snapshots_only`]).
+    pub fn lists_snapshots_only(&self) -> bool {
+        self.listed_only
     }
 
     /// Creates `energy.csv` with its header.

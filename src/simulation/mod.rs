@@ -174,6 +174,13 @@ impl<const D: usize> Simulation<D> {
         self.formulation = wrap(current);
     }
 
+    /// The SPH lists in the order the passes left them when the workspace's are not (a
+    /// distributed run: on rank 0; `None` on its other ranks and in a plain run). A collective
+    /// call in a distributed run: every rank makes it at the same step.
+    pub fn pass_order_lists(&self) -> Option<crate::neighbours::NeighbourList> {
+        self.formulation.pass_order_lists(&self.workspace)
+    }
+
     /// Whether the SPH neighbours follow the particles (updated-Lagrangian) rather than being
     /// fixed at set-up (total-Lagrangian).
     pub fn neighbours_follow_particles(&self) -> bool {

@@ -173,25 +173,85 @@ fn a_run_on_two_ranks_writes_the_plain_runs_files() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
-/// What the distributed passes do not cover is refused on every rank, before any step.
+/// What the distributed passes do not cover (the total-Lagrangian formulation) is refused on
+/// every rank, before any step.
 #[test]
-fn total_lagrangian_and_checkpoints_are_refused_on_several_ranks() {
-    let scene = edited_shipped_scene("two_blocks_2d.toml", &[]);
+fn total_lagrangian_is_refused_on_several_ranks() {
     let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-refusal-{}", std::process::id()));
     let one = ThreadComm::group(1).pop().unwrap();
-    let options = RunOptions {
-        out_dir: tmp.clone(),
-        quiet: true,
-        checkpoint_every: Some(1e-5),
-        ranks: Some(Ranks(Arc::new(one))),
-        ..RunOptions::default()
-    };
-    let e = run(&scene, &options).unwrap_err().to_string();
-    assert!(e.contains("--checkpoint-every") && e.contains("not supported on several MPI ranks"), "{e}");
-    assert!(!tmp.exists(), "a refused run writes nothing");
+    let options = RunOptions { out_dir: tmp.clone(), quiet: true, ranks: Some(Ranks(Arc::new(one))), ..RunOptions::default() };
     let tl = edited_shipped_scene("punch_centred_quarter.toml", &[("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\n")]);
-    let options = RunOptions { checkpoint_every: None, ..options };
     let e = run(&tl, &options).unwrap_err().to_string();
     assert!(e.contains("sph.formulation") && e.contains("not supported on several MPI ranks"), "{e}");
     assert!(!tmp.exists(), "a refused run writes nothing");
+}
+
+/// `run` on `ranks` ranks as threads (0: the plain run), one rayon thread each; rank 0 in
+/// `options.out_dir`, the others in scratch folders taken afresh, as the CLI does. Rank 0's result.
+fn run_on_ranks(ranks: usize, scene: &Scene, options: RunOptions) -> sphsolid::run::RunResult {
+    let pool = || rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    if ranks == 0 {
+        return pool().install(|| run(scene, &options)).unwrap();
+    }
+    let handles: Vec<_> = ThreadComm::group(ranks)
+        .into_iter()
+        .map(|c| {
+            let (scene, mut options) = (scene.clone(), options.clone());
+            std::thread::spawn(move || {
+                if c.rank() > 0 {
+                    options.out_dir = options.out_dir.with_extension(format!("rank{}", c.rank()));
+                    options.mode = sphsolid::output::Mode::Force;
+                }
+                options.ranks = Some(Ranks(Arc::new(c)));
+                pool().install(|| run(&scene, &options)).unwrap()
+            })
+        })
+        .collect();
+    handles.into_iter().map(|h| h.join().expect("a rank panicked")).next().unwrap()
+}
+
+/// Checkpoints of distributed runs (docs/theory.md §29): a run stopped after 37 steps on 2
+/// ranks, its lists partitioned by pass 1 in the ranks' pieces since the last rebuild, resumes
+/// on 1 rank (the plain run), on 2 and on 3; one stopped on the plain run resumes on 2. Each
+/// folder ends byte for byte as the uninterrupted plain run's (summary.json, the manifest and
+/// the checkpoint aside).
+#[test]
+fn a_checkpoint_resumes_on_another_rank_count() {
+    let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-ckpt-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let text = std::fs::read_to_string(common::shipped_scene_path("two_blocks_2d.toml"))
+        .unwrap()
+        .replace("end_time = 6.0e-5", "end_time = 2.0e-5");
+    let file = tmp.join("two_blocks_2d.toml");
+    std::fs::write(&file, &text).unwrap();
+    let scene = sphsolid::scene::load(&file).unwrap();
+    let base = |dir: &str| RunOptions { out_dir: tmp.join(dir), quiet: true, checkpoint_every: Some(1.0e-5), ..RunOptions::default() };
+    let whole = run_on_ranks(0, &scene, base("whole"));
+    let files = |dir: &std::path::Path| -> std::collections::BTreeMap<String, Vec<u8>> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n != "summary.json" && n != sphsolid::checkpoint::FILE_NAME && !n.starts_with('.') && !n.contains("manifest"))
+            .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
+            .collect()
+    };
+    let reference = files(&tmp.join("whole"));
+    assert!(reference.len() >= 5, "{:?}", reference.keys());
+    for (written, resumed) in [(2, 0), (2, 2), (2, 3), (0, 2)] {
+        let dir = format!("cut_{written}_{resumed}");
+        let first = run_on_ranks(written, &scene, RunOptions { stop_at_step: Some(37), ..base(&dir) });
+        assert_eq!(first.summary.status, sphsolid::output::RunStatus::Interrupted);
+        assert!(first.summary.steps == 37 && 37 < whole.summary.steps / 2, "stopped midway at 37 of {} steps", whole.summary.steps);
+        let last = run_on_ranks(resumed, &scene, RunOptions { mode: sphsolid::output::Mode::Resume, ..base(&dir) });
+        assert_eq!(last.summary.status, sphsolid::output::RunStatus::Completed);
+        assert_eq!(last.summary.steps, whole.summary.steps);
+        assert_eq!(last.summary.distributed.map(|d| d.ranks), (resumed > 0).then_some(resumed));
+        let got = files(&tmp.join(&dir));
+        assert_eq!(got.keys().collect::<Vec<_>>(), reference.keys().collect::<Vec<_>>(), "{dir}: the same files");
+        for (name, bytes) in &reference {
+            assert!(&got[name] == bytes, "written on {written} ranks, resumed on {resumed}: {name} differs from the uninterrupted run's");
+        }
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
 }
