@@ -460,7 +460,7 @@ fn write_checkpoint<const D: usize>(
         largest_volume_error: pairs(&hist.largest_volume_error),
     };
     let lists = sim.pass_order_lists();
-    if ckpt.write(sim, lists.as_ref(), out, last_good, (next_output, next_tenth, diagnostics), clocks.0, clocks.1)?.is_some() {
+    if ckpt.write(sim, lists.as_ref(), out, last_good, (next_output, next_tenth, diagnostics), clocks)?.is_some() {
         out.note_file(checkpoint::FILE_NAME)?;
     }
     Ok(())

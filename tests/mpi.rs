@@ -137,15 +137,16 @@ fn checkpoint_and_resume(tag: &str, write: usize, resume: usize) {
     }
     let Some(mpirun) = mpirun() else { return };
     let dir = scratch(tag);
-    // Outputs at 0, 1, 2, 3 × 10⁻⁵ s; checkpoints at 1.3 and 2.6 × 10⁻⁵ s.
-    let scene = edited("two_blocks_2d.toml", &[("end_time = 6.0e-5", "end_time = 3.0e-5")], &dir);
+    // Outputs at 0, 1, 2 × 10⁻⁵ s; a checkpoint at 1.3 × 10⁻⁵ s. 3D: the vectorised pass 1
+    // partitions the lists there (2D runs the plain loops, which keep the rebuild order).
+    let scene = edited("paper_offset_collision.toml", &[("end_time = 1.2e-4", "end_time = 2.0e-5")], &dir);
     ok(&plain(&scene, &dir.join("plain")), "the plain run");
     let cut = dir.join("cut");
     let every = ["--out".as_ref(), cut.as_os_str(), "--force".as_ref(), "--checkpoint-every".as_ref(), "1.3e-5".as_ref()];
     ok(&launch_with(&mpirun, write, &scene, &every), &format!("the checkpointed run on {write} ranks"));
     assert!(cut.join("checkpoint.bin").is_file(), "rank 0 wrote the checkpoint");
     let ckpt = std::fs::read(cut.join("checkpoint.bin")).unwrap();
-    for f in ["snapshot_00003.vtu", "summary.json"] {
+    for f in ["snapshot_00002.vtu", "summary.json"] {
         std::fs::remove_file(cut.join(f)).unwrap();
     }
     let o = if resume == 0 {
@@ -154,7 +155,7 @@ fn checkpoint_and_resume(tag: &str, write: usize, resume: usize) {
         launch_with(&mpirun, resume, &scene, &["--resume".as_ref(), cut.as_os_str()])
     };
     ok(&o, &format!("the resume on {resume} ranks"));
-    assert!(cut.join("snapshot_00003.vtu").is_file(), "the resumed run wrote the last snapshot again");
+    assert!(cut.join("snapshot_00002.vtu").is_file(), "the resumed run wrote the last snapshot again");
     assert_eq!(std::fs::read(cut.join("checkpoint.bin")).unwrap(), ckpt, "a resume without --checkpoint-every keeps the checkpoint");
     let n = same_outputs(&dir.join("plain"), &cut);
     assert!(n >= 7, "{n} files compared");

@@ -31,6 +31,7 @@ impl Cadence {
     /// or on a distributed run's ranks other than 0). `at`: the next output time (s), the next
     /// progress tenth and the run's output-time diagnostics so far. `sph`: the SPH lists in
     /// pass order when they are not the workspace's ([`Simulation::pass_order_lists`]).
+    /// `clocks`: the run's wall clock and its stepping clock.
     pub fn write<const D: usize>(
         &self,
         sim: &Simulation<D>,
@@ -38,9 +39,9 @@ impl Cadence {
         out: &OutputDir,
         last_good: Option<&State<D>>,
         at: (f64, u64, OutputDiagnostics),
-        wall: &Instant,
-        step_start: &Instant,
+        clocks: (&Instant, &Instant),
     ) -> Result<Option<PathBuf>> {
+        let (wall, step_start) = clocks;
         let Some(identity) = &self.identity else { return Ok(None) };
         let (next_output, next_tenth, diagnostics) = at;
         let progress = RunProgress {

@@ -220,10 +220,12 @@ fn a_checkpoint_resumes_on_another_rank_count() {
     let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-ckpt-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
-    let text = std::fs::read_to_string(common::shipped_scene_path("two_blocks_2d.toml"))
+    // 3D: there the vectorised pass 1 partitions the lists (the 2D scenes run the plain loops,
+    // whose lists keep their rebuild order, and would not test the gathered order).
+    let text = std::fs::read_to_string(common::shipped_scene_path("paper_offset_collision.toml"))
         .unwrap()
-        .replace("end_time = 6.0e-5", "end_time = 2.0e-5");
-    let file = tmp.join("two_blocks_2d.toml");
+        .replace("end_time = 1.2e-4", "end_time = 2.0e-5");
+    let file = tmp.join("paper_offset_collision.toml");
     std::fs::write(&file, &text).unwrap();
     let scene = sphsolid::scene::load(&file).unwrap();
     let base = |dir: &str| RunOptions { out_dir: tmp.join(dir), quiet: true, checkpoint_every: Some(1.0e-5), ..RunOptions::default() };
