@@ -130,8 +130,9 @@ impl<const D: usize> Ghosts<D> {
             let s = g.source[k] as usize;
             let x = particles.position[s].component_mul(&g.sign[k]) + g.offset[k];
             let v = particles.velocity[s].component_mul(&g.sign[k]);
-            let (m, rho, dx, body) = (particles.mass[s], particles.density[s], particles.spacing[s], particles.body[s]);
-            particles.push(x, v, m, rho, dx, body);
+            let (m, rho, dx, h, body) =
+                (particles.mass[s], particles.density[s], particles.spacing[s], particles.support[s], particles.body[s]);
+            particles.push(x, v, m, rho, dx, h, body);
         }
         fields.resize(&particles.mass, artificial_stress);
         g.update_kinematics(particles, n_real);

@@ -37,8 +37,12 @@ pub struct Particles<const D: usize> {
     pub strain: Vec<SymTensor>,
     /// Specific internal (stress-work) energy e, de/dt = σ:ε̇/ρ (J/kg).
     pub internal_energy: Vec<f64>,
-    /// Lattice spacing dx of the particle's body (m).
+    /// Lattice spacing dx of the particle's lattice (m): its mass, contact distance and
+    /// surface area.
     pub spacing: Vec<f64>,
+    /// Support radius h of the particle's kernel (m): κ dx, or graded near a coarser lattice
+    /// (docs/theory.md (27.8)); pairs take h_IJ = ½(h_I + h_J) (27.1). Set once at set-up.
+    pub support: Vec<f64>,
     /// Body index (into `Simulation::bodies`).
     pub body: Vec<u32>,
     /// The particle's index when it was created (set-up order): its name across re-sorts, as
@@ -54,8 +58,9 @@ impl<const D: usize> Particles<D> {
         self.position.is_empty()
     }
 
-    /// Appends one particle at rest, stress free.
-    pub fn push(&mut self, x: Vector<D>, v: Vector<D>, mass: f64, density: f64, spacing: f64, body: u32) {
+    /// Appends one particle at rest, stress free, with support radius h = `support` (m).
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(&mut self, x: Vector<D>, v: Vector<D>, mass: f64, density: f64, spacing: f64, support: f64, body: u32) {
         self.position.push(x);
         self.initial_position.push(x);
         self.velocity.push(v);
@@ -66,6 +71,7 @@ impl<const D: usize> Particles<D> {
         self.strain.push(SymTensor::ZERO);
         self.internal_energy.push(0.0);
         self.spacing.push(spacing);
+        self.support.push(support);
         self.body.push(body);
         self.id.push(u32::try_from(self.id.len()).expect("more than 2^32 particles"));
     }
@@ -82,6 +88,7 @@ impl<const D: usize> Particles<D> {
         self.strain.truncate(n);
         self.internal_energy.truncate(n);
         self.spacing.truncate(n);
+        self.support.truncate(n);
         self.body.truncate(n);
         self.id.truncate(n);
     }
@@ -110,6 +117,7 @@ impl<const D: usize> Particles<D> {
         apply_cycles(&mut self.strain, c);
         apply_cycles(&mut self.internal_energy, c);
         apply_cycles(&mut self.spacing, c);
+        apply_cycles(&mut self.support, c);
         apply_cycles(&mut self.body, c);
         apply_cycles(&mut self.id, c);
     }
@@ -191,7 +199,7 @@ mod tests {
         let mut p = Particles::<3>::default();
         for i in 0..100 {
             let x = i as f64;
-            p.push(Vector::<3>::new(x, 2.0 * x, 3.0 * x), Vector::<3>::repeat(-x), 1.0 + x, 2.0 + x, 0.1 * x, (i / 50) as u32);
+            p.push(Vector::<3>::new(x, 2.0 * x, 3.0 * x), Vector::<3>::repeat(-x), 1.0 + x, 2.0 + x, 0.1 * x, 0.24 * x, (i / 50) as u32);
             p.stress[i] = SymTensor::new(x, 0.0, 0.0, 0.0, 0.0, -x);
         }
         let mut cycles = Vec::new();
@@ -207,6 +215,7 @@ mod tests {
                 assert_eq!(p.mass[k], before.mass[o]);
                 assert_eq!(p.density[k], before.density[o]);
                 assert_eq!(p.spacing[k], before.spacing[o]);
+                assert_eq!(p.support[k], before.support[o]);
                 assert_eq!(p.body[k], before.body[o]);
                 assert_eq!(p.stress[k], before.stress[o]);
                 // The id still names the particle's creation data.

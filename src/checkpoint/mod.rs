@@ -394,6 +394,8 @@ fn read_state<const D: usize>(r: &mut Reader) -> ReadResult<State<D>> {
         strain: r.tensors()?,
         internal_energy: r.f64s()?,
         spacing: r.f64s()?,
+        // Not stored: set-up derives it from the scene; `Simulation::restore` fills it by id.
+        support: Vec::new(),
         body: r.u32s()?,
         id: r.u32s()?,
     };

@@ -73,6 +73,7 @@ pub fn particle_fields<const D: usize, V: Visit>(p: &mut Particles<D>, v: &mut V
     v.field(&mut p.strain);
     v.field(&mut p.internal_energy);
     v.field(&mut p.spacing);
+    v.field(&mut p.support);
     v.field(&mut p.body);
     v.field(&mut p.id);
 }
@@ -153,7 +154,7 @@ mod tests {
         let mut p = Particles::<3>::default();
         for i in 0..5 {
             let x = i as f64 + 0.1;
-            p.push(Vector::<3>::new(x, -x, 1.0 / x), Vector::<3>::repeat(std::f64::consts::PI * x), 1.0 + x, 2.7e3, 1e-3, i as u32 % 2);
+            p.push(Vector::<3>::new(x, -x, 1.0 / x), Vector::<3>::repeat(std::f64::consts::PI * x), 1.0 + x, 2.7e3, 1e-3, 2.4e-3 * x, i as u32 % 2);
             p.stress[i] = SymTensor::new(x, 1e8 / x, -3.3, 0.1, 1e-300, -x);
             p.strain[i] = SymTensor::new(1e-3 * x, 0.0, 0.0, 0.0, 0.0, 1e-17);
             p.internal_energy[i] = 0.3 / x;
@@ -196,6 +197,7 @@ mod tests {
             assert_eq!(dst.strain[k], src.strain[i]);
             assert_eq!(dst.internal_energy[k], src.internal_energy[i]);
             assert_eq!(dst.spacing[k], src.spacing[i]);
+            assert_eq!(dst.support[k], src.support[i]);
         }
     }
 

@@ -47,8 +47,8 @@ pub struct ForceWork {
 pub struct ForceModel<'a, const D: usize> {
     /// The scene's kernel (the largest support).
     pub kernel: &'a crate::kernel::Kernel<D>,
-    /// h/dx under variable resolution: the pairs then take h_IJ (docs/theory.md (27.1)).
-    pub pair_support_ratio: Option<f64>,
+    /// Variable resolution: the pairs then take h_IJ of `Particles::support` (docs/theory.md (27.1)).
+    pub variable_resolution: bool,
     /// Sound speed c of each particle (m/s), ghosts included.
     pub sound_speed: &'a [f64],
     /// Bonet–Lok form of the stress term (X = σBᵀ, w = V, s = 1/ρ) (5.3) instead of (5.2).
@@ -77,7 +77,7 @@ pub fn accelerations<const D: usize>(
 ) {
     work.numerical_power.resize(n_real, 0.0);
     work.contact_energy.resize(n_real, 0.0);
-    let Particles { position, velocity, mass, density, acceleration, spacing, body, .. } = particles;
+    let Particles { position, velocity, mass, density, acceleration, spacing, support, body, .. } = particles;
     let StepFields { momentum_factor, pair_weight, artificial_stress, .. } = fields;
     let (position, velocity, mass, density, factor, weight, r_art, spacing) = (
         &position[..],
@@ -90,7 +90,7 @@ pub fn accelerations<const D: usize>(
         &spacing[..],
     );
     let pair_data = surface_contact::PairData { spacing, mass, body: &body[..] };
-    let kernel = PairKernel::new(model.kernel, spacing, model.pair_support_ratio);
+    let kernel = PairKernel::new(model.kernel, spacing, &support[..], model.variable_resolution);
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.

@@ -37,7 +37,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             state.n_real,
             &mut ws.sph_neighbours,
             &mut ws.fields,
-            model.pair_kernel(&state.particles.spacing),
+            model.pair_kernel(&state.particles),
             model.scene.sph.gradient_correction,
             model.scene.sph.density_rate == DensityRate::StrainRate,
             model.backend,
@@ -91,7 +91,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
         crate::pressure::Surface {
             particles: &state.particles,
             neighbours: &ws.sph_neighbours,
-            kernel: model.pair_kernel(&state.particles.spacing),
+            kernel: model.pair_kernel(&state.particles),
         }
         .area_vector(i)
     }
@@ -106,7 +106,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
                 state.n_real,
                 &ws.sph_neighbours,
                 &ws.contact_neighbours,
-                model.pair_kernel(&state.particles.spacing),
+                model.pair_kernel(&state.particles),
                 &ws.ghosts.source,
                 &ws.ghosts.sign,
             );
@@ -116,7 +116,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             friction.map(|friction| SurfaceContact { modulus: &ws.contact_modulus, normals: &ws.surface_normals, friction, kick_dt });
         let force_model = ForceModel {
             kernel: &model.kernel,
-            pair_support_ratio: model.pair_support_ratio,
+            variable_resolution: model.variable_resolution,
             sound_speed: &ws.sound_speed,
             corrected: model.scene.sph.gradient_correction,
             viscosity: model.viscosity,

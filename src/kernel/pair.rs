@@ -1,6 +1,7 @@
 //! The kernel of a pair under variable resolution (docs/theory.md §27): each particle's support
-//! radius h_I = support_ratio · dx_I from its own lattice spacing, and every pair term taken with
-//! the symmetric h_IJ = ½(h_I + h_J) (27.1). Symmetric h_IJ makes ∇_I W_IJ = −∇_J W_JI, so the
+//! radius h_I (`Particles::support`: support_ratio · dx_I from its own lattice spacing, graded
+//! near a coarser lattice (27.8)), and every pair term taken with the symmetric
+//! h_IJ = ½(h_I + h_J) (27.1). Symmetric h_IJ makes ∇_I W_IJ = −∇_J W_JI, so the
 //! pair forces cancel and momentum is conserved exactly, as with one h. A uniform scene (one
 //! spacing) keeps the one [`Kernel`] of the scene: the same arithmetic, bit for bit.
 
@@ -12,8 +13,9 @@ use crate::math::Vector;
 pub struct PairKernel<'a, const D: usize> {
     /// The kernel of the largest support (uniform scenes: the only one).
     pub kernel: &'a Kernel<D>,
-    /// Per-particle lattice spacing dx (m, ghosts included) and h/dx, under variable resolution.
-    variable: Option<(&'a [f64], f64)>,
+    /// Per-particle lattice spacing dx and support radius h (m, ghosts included), under
+    /// variable resolution.
+    variable: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl<'a, const D: usize> PairKernel<'a, D> {
@@ -22,16 +24,17 @@ impl<'a, const D: usize> PairKernel<'a, D> {
         PairKernel { kernel, variable: None }
     }
 
-    /// h_IJ = `support_ratio` · ½(dx_I + dx_J) from each particle's `spacing` (27.1).
-    pub fn variable(kernel: &'a Kernel<D>, spacing: &'a [f64], support_ratio: f64) -> Self {
-        PairKernel { kernel, variable: Some((spacing, support_ratio)) }
+    /// h_IJ = ½(h_I + h_J) from each particle's `support` (27.1); `spacing` its dx.
+    pub fn variable(kernel: &'a Kernel<D>, spacing: &'a [f64], support: &'a [f64]) -> Self {
+        PairKernel { kernel, variable: Some((spacing, support)) }
     }
 
-    /// [`Self::variable`] with `support_ratio` = Some(h/dx), else [`Self::uniform`].
-    pub fn new(kernel: &'a Kernel<D>, spacing: &'a [f64], support_ratio: Option<f64>) -> Self {
-        match support_ratio {
-            Some(q) => Self::variable(kernel, spacing, q),
-            None => Self::uniform(kernel),
+    /// [`Self::variable`] when `variable`, else [`Self::uniform`].
+    pub fn new(kernel: &'a Kernel<D>, spacing: &'a [f64], support: &'a [f64], variable: bool) -> Self {
+        if variable {
+            Self::variable(kernel, spacing, support)
+        } else {
+            Self::uniform(kernel)
         }
     }
 
@@ -40,9 +43,9 @@ impl<'a, const D: usize> PairKernel<'a, D> {
         self.variable.is_some()
     }
 
-    /// Per-particle spacings dx (m, ghosts included) and h/dx under variable resolution.
-    pub fn variable_spacing(&self) -> Option<(&'a [f64], f64)> {
-        self.variable
+    /// Per-particle support radii h (m, ghosts included) under variable resolution.
+    pub fn variable_support(&self) -> Option<&'a [f64]> {
+        self.variable.map(|(_, h)| h)
     }
 
     /// Mean lattice spacing ½(dx_I + dx_J) of the pair (m); `uniform` for a uniform scene.
@@ -59,7 +62,7 @@ impl<'a, const D: usize> PairKernel<'a, D> {
     pub fn support(&self, i: usize, j: usize) -> f64 {
         match self.variable {
             None => self.kernel.support_radius,
-            Some((dx, q)) => q * (0.5 * (dx[i] + dx[j])),
+            Some((_, h)) => 0.5 * (h[i] + h[j]),
         }
     }
 
@@ -100,13 +103,15 @@ mod tests {
     fn pair_gradients_are_antisymmetric_and_uniform_pairs_match_the_scene_kernel() {
         let k = Kernel::<2>::new(KernelKind::CubicSpline, 2.4e-3);
         let dx = [1.0e-3, 0.5e-3, 1.0e-3];
-        let p = PairKernel::variable(&k, &dx, 2.4);
+        let h = dx.map(|dx| 2.4 * dx);
+        let p = PairKernel::variable(&k, &dx, &h);
         let x = Vector::<2>::new(0.7e-3, -0.4e-3);
         let r = x.norm();
         // ∇_I W_IJ = −∇_J W_JI exactly (the same h_IJ, the same r, the negated x): (27.1).
         assert_eq!(p.gradient(0, 1, &x, r), -p.gradient(1, 0, &(-x), r));
-        // Equal spacings: h_IJ = 2.4 · ½(dx + dx) = 2.4 dx exactly, the scene's kernel.
+        // Equal supports: h_IJ = ½(h + h) = h exactly, the scene's kernel.
         assert_eq!(p.gradient(0, 2, &x, r), k.gradient(&x, r));
-        assert_eq!(p.support(0, 1), 2.4 * 0.75e-3);
+        assert_eq!(p.support(0, 1), 0.5 * (2.4e-3 + 2.4 * 0.5e-3));
+        assert_eq!(p.spacing(0, 1, 0.0), 0.75e-3);
     }
 }

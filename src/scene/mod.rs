@@ -278,6 +278,9 @@ pub struct SphSettings {
     /// Hourglass control of the updated-Lagrangian sums (docs/theory.md (23.4)–(23.7));
     /// `None`: off.
     pub ul_hourglass: Option<UlHourglass>,
+    /// Refined zones: each fine particle's h graded to the coarser lattice's over one coarse
+    /// support radius of the interface (docs/theory.md (27.8)); false: h = κ dx everywhere.
+    pub graded_support: bool,
 }
 
 /// `[sph.ul_hourglass]`: the pair force (23.5) against the odd–even modes of the

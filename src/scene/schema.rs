@@ -179,6 +179,10 @@ pub struct SphFile {
     pub stress_smoothing: Option<StressSmoothingFile>,
     /// Present: hourglass control of the updated-Lagrangian sums on.
     pub ul_hourglass: Option<UlHourglassFile>,
+    /// Refined zones: h graded to the coarser lattice near its interface (docs/theory.md
+    /// (27.8)); default true.
+    #[serde(default = "default_true")]
+    pub graded_support: bool,
 }
 
 /// `[sph.ul_hourglass]`.
@@ -228,6 +232,7 @@ impl Default for SphFile {
             density_rate: DensityRate::default(),
             stress_smoothing: None,
             ul_hourglass: None,
+            graded_support: true,
         }
     }
 }

@@ -499,6 +499,7 @@ impl Checker<'_> {
             density_rate: s.density_rate,
             stress_smoothing,
             ul_hourglass,
+            graded_support: s.graded_support,
         })
     }
 

@@ -214,24 +214,22 @@ impl<const D: usize> From<&Kernel<D>> for KernelConsts {
     }
 }
 
-/// Per-particle lattice spacings under variable resolution (docs/theory.md §27): `spacing`
-/// holds dx of every particle (ghosts included), h_I = `ratio`·dx_I; `unit` the kernel
+/// Per-particle support radii under variable resolution (docs/theory.md §27): `support` holds
+/// h_I of every particle (ghosts included, `Particles::support`); `unit` the kernel
 /// constants of h = 1 m (`KernelConsts::from` of a unit kernel), which scale as
 /// inner ∝ h^−(D+2), outer ∝ h^−(D+1); `viscous` whether Monaghan's ℓ applies.
 #[derive(Clone, Copy, Debug)]
 pub struct PairSpacing<'a> {
-    pub spacing: &'a [f64],
-    pub ratio: f64,
+    pub support: &'a [f64],
     pub unit: KernelConsts,
     pub viscous: bool,
 }
 
-/// The spacings of the pairs' h_IJ for the AVX2 loops under variable resolution (docs/theory.md
+/// The supports of the pairs' h_IJ for the AVX2 loops under variable resolution (docs/theory.md
 /// (27.1)), None for one support radius; `viscous` whether Monaghan's ℓ = ½h_IJ is wanted.
 pub fn pair_spacing<'a, const D: usize>(pairs: &PairKernel<'a, D>, viscous: bool) -> Option<PairSpacing<'a>> {
-    pairs.variable_spacing().map(|(spacing, ratio)| PairSpacing {
-        spacing,
-        ratio,
+    pairs.variable_support().map(|support| PairSpacing {
+        support,
         unit: KernelConsts::from(&Kernel::<D>::new(pairs.kernel.kind, 1.0)),
         viscous,
     })

@@ -13,6 +13,7 @@
 //! - `smoothing.rs` — the optional Shepard smoothing of the stress (23.2)–(23.3).
 
 mod energy;
+mod grading;
 mod health;
 mod resort;
 mod restart;
@@ -87,18 +88,18 @@ pub struct Model<const D: usize> {
     pub artificial_stress: Option<ArtificialStressTerm>,
     /// Search radius h·(1 + skin) (m), h the largest support.
     pub search_radius: f64,
-    /// h/dx when the particles' spacings differ (bodies of different spacings, refined
-    /// zones): each pair then takes h_IJ = ½(h_I + h_J) (docs/theory.md (27.1)); `None` for one
-    /// spacing, where every pair uses `kernel` as before.
-    pub pair_support_ratio: Option<f64>,
+    /// True when the particles' spacings differ (bodies of different spacings, refined
+    /// zones): each pair then takes h_IJ = ½(h_I + h_J) of `Particles::support` (docs/theory.md
+    /// (27.1)); false for one spacing, where every pair uses `kernel` as before.
+    pub variable_resolution: bool,
     /// The pair loops (resolved: `Plain`, `Avx512` or `Avx2`).
     pub backend: Backend,
 }
 
 impl<const D: usize> Model<D> {
-    /// The pairs' kernels over particles of `spacing` (ghosts included), (27.1).
-    pub fn pair_kernel<'a>(&'a self, spacing: &'a [f64]) -> crate::kernel::PairKernel<'a, D> {
-        crate::kernel::PairKernel::new(&self.kernel, spacing, self.pair_support_ratio)
+    /// The pairs' kernels over `particles` (ghosts included), (27.1).
+    pub fn pair_kernel<'a>(&'a self, particles: &'a crate::particles::Particles<D>) -> crate::kernel::PairKernel<'a, D> {
+        crate::kernel::PairKernel::new(&self.kernel, &particles.spacing, &particles.support, self.variable_resolution)
     }
 
     pub fn material_of(&self, body: usize) -> &Material {

@@ -37,13 +37,12 @@ impl<const D: usize> Simulation<D> {
         ws.contact_neighbours = NeighbourList::default();
         ws.simd.active_pairs.reset();
         let grid = CellGrid::build(&state.particles.position, model.search_radius).with_backend(model.backend);
-        let all = match model.pair_support_ratio {
-            None => grid.neighbour_list_of_first(&state.particles.position, n_real, model.search_radius),
+        let all = if model.variable_resolution {
             // Each pair within its own h_IJ (1 + skin) (27.2).
-            Some(q) => {
-                let (dx, reach) = (&state.particles.spacing, q * (1.0 + model.scene.sph.skin));
-                grid.neighbour_list_within(&state.particles.position, n_real, |i, j| reach * (0.5 * (dx[i] + dx[j])))
-            }
+            let (h, reach) = (&state.particles.support, 1.0 + model.scene.sph.skin);
+            grid.neighbour_list_within(&state.particles.position, n_real, |i, j| reach * (0.5 * (h[i] + h[j])))
+        } else {
+            grid.neighbour_list_of_first(&state.particles.position, n_real, model.search_radius)
         };
         let body = &state.particles.body;
         let (sph, contact) = match model.scene.contact.model {

@@ -56,8 +56,20 @@ impl<const D: usize> Simulation<D> {
     /// scene). Refuses, leaving `self` unchanged, data that do not fit the set-up: another
     /// particle count or body layout, an id map that is not a permutation within the bodies,
     /// arrays of inconsistent lengths, lists that point outside the particles.
-    pub fn restore(&mut self, state: State<D>, carried: Carried<D>) -> std::result::Result<(), String> {
+    pub fn restore(&mut self, mut state: State<D>, carried: Carried<D>) -> std::result::Result<(), String> {
         self.check_fits(&state, &carried)?;
+        // The support radii are set-up's (from the scene, (27.8)), not stored: each particle
+        // takes that of its id, each ghost its source's.
+        let n = state.n_real;
+        let mut by_id = vec![0.0; n];
+        for (&id, &h) in self.state.particles.id[..n].iter().zip(&self.state.particles.support) {
+            by_id[id as usize] = h;
+        }
+        let p = &mut state.particles;
+        p.support = p.id[..n].iter().map(|&id| by_id[id as usize]).collect();
+        for &s in &carried.ghosts.source {
+            p.support.push(p.support[s as usize]);
+        }
         // The model's indices are those of this simulation's order (set-up may already have
         // re-sorted): each goes to the checkpoint's index of the same id.
         let ids = &self.state.particles.id;

@@ -70,7 +70,7 @@ impl<const D: usize> Simulation<D> {
             .bodies
             .iter()
             .filter(|b| !b.rigid)
-            .map(|b| (b.name.clone(), roughness_of(p, b.range.clone(), self.model.pair_kernel(&p.spacing), |i| list.of(i))))
+            .map(|b| (b.name.clone(), roughness_of(p, b.range.clone(), self.model.pair_kernel(p), |i| list.of(i))))
             .collect()
     }
 }
@@ -102,7 +102,7 @@ mod tests {
         let x = lattice::<2>(n, dx);
         let mut p = Particles::<2>::default();
         for xi in &x {
-            p.push(*xi, Vector::<2>::zeros(), 2700.0 * dx * dx, 2700.0, dx, 0);
+            p.push(*xi, Vector::<2>::zeros(), 2700.0 * dx * dx, 2700.0, dx, 2.4 * dx, 0);
             *p.stress.last_mut().unwrap() = stress(xi);
         }
         p

@@ -86,7 +86,12 @@ impl<const D: usize> Simulation<D> {
             let start = particles.len();
             for (p, &dx) in pts.iter().zip(&dx) {
                 let mass = rho * dx.powi(D as i32);
-                particles.push(vec_d::<D>(p), initial_velocity::<D>(&body.initial_velocity, p, mat), mass, rho, dx, b as u32);
+                let h = scene.sph.support_ratio * dx;
+                particles.push(vec_d::<D>(p), initial_velocity::<D>(&body.initial_velocity, p, mat), mass, rho, dx, h, b as u32);
+            }
+            if scene.sph.graded_support && !body.refine.is_empty() {
+                let end = particles.len();
+                super::grading::grade(&mut particles, start..end, scene.sph.support_ratio, &scene.symmetry);
             }
             plastic.push(if mat.is_plastic() && !body.rigid { vec![PlasticPoint::default(); pts.len()] } else { Vec::new() });
             bodies.push(Body { name: body.name.clone(), material: body.material, range: start..particles.len(), rigid: body.rigid });
@@ -103,7 +108,6 @@ impl<const D: usize> Simulation<D> {
         // zones; the search then covers the largest spacing of any body.
         let deformable: Vec<f64> = scene.bodies.iter().filter(|b| !b.rigid).map(|b| b.spacing).collect();
         let variable = deformable.iter().any(|&s| s != max_spacing) || scene.bodies.iter().any(|b| !b.refine.is_empty());
-        let pair_support_ratio = variable.then_some(scene.sph.support_ratio);
         let max_spacing = if variable { scene.bodies.iter().map(|b| b.spacing).fold(max_spacing, f64::max) } else { max_spacing };
         let h = scene.sph.support_ratio * max_spacing;
         let kernel = Kernel::<D>::new(scene.sph.kernel, h);
@@ -134,7 +138,7 @@ impl<const D: usize> Simulation<D> {
             viscosity,
             artificial_stress,
             search_radius,
-            pair_support_ratio,
+            variable_resolution: variable,
             backend,
         };
         let state = State { particles, n_real, plastic, ..State::default() };
@@ -212,7 +216,7 @@ impl<const D: usize> Simulation<D> {
             &mut self.workspace.fields,
             n_real,
             &self.workspace.sph_neighbours,
-            self.model.pair_kernel(&self.state.particles.spacing),
+            self.model.pair_kernel(&self.state.particles),
             &youngs,
             self.model.scene.sph.hourglass_control,
             self.model.scene.sph.hourglass_scaling == scene::HourglassScaling::Tangent,

@@ -16,7 +16,7 @@ impl<const D: usize> Simulation<D> {
         // The ghosts' stress from their sources' current values (the average reads them).
         self.workspace.ghosts.update_state(&mut self.state.particles, &mut self.workspace.fields, n);
         let (p, list) = (&self.state.particles, &self.workspace.sph_neighbours);
-        let kernel = self.model.pair_kernel(&p.spacing);
+        let kernel = self.model.pair_kernel(p);
         let smoothed = &mut self.workspace.smoothed_stress;
         smoothed.resize(n, Default::default());
         smoothed

@@ -32,13 +32,13 @@ impl<const D: usize> Simulation<D> {
         let n = self.state.n_real;
         let (x, x0) = (&self.state.particles.position[..n], &self.state.rebuild_position[..]);
         let min_len = crate::particles::LIGHT_LOOP_MIN_LEN;
-        if let Some(q) = self.model.pair_support_ratio {
+        if self.model.variable_resolution {
             // Each particle half of its own skin: a pair's two moves then stay within the
             // skin of its h_IJ (27.2).
-            let half = 0.5 * self.model.scene.sph.skin * q;
-            let dx = &self.state.particles.spacing[..n];
-            return x.par_iter().zip(x0.par_iter()).zip(dx.par_iter()).with_min_len(min_len).any(|((x, x0), dx)| {
-                let limit = half * dx;
+            let half = 0.5 * self.model.scene.sph.skin;
+            let h = &self.state.particles.support[..n];
+            return x.par_iter().zip(x0.par_iter()).zip(h.par_iter()).with_min_len(min_len).any(|((x, x0), h)| {
+                let limit = half * h;
                 (x - x0).norm_squared() > limit * limit
             });
         }

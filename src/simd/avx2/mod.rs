@@ -286,14 +286,13 @@ impl Support for Uniform {
     }
 }
 
-/// h_IJ = ratio·½(dx_I + dx_J) per lane (27.1), dx_J loaded lane by lane, with the constants of
+/// h_IJ = ½(h_I + h_J) per lane (27.1), h_J loaded lane by lane, with the constants of
 /// that h: 1/h (one division per block), h², the kernel factors and ℓ = ½h_IJ (as
 /// `MonaghanViscosity::of_pair`).
 #[derive(Clone, Copy)]
 pub(super) struct PerPair<const D: usize> {
-    pub spacing: *const f64,
-    pub dx_i: __m256d,
-    pub ratio: __m256d,
+    pub support: *const f64,
+    pub h_i: __m256d,
     pub inner: __m256d,
     pub outer: __m256d,
     pub viscous: __m256d,
@@ -303,9 +302,8 @@ impl<const D: usize> PerPair<D> {
     #[inline(always)]
     pub unsafe fn new(p: &PairSpacing<'_>, i: usize) -> Self {
         PerPair {
-            spacing: p.spacing.as_ptr(),
-            dx_i: _mm256_set1_pd(p.spacing[i]),
-            ratio: _mm256_set1_pd(p.ratio),
+            support: p.support.as_ptr(),
+            h_i: _mm256_set1_pd(p.support[i]),
             inner: _mm256_set1_pd(p.unit.inner),
             outer: _mm256_set1_pd(p.unit.outer),
             viscous: _mm256_set1_pd(if p.viscous { 1.0 } else { 0.0 }),
@@ -316,9 +314,9 @@ impl<const D: usize> PerPair<D> {
 impl<const D: usize> Support for PerPair<D> {
     #[inline(always)]
     unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes {
-        let dx_j = gather(j, self.spacing, 1, 0);
-        // The operations of `PairKernel::support`: q·(½(dx_I + dx_J)).
-        let h = _mm256_mul_pd(self.ratio, _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(self.dx_i, dx_j)));
+        let h_j = gather(j, self.support, 1, 0);
+        // The operations of `PairKernel::support`: ½(h_I + h_J).
+        let h = _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(self.h_i, h_j));
         let inv_h = _mm256_div_pd(_mm256_set1_pd(1.0), h);
         // inv_h^(D+1)
         let mut p = inv_h;

@@ -143,14 +143,16 @@ fn bodies_of_different_spacings_collide_conserving_momentum_and_energy() {
 }
 
 /// A laterally confined strip (mirror planes y = 0 and y = H): coarse x < 15 mm, and with
-/// `refined` the zone x > 15 mm at half the spacing.
-fn strip(refined: bool) -> Simulation<2> {
+/// `refined` the zone x > 15 mm at half the spacing, its h graded to the coarse h near the
+/// interface when `graded` (`sph.graded_support`, (27.8)).
+fn strip(refined: bool, graded: bool) -> Simulation<2> {
     let dx = 0.25e-3;
     let mut s = box_scene(2, [0.0; 3], [0.03, 0.004, 0.0], dx, elastic(2700.0, 68.6e9, 0.3));
     s.symmetry = vec![SymmetryPlane { axis: 1, position: 0.0 }, SymmetryPlane { axis: 1, position: 0.004 }];
     if refined {
         s.bodies[0].refine = vec![zone([0.015, 0.0, 0.0], [0.03, 0.004, 0.0], dx / 2.0)];
     }
+    s.sph.graded_support = graded;
     Simulation::<2>::new(&s).unwrap()
 }
 
@@ -195,7 +197,9 @@ fn long_and_grid_parts(cols: &[(i64, f64)]) -> (f64, f64) {
 /// refined run's: the lattice's start-up tail depends on Δt, 1.2 % of V at the coarse run's own
 /// step, and cancels only at the same one), split as in (27.5): the long-wave reflection (the
 /// pulse's own content, the quantity (27.5) bounds) and the grid-scale packet (the k = π/dx_c
-/// mode the interface's force error excites, which (27.5) does not cover).
+/// mode the interface's force error excites, which (27.5) does not cover). The refined run is
+/// made with the graded h of (27.8) (the default) and with h jumping at the interface
+/// (`sph.graded_support = false`), both measured.
 #[test]
 fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     let (v0, x0, w) = (0.1, 7.5e-3, 1.5e-3);
@@ -205,9 +209,9 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     // The pulse's centre to 12.5 mm past its start: a long-wave reflection is back at ~10 mm.
     let t_end = 5e-3 / c + (15e-3 - x0) / c;
     // One Δt for both runs, below both stable steps (|v| ≤ V changes them by < 1e-4).
-    let dt = 0.95 * strip(true).stable_time_step();
-    let run = |refined: bool| {
-        let mut sim = strip(refined);
+    let dt = 0.95 * strip(true, true).stable_time_step();
+    let run = |refined: bool, graded: bool| {
+        let mut sim = strip(refined, graded);
         for i in 0..sim.n_real() {
             let x = sim.particles().position[i][0];
             let v = v0 * (-((x - x0) / w).powi(2)).exp();
@@ -225,18 +229,24 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
         }
         sim
     };
-    let (coarse, refined) = (run(false), run(true));
-    let (cc, rc) = (coarse_columns(&coarse), coarse_columns(&refined));
-    assert_eq!(cc.iter().map(|c| c.0).collect::<Vec<_>>(), rc.iter().map(|c| c.0).collect::<Vec<_>>());
-    let difference: Vec<(i64, f64)> = rc.iter().zip(&cc).map(|(r, c)| (r.0, r.1 - c.1)).collect();
-    let (long, grid) = long_and_grid_parts(&difference);
+    let coarse = run(false, false);
+    let cc = coarse_columns(&coarse);
+    let reflected = |refined: &Simulation<2>| {
+        let rc = coarse_columns(refined);
+        assert_eq!(cc.iter().map(|c| c.0).collect::<Vec<_>>(), rc.iter().map(|c| c.0).collect::<Vec<_>>());
+        let difference: Vec<(i64, f64)> = rc.iter().zip(&cc).map(|(r, c)| (r.0, r.1 - c.1)).collect();
+        let (long, grid) = long_and_grid_parts(&difference);
+        (long / v0, grid / v0)
+    };
+    let (refined, jump) = (run(true, true), run(true, false));
+    let ((r_long, r_grid), (j_long, j_grid)) = (reflected(&refined), reflected(&jump));
     let (own_long, own_grid) = long_and_grid_parts(&cc);
     let p = refined.particles();
     let transmitted = (0..refined.n_real()).filter(|&i| p.initial_position[i][0] > 15e-3).map(|i| p.velocity[i][0]).fold(0.0, f64::max);
-    let (r_long, r_grid) = (long / v0, grid / v0);
     eprintln!(
-        "P-wave through 2:1: reflected long-wave |Δv|/V = {r_long:.3e}, grid-scale {r_grid:.3e}; the coarse run's own \
-         content there {:.3e} / {:.3e}; transmitted peak v/V = {:.4} (c_p = {c:.0} m/s)",
+        "P-wave through 2:1, graded h: reflected long-wave |Δv|/V = {r_long:.3e}, grid-scale {r_grid:.3e} (h jumping at the \
+         interface: {j_long:.3e} / {j_grid:.3e}); the coarse run's own content there {:.3e} / {:.3e}; transmitted peak v/V = {:.4} \
+         (c_p = {c:.0} m/s)",
         own_long / v0,
         own_grid / v0,
         transmitted / v0
@@ -244,24 +254,28 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     assert!(transmitted / v0 > 0.9, "the pulse did not cross: peak {transmitted}");
     // Target (27.5) on the long-wave reflection: r < (dx/w)² = 2.8 %.
     assert!(r_long < (1.0f64 / 6.0).powi(2), "long-wave reflection {r_long:.3e} above (dx/w)² = 2.8 %");
-    // The grid-scale packet: no bound met (missed; (27.7)): measured 12.8 % (21 Dec run of this
-    // test; 13.4 % as the largest single-particle |Δv| before the split); the bound records the
-    // measured value + 10 % of it, so a regression fails.
-    assert!(r_grid < 0.141, "grid-scale packet {r_grid:.3e} above its recorded 12.8 % + 10 %");
+    // The grid-scale packet: no target met (missed; (27.7)). Measured (24 Dec run of this test)
+    // with the graded h 6.15 % (long-wave 1.32 %), with h jumping 12.8 % (long-wave 1.81 %; the
+    // same as on 21 Dec, before h_I was stored apart from dx). Each bound records its measured
+    // value + 10 % of it, so a regression fails.
+    assert!(j_long < (1.0f64 / 6.0).powi(2), "long-wave reflection with h jumping {j_long:.3e} above (dx/w)² = 2.8 %");
+    assert!(r_grid < 0.068, "grid-scale packet {r_grid:.3e} above its recorded 6.15 % + 10 %");
+    assert!(j_grid < 0.141, "grid-scale packet with h jumping {j_grid:.3e} above its recorded 12.8 % + 10 %");
 }
 
 /// (27.7): the patch test of the momentum equation across the interface. The strip in uniform
 /// uniaxial strain at rest: on one lattice every particle away from the free ends feels no force
 /// (reference: zero, round-off 1e-10 of σ/(ρ dx)); with the 2:1 zone the interface particles do.
-/// Target zero, missed: the largest |a| ρ dx_c/σ is 0.227 (21 Dec run), alternating from column
-/// to column, while the net traction on the coarse side stays below 1 % of σ; the bound records
-/// the measured value + 10 %, so a regression fails.
+/// Target zero, missed: the largest |a| ρ dx_c/σ is 0.0902 with the graded h of (27.8) (the
+/// default; 24 Dec run) and 0.227 with h jumping at the interface (`sph.graded_support = false`),
+/// alternating from column to column, while the net traction on the coarse side stays below 1 %
+/// of σ; each bound records the measured value + 10 %, so a regression fails.
 #[test]
 fn a_uniform_stress_gives_forces_only_at_the_interface() {
     let sigma: f64 = 1.0e6;
     let nu = 0.3;
-    let worst = |refined: bool| {
-        let mut sim = strip(refined);
+    let worst = |refined: bool, graded: bool| {
+        let mut sim = strip(refined, graded);
         for i in 0..sim.n_real() {
             let s = &mut sim.state.particles.stress[i].0;
             s[0] = -sigma;
@@ -284,9 +298,13 @@ fn a_uniform_stress_gives_forces_only_at_the_interface() {
         }
         (worst, net.abs())
     };
-    let ((uniform, _), (refined, net)) = (worst(false), worst(true));
-    eprintln!("uniform stress: largest |a| ρ dx_c/σ one lattice {uniform:.2e}, 2:1 interface {refined:.3e} (net coarse-side traction {net:.2e} σ)");
+    let ((uniform, _), (refined, net), (jump, jump_net)) = (worst(false, false), worst(true, true), worst(true, false));
+    eprintln!(
+        "uniform stress: largest |a| ρ dx_c/σ one lattice {uniform:.2e}, 2:1 interface with graded h {refined:.3e} (net coarse-side \
+         traction {net:.2e} σ), with h jumping there {jump:.3e} ({jump_net:.2e} σ)"
+    );
     assert!(uniform < 1e-10, "one lattice: {uniform:e}");
-    assert!(net < 0.01, "net traction {net:e} σ");
-    assert!(refined < 0.25, "interface force {refined:.3e} above its recorded 0.227 + 10 %");
+    assert!(net < 0.01 && jump_net < 0.01, "net traction {net:e} σ (h jumping: {jump_net:e} σ)");
+    assert!(refined < 0.099, "interface force {refined:.3e} above its recorded 0.0902 + 10 %");
+    assert!(jump < 0.25, "interface force with h jumping {jump:.3e} above its recorded 0.227 + 10 %");
 }
