@@ -154,7 +154,15 @@ mod tests {
         let mut p = Particles::<3>::default();
         for i in 0..5 {
             let x = i as f64 + 0.1;
-            p.push(Vector::<3>::new(x, -x, 1.0 / x), Vector::<3>::repeat(std::f64::consts::PI * x), 1.0 + x, 2.7e3, 1e-3, 2.4e-3 * x, i as u32 % 2);
+            p.push(
+                Vector::<3>::new(x, -x, 1.0 / x),
+                Vector::<3>::repeat(std::f64::consts::PI * x),
+                1.0 + x,
+                2.7e3,
+                1e-3,
+                2.4e-3 * x,
+                i as u32 % 2,
+            );
             p.stress[i] = SymTensor::new(x, 1e8 / x, -3.3, 0.1, 1e-300, -x);
             p.strain[i] = SymTensor::new(1e-3 * x, 0.0, 0.0, 0.0, 0.0, 1e-17);
             p.internal_energy[i] = 0.3 / x;
@@ -169,8 +177,8 @@ mod tests {
     fn records_carry_every_field_exactly() {
         let mut src = sample();
         let w = record_width::<3>();
-        // x, X0, v, a (4 × 3), m, ρ (2), σ, strain (12), e, dx, body, id (4).
-        assert_eq!(w, 30);
+        // x, X0, v, a (4 × 3), m, ρ (2), σ, strain (12), e, dx, h, body, id (5).
+        assert_eq!(w, 31);
         let mut buf = Vec::new();
         for i in (0..5).rev() {
             particle_fields(&mut src, &mut Put { index: i, out: &mut buf });

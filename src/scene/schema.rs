@@ -180,8 +180,8 @@ pub struct SphFile {
     /// Present: hourglass control of the updated-Lagrangian sums on.
     pub ul_hourglass: Option<UlHourglassFile>,
     /// Refined zones: h graded to the coarser lattice near its interface (docs/theory.md
-    /// (27.8)); default true.
-    #[serde(default = "default_true")]
+    /// (27.8)); default false.
+    #[serde(default)]
     pub graded_support: bool,
 }
 
@@ -232,7 +232,7 @@ impl Default for SphFile {
             density_rate: DensityRate::default(),
             stress_smoothing: None,
             ul_hourglass: None,
-            graded_support: true,
+            graded_support: false,
         }
     }
 }

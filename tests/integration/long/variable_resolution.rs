@@ -44,13 +44,16 @@ fn refined_box(dim: usize, dx: f64, ratio: f64) -> Scene {
     s
 }
 
-/// Item 3: v = A x + b gives L = A at every particle, across the 2:1 and 4:1 interfaces and at
-/// the surface, with the Bonet–Lok correction (the correction restores linear consistency for
-/// any particle set, so round-off is the bound: 1e-10 relative, as on one lattice).
+/// Item 3: v = A x + b gives L = A at every particle, across the 2:1 and 4:1 interfaces (h
+/// jumping there, and graded as in (27.8)) and at the surface, with the Bonet–Lok correction
+/// (the correction restores linear consistency for any particle set, so round-off is the bound:
+/// 1e-10 relative, as on one lattice).
 #[test]
 fn affine_velocity_gives_the_exact_gradient_across_2_to_1_and_4_to_1_interfaces() {
-    fn worst<const D: usize>(ratio: f64) -> f64 {
-        let mut sim = Simulation::<D>::new(&refined_box(D, 0.5e-3, ratio)).unwrap();
+    fn worst<const D: usize>(ratio: f64, graded: bool) -> f64 {
+        let mut scene = refined_box(D, 0.5e-3, ratio);
+        scene.sph.graded_support = graded;
+        let mut sim = Simulation::<D>::new(&scene).unwrap();
         let (a, b) = affine_field::<D>();
         for i in 0..sim.n_real() {
             let x = sim.particles().position[i];
@@ -59,10 +62,10 @@ fn affine_velocity_gives_the_exact_gradient_across_2_to_1_and_4_to_1_interfaces(
         sim.compute_velocity_gradient();
         (0..sim.n_real()).map(|i| (sim.velocity_gradient()[i] - a).norm() / a.norm()).fold(0.0, f64::max)
     }
-    for ratio in [2.0, 4.0] {
-        let (e2, e3) = (worst::<2>(ratio), worst::<3>(ratio));
-        eprintln!("{ratio}:1 interface: worst relative error of L, 2D {e2:.2e}, 3D {e3:.2e}");
-        assert!(e2 < 1e-10 && e3 < 1e-10, "{ratio}:1: 2D {e2:e}, 3D {e3:e}");
+    for (ratio, graded) in [(2.0, false), (4.0, false), (2.0, true), (4.0, true)] {
+        let (e2, e3) = (worst::<2>(ratio, graded), worst::<3>(ratio, graded));
+        eprintln!("{ratio}:1 interface (graded h: {graded}): worst relative error of L, 2D {e2:.2e}, 3D {e3:.2e}");
+        assert!(e2 < 1e-10 && e3 < 1e-10, "{ratio}:1, graded {graded}: 2D {e2:e}, 3D {e3:e}");
     }
 }
 
@@ -198,8 +201,8 @@ fn long_and_grid_parts(cols: &[(i64, f64)]) -> (f64, f64) {
 /// step, and cancels only at the same one), split as in (27.5): the long-wave reflection (the
 /// pulse's own content, the quantity (27.5) bounds) and the grid-scale packet (the k = π/dx_c
 /// mode the interface's force error excites, which (27.5) does not cover). The refined run is
-/// made with the graded h of (27.8) (the default) and with h jumping at the interface
-/// (`sph.graded_support = false`), both measured.
+/// made with h jumping at the interface (the default) and with the graded h of (27.8)
+/// (`sph.graded_support = true`), both measured.
 #[test]
 fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
     let (v0, x0, w) = (0.1, 7.5e-3, 1.5e-3);
@@ -266,8 +269,8 @@ fn a_p_wave_crosses_a_2_to_1_interface_with_small_reflection() {
 /// (27.7): the patch test of the momentum equation across the interface. The strip in uniform
 /// uniaxial strain at rest: on one lattice every particle away from the free ends feels no force
 /// (reference: zero, round-off 1e-10 of σ/(ρ dx)); with the 2:1 zone the interface particles do.
-/// Target zero, missed: the largest |a| ρ dx_c/σ is 0.0902 with the graded h of (27.8) (the
-/// default; 24 Dec run) and 0.227 with h jumping at the interface (`sph.graded_support = false`),
+/// Target zero, missed: the largest |a| ρ dx_c/σ is 0.227 with h jumping at the interface (the
+/// default) and 0.0902 with the graded h of (27.8) (`sph.graded_support = true`; 24 Dec run),
 /// alternating from column to column, while the net traction on the coarse side stays below 1 %
 /// of σ; each bound records the measured value + 10 %, so a regression fails.
 #[test]

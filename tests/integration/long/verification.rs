@@ -402,7 +402,10 @@ fn offset_punch_against_fem() {
 /// particle-step costs 1.16× a uniform one, and every particle steps at the 0.25 mm zone's Δt,
 /// (27.6)). With the AVX2 loops, the default here since (refined zones take h_IJ per lane):
 /// uniform 172.1 CPU s, refined 66.1 s, 38.4 % — still MISSED. Probes P1
-/// 7.1 %, P2 7.0 %, P3 22.7 %. The bounds: L2 the target; each IoU its measured value minus 0.01
+/// 7.1 %, P2 7.0 %, P3 22.7 % (24 Dec rerun with h_I stored apart from dx: the same to the printed
+/// digits, 68.6 CPU s). With `sph.graded_support = true` (docs/theory.md (27.8), not the default;
+/// 24 Dec, this test with the grading switched on, the run before that rerun): L2 1.08 %, IoU
+/// 0.827, 0.860, 0.824 (30 µm worse), P1 9.3 %, P2 6.1 %, P3 22.0 %, 147.6 CPU s (2.15×). The bounds: L2 the target; each IoU its measured value minus 0.01
 /// (the run is deterministic, thread-independent; the margin is for other compilers' round-off
 /// in a threshold quantity), so a regression fails while the miss stays recorded. The CPU time is
 /// printed, not asserted (it depends on the machine).
