@@ -92,6 +92,9 @@ pub struct Workspace<const D: usize> {
     /// The smoothed stresses of the real particles (`sph.stress_smoothing`, (23.2)) before they
     /// replace the state's; empty when the smoothing is off.
     pub smoothed_stress: Vec<SymTensor>,
+    /// The two passes' arrays of the non-local radial return (`sph.nonlocal_plasticity`,
+    /// (23.8)–(23.10)); empty when it is off.
+    pub nonlocal: crate::simulation::nonlocal_plasticity::NonlocalScratch,
     /// Force on each particle of the pressure loads at the last acceleration pass (N; N/m in
     /// 2D), loads in order (`crate::pressure`).
     pub pressure_forces: Vec<Vector<D>>,

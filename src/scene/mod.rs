@@ -278,6 +278,18 @@ pub struct SphSettings {
     /// Hourglass control of the updated-Lagrangian sums (docs/theory.md (23.4)–(23.7));
     /// `None`: off.
     pub ul_hourglass: Option<UlHourglass>,
+    /// Non-local plastic multiplier of the radial return (docs/theory.md (23.8)–(23.10));
+    /// `None`: off (the local return).
+    pub nonlocal_plasticity: Option<NonlocalPlasticity>,
+}
+
+/// `[sph.nonlocal_plasticity]`: the plastic multiplier of each particle's radial return blended
+/// with the kernel average of its body's neighbourhood, Δγ ← (1 − θ) Δγ + θ ⟨Δγ⟩
+/// (docs/theory.md (23.8)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NonlocalPlasticity {
+    /// θ in (0, 1] (dimensionless).
+    pub weight: f64,
 }
 
 /// `[sph.ul_hourglass]`: the pair force (23.5) against the odd–even modes of the

@@ -179,6 +179,16 @@ pub struct SphFile {
     pub stress_smoothing: Option<StressSmoothingFile>,
     /// Present: hourglass control of the updated-Lagrangian sums on.
     pub ul_hourglass: Option<UlHourglassFile>,
+    /// Present: the non-local plastic multiplier (23.8) on (updated-Lagrangian only).
+    pub nonlocal_plasticity: Option<NonlocalPlasticityFile>,
+}
+
+/// `[sph.nonlocal_plasticity]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NonlocalPlasticityFile {
+    /// θ in (0, 1].
+    pub weight: f64,
 }
 
 /// `[sph.ul_hourglass]`.
@@ -228,6 +238,7 @@ impl Default for SphFile {
             density_rate: DensityRate::default(),
             stress_smoothing: None,
             ul_hourglass: None,
+            nonlocal_plasticity: None,
         }
     }
 }

@@ -30,8 +30,8 @@ use super::geometry;
 use super::read;
 use super::schema::{self, Axis, Kernel, SceneFile};
 use super::{
-    ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, DensityRate, Formulation, HourglassScaling, PlaneMode, Probe,
-    Reorder, RunControl, Scene, SphSettings, StressSmoothing, SymmetryPlane, UlHourglass, Wall,
+    ArtificialStress, ArtificialViscosity, Body, Contact, ContactModel, DensityRate, Formulation, HourglassScaling, NonlocalPlasticity,
+    PlaneMode, Probe, Reorder, RunControl, Scene, SphSettings, StressSmoothing, SymmetryPlane, UlHourglass, Wall,
 };
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -238,6 +238,9 @@ impl Checker<'_> {
         for (mname, m) in &raw.materials {
             materials.push(self.material(mname, m)?);
             material_names.push(mname.clone());
+        }
+        if sph.nonlocal_plasticity.is_some() {
+            self.nonlocal_plasticity_fits(&material_names, &materials, plane)?;
         }
 
         // Bodies and their particles.
@@ -485,6 +488,16 @@ impl Checker<'_> {
             }
             None => None,
         };
+        let nonlocal_plasticity = match &s.nonlocal_plasticity {
+            Some(nl) => {
+                if total {
+                    return Err(self.err("sph.nonlocal_plasticity", "acts on the updated-Lagrangian stress update; the total-Lagrangian formulation has hourglass control instead: remove it"));
+                }
+                let weight = self.interval("sph.nonlocal_plasticity.weight", nl.weight, nl.weight > 0.0 && nl.weight <= 1.0, "(0, 1]")?;
+                Some(NonlocalPlasticity { weight })
+            }
+            None => None,
+        };
         Ok(SphSettings {
             kernel,
             support_ratio,
@@ -499,7 +512,35 @@ impl Checker<'_> {
             density_rate: s.density_rate,
             stress_smoothing,
             ul_hourglass,
+            nonlocal_plasticity,
         })
+    }
+
+    /// The non-local return (23.8)–(23.10) replaces the radial return's local multiplier: it needs
+    /// that integrator, and neither a failure strain (26.1) nor the plane-stress solve (11.2),
+    /// which iterate the local update.
+    fn nonlocal_plasticity_fits(&self, names: &[String], materials: &[crate::material::Material], plane: PlaneMode) -> Result<()> {
+        use crate::material::{Material, PlasticIntegrator};
+        if self.dim == 2 && plane == PlaneMode::Stress {
+            return Err(self.err("sph.nonlocal_plasticity", "cannot be combined with plane = \"stress\" (the plane-stress solve iterates the local return): remove it or use plane strain"));
+        }
+        for (name, m) in names.iter().zip(materials) {
+            if let Material::VonMises(v) = m {
+                if v.integrator != PlasticIntegrator::RadialReturn {
+                    return Err(self.err(
+                        format!("materials.{name}.plasticity.integrator"),
+                        "must be \"radial-return\" with [sph.nonlocal_plasticity] (the non-local multiplier replaces the radial return's)",
+                    ));
+                }
+                if v.failure_strain.is_finite() {
+                    return Err(self.err(
+                        format!("materials.{name}.plasticity.failure_strain"),
+                        "cannot be combined with [sph.nonlocal_plasticity]: remove one of them",
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     fn contact(&self, c: &schema::ContactFile) -> Result<Contact> {

@@ -10,10 +10,12 @@
 //! - `energy.rs` — stored energies, the energy report and the output-time health checks;
 //! - `health/` — the instability detectors run after every step (`mod.rs` the detectors and their bounds, `sweep.rs` the measuring passes, `check.rs` the judging and the diagnosis);
 //! - `roughness.rs` — the stress roughness norm of each body, at output times (23.1);
-//! - `smoothing.rs` — the optional Shepard smoothing of the stress (23.2)–(23.3).
+//! - `smoothing.rs` — the optional Shepard smoothing of the stress (23.2)–(23.3);
+//! - `nonlocal_plasticity.rs` — the optional non-local radial return (23.8)–(23.10).
 
 mod energy;
 mod health;
+pub(crate) mod nonlocal_plasticity;
 mod resort;
 mod restart;
 mod roughness;

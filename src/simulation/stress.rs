@@ -4,11 +4,12 @@
 //! solve in 2D, the stress work, and the density by continuity. The loop also folds, per block of
 //! the health pass, the stress-side measures of the detectors (`health/sweep.rs`): strain energy and
 //! stress work (16.2)–(16.3), the ρ/ρ₀ extremes and the finiteness of σ, ρ and e, read while the
-//! particle is in cache.
+//! particle is in cache. A body under `[sph.nonlocal_plasticity]` takes the two passes of
+//! `nonlocal_plasticity.rs` instead of the one-particle update.
 
 use super::health::{StressBlock, StressMeasure, BLOCK};
-use super::Simulation;
-use crate::material::PlasticPoint;
+use super::{nonlocal_plasticity, Simulation};
+use crate::material::{Material, PlasticPoint};
 use crate::math::{cayley_rotation, embed_matrix, Matrix, SymTensor};
 use crate::particles::Particles;
 use crate::scene::PlaneMode;
@@ -19,7 +20,8 @@ impl<const D: usize> Simulation<D> {
     /// the material per body); accumulates strain and stress work; updates the density.
     pub(super) fn update_stress(&mut self, dt: f64) {
         let plane_stress = D == 2 && self.model.scene.plane == PlaneMode::Stress;
-        let Particles { stress, strain, density, internal_energy, mass, .. } = &mut self.state.particles;
+        let n_real = self.state.n_real;
+        let Particles { stress, strain, density, internal_energy, mass, position, body: body_of, spacing, .. } = &mut self.state.particles;
         let blocks = &mut self.health.stress_blocks;
         blocks.clear();
         let (velocity_gradient, density_rate) = (&self.workspace.fields.velocity_gradient, &self.workspace.fields.density_rate);
@@ -28,6 +30,27 @@ impl<const D: usize> Simulation<D> {
                 continue;
             }
             let material = &self.model.scene.materials[body.material];
+            if let (Some(nl), Material::VonMises(vm)) = (self.model.scene.sph.nonlocal_plasticity, material) {
+                // The non-local radial return (23.8)–(23.10), in its own two passes.
+                let input = nonlocal_plasticity::Inputs {
+                    range: body.range.clone(),
+                    material: vm,
+                    weight: nl.weight,
+                    dt,
+                    velocity_gradient,
+                    density_rate,
+                    position,
+                    mass,
+                    body: body_of,
+                    neighbours: &self.workspace.sph_neighbours,
+                    ghosts: &self.workspace.ghosts,
+                    n_real,
+                    kernel: self.model.pair_kernel(spacing),
+                };
+                let out = nonlocal_plasticity::Outputs { stress, strain, density, internal_energy, plastic };
+                blocks.extend(nonlocal_plasticity::update_body(input, out, &mut self.workspace.nonlocal));
+                continue;
+            }
             let e_consts = material.elastic();
             // u(σ) of (9.4): p²/(2K) + s:s/(4G) (1/Pa), and 1/ρ₀ (m³/kg).
             let inv_rho0 = 1.0 / e_consts.density;

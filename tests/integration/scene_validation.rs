@@ -613,6 +613,34 @@ fn cases() -> Vec<Case> {
             &["updated-Lagrangian", "remove it"],
         ),
         case(
+            "nonlocal_weight_zero.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nnonlocal_plasticity = { weight = 0.0 }"),
+            "sph.nonlocal_plasticity.weight",
+            &["got 0", "(0, 1]"],
+        ),
+        case(
+            "nonlocal_weight_high.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nnonlocal_plasticity = { weight = 1.5 }"),
+            "sph.nonlocal_plasticity.weight",
+            &["got 1.5", "(0, 1]"],
+        ),
+        case(
+            "nonlocal_dp_matrix.toml",
+            edit(b3, "skin = 0.1", "skin = 0.1\nnonlocal_plasticity = { weight = 1.0 }"),
+            "materials.steel.plasticity.integrator",
+            &["radial-return", "nonlocal_plasticity"],
+        ),
+        case(
+            "nonlocal_with_tl.toml",
+            edit(
+                &edit(b3, "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n", ""),
+                "skin = 0.1",
+                "skin = 0.1\nformulation = \"total_lagrangian\"\nnonlocal_plasticity = { weight = 1.0 }",
+            ),
+            "sph.nonlocal_plasticity",
+            &["updated-Lagrangian", "remove it"],
+        ),
+        case(
             "hourglass_range.toml",
             edit(b3, "skin = 0.1", "skin = 0.1\nhourglass_control = -1.0"),
             "sph.hourglass_control",

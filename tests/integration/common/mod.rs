@@ -40,6 +40,7 @@ pub fn box_scene(dimension: usize, min: [f64; 3], max: [f64; 3], spacing: f64, m
             density_rate: DensityRate::Continuity,
             stress_smoothing: None,
             ul_hourglass: None,
+            nonlocal_plasticity: None,
         },
         contact: Contact { model: ContactModel::None, stiffness: 1.0, friction: None },
         material_names: vec!["m".into()],

@@ -10,7 +10,10 @@
 //!   force of the updated-Lagrangian offset punch with and without it;
 //! - updated-Lagrangian hourglass control (`[sph.ul_hourglass]`, (23.4)–(23.7)): roughness,
 //!   the probes P1–P3 as particle values against the FEM, force and energy balance on the same
-//!   punch, and 1 vs 2 threads bit for bit.
+//!   punch, and 1 vs 2 threads bit for bit;
+//! - the non-local radial return (`[sph.nonlocal_plasticity]`, (23.8)–(23.10)): the same measures
+//!   on the punch (the probes also Shepard-interpolated), the uniaxial cube with and without it,
+//!   and 1 vs 2 threads bit for bit.
 //!
 //! Slow (minutes: punch runs of 4000 particles × 3900 steps and two 2 ms collisions), so not in
 //! `cargo test-fast`; `cargo test --release --test integration long::remedies:: -- --nocapture` prints the numbers.
@@ -147,41 +150,68 @@ fn stress_smoothing_lowers_the_roughness_without_stiffening_the_punch() {
 /// `reference/punch_offset_probes.csv` at the same depths (tests/integration/long/verification.rs compares the
 /// Shepard interpolation the same way); and the run's end state.
 fn probe_particle_errors(scene: &Scene) -> (Simulation<3>, [f64; 3]) {
+    let (sim, particle, _) = probe_errors(scene);
+    (sim, particle)
+}
+
+/// σzz at a point by Shepard interpolation over the real particles at their initial positions
+/// (the probe follows the material, as in tests/integration/long/verification.rs).
+fn shepard_szz(sim: &Simulation<3>, point: &[f64; 3]) -> f64 {
+    let q = sphsolid::math::Vector::<3>::new(point[0], point[1], point[2]);
+    let kernel = sphsolid::kernel::Kernel::<3>::new(sim.kernel().kind, sim.kernel().support_radius);
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..sim.n_real() {
+        let p = sim.particles();
+        let w = kernel.w((p.initial_position[i] - q).norm()) * p.mass[i] / p.density[i];
+        num += w * p.stress[i].0[2];
+        den += w;
+    }
+    num / den
+}
+
+/// The probes P1–P3 as particle values (see `probe_particle_errors`) and as Shepard
+/// interpolations, each a relative L2 against the FEM history over the output times.
+fn probe_errors(scene: &Scene) -> (Simulation<3>, [f64; 3], [f64; 3]) {
     let refs = common::reference::Reference::load("punch_offset_probes.csv");
     let points = refs.header_json("probe points (m)");
     let (depth, probe, szz) = (refs.f64s("depth_m"), refs.strings("probe"), refs.f64s("stress_zz_Pa"));
     let names = ["P1", "P2", "P3"];
     let mut sim = Simulation::<3>::new(scene).unwrap();
-    let ids: Vec<u32> = names
+    let at: Vec<[f64; 3]> = names
         .iter()
         .map(|n| {
             let p: Vec<f64> = points[n].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-            sim.particles().id[sim.nearest_particle(&[p[0], p[1], p[2]])]
+            [p[0], p[1], p[2]]
         })
         .collect();
+    let ids: Vec<u32> = at.iter().map(|p| sim.particles().id[sim.nearest_particle(p)]).collect();
     let times: Vec<f64> =
         (1..).map(|k| k as f64 * scene.run.output_interval).take_while(|t| *t <= scene.run.end_time * (1.0 + 1e-9)).collect();
-    let mut history = vec![Vec::new(); 3];
+    let (mut history, mut shepard) = (vec![Vec::new(); 3], vec![Vec::new(); 3]);
     for &t in &times {
         while sim.time() < t * (1.0 - 1e-12) {
             sim.step(t - sim.time()).unwrap_or_else(|e| panic!("{}: {e}", scene.name));
         }
-        for (h, id) in history.iter_mut().zip(&ids) {
-            h.push(sim.particles().stress[sim.index_of_id(*id)].0[2]);
+        for k in 0..3 {
+            history[k].push(sim.particles().stress[sim.index_of_id(ids[k])].0[2]);
+            shepard[k].push(shepard_szz(&sim, &at[k]));
         }
     }
     let speed = 1.0; // m/s: the footprint's prescribed speed, depth = speed · t
-    let errors = std::array::from_fn(|k| {
-        let fem: Vec<f64> = times
-            .iter()
-            .map(|t| {
-                let r = (0..depth.len()).find(|&r| probe[r] == names[k] && (depth[r] - speed * t).abs() < 1e-12).unwrap();
-                szz[r]
-            })
-            .collect();
-        common::reference::relative_l2(&history[k], &fem)
-    });
-    (sim, errors)
+    let fem: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            times
+                .iter()
+                .map(|t| {
+                    let r = (0..depth.len()).find(|&r| probe[r] == names[k] && (depth[r] - speed * t).abs() < 1e-12).unwrap();
+                    szz[r]
+                })
+                .collect()
+        })
+        .collect();
+    let particle = std::array::from_fn(|k| common::reference::relative_l2(&history[k], &fem[k]));
+    let interpolated = std::array::from_fn(|k| common::reference::relative_l2(&shepard[k], &fem[k]));
+    (sim, particle, interpolated)
 }
 
 const UL_HOURGLASS: &str = "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0\nscaling = \"tangent\"";
@@ -236,6 +266,93 @@ fn ul_hourglass_on_the_offset_punch() {
 #[test]
 fn ul_hourglass_one_and_two_threads_identical() {
     let scene = edited("punch_offset.toml", &[("gradient_correction = true", UL_HOURGLASS)]);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::<3>::new(&scene).unwrap();
+            for _ in 0..200 {
+                sim.step(f64::INFINITY).unwrap();
+            }
+            (sim.particles().position.clone(), sim.particles().stress.clone(), sim.energy_report().balance_error.to_bits())
+        })
+    };
+    assert!(run(1) == run(2), "1 and 2 threads differ");
+}
+
+const NONLOCAL: &str = "gradient_correction = true\n[sph.nonlocal_plasticity]\nweight = 1.0";
+
+/// The non-local radial return (docs/theory.md (23.8)–(23.10)), θ = 1, on the offset punch at
+/// 0.1 mm. Measured (the shipped scene otherwise; the run without it is the one of
+/// `ul_hourglass_on_the_offset_punch`: R 0.403, 5091 N, P1–P3 27.8 / 117.9 / 40.2 % as particle
+/// values, 23.5 / 3.5 / 43.4 % Shepard): roughness (23.1) 0.428; footprint force 4725 N (FEM
+/// 4730 N: −0.1 %, the stiffening of the local return gone); P1–P3 as particle values 34.1 /
+/// 97.2 / 49.0 %, Shepard-interpolated 29.7 / 7.8 / 47.9 %; largest balance error 1.6e-3. The
+/// issue's target (≤ 10 % as particle values) is NOT met: the alternation starts in the elastic
+/// range from the corrected boundary rows of the footprint (docs/theory.md §23, diagnosis), and
+/// a smooth plastic multiplier leaves the alternating part of the strain increment elastic, so
+/// σzz still alternates (column x = 4.25, y = 4.75 mm −395, −106, −444, −69, −322, −87 MPa).
+/// The test records the truth: each value within ±10 % of its measured size (deterministic
+/// run; the band absorbs round-off across CPUs and compilers), the force within 5 % of the
+/// FEM, the balance within the detector's 5 %.
+#[test]
+fn nonlocal_plasticity_on_the_offset_punch() {
+    let fem = fem_force_at_final_depth();
+    let (sim, particle, shepard) = probe_errors(&edited("punch_offset.toml", &[("gradient_correction = true", NONLOCAL)]));
+    let r = sim.stress_roughness()[0].1;
+    let f = footprint_force(&sim);
+    let balance = sim.health().largest_balance_error;
+    eprintln!(
+        "punch_offset non-local return θ = 1: roughness {r:.3}; force {f:.0} N (FEM {fem:.0}: {:+.2} %); balance {balance:.2e}",
+        100.0 * (f / fem - 1.0)
+    );
+    for (k, name) in ["P1", "P2", "P3"].iter().enumerate() {
+        eprintln!(
+            "  {name} vs FEM: particle {:.1} %, Shepard {:.1} % (target ≤ 10 % as particle values: missed)",
+            100.0 * particle[k],
+            100.0 * shepard[k]
+        );
+    }
+    let near = |got: f64, measured: f64| (got / measured - 1.0).abs() <= 0.10;
+    assert!(near(r, 0.428), "roughness {r}, measured 0.428");
+    for (k, (&p, &s)) in [0.341, 0.972, 0.490].iter().zip(&[0.297, 0.078, 0.479]).enumerate() {
+        assert!(near(particle[k], p) && near(shepard[k], s), "P{}: {} / {}, measured {p} / {s}", k + 1, particle[k], shepard[k]);
+    }
+    assert!((f / fem - 1.0).abs() <= 0.05, "force {f}, FEM {fem}");
+    assert!(balance < 0.05, "energy balance {balance}");
+}
+
+/// The uniaxial cube (power-law hardening, 5 % compression) with and without the non-local
+/// return: the SPH cube is not exactly homogeneous (roughness 0.069: free surfaces and the two
+/// driven layers), so the multipliers differ from particle to particle and the average moves
+/// them; measured largest stress change 5.8e-3 of the largest stress, ε̄p 7.6e-5 of 0.052, the
+/// energy balance −3.84e-6 both. Bounds: 1e-2 and 2e-3 relative (the measured values with a
+/// margin), the balance within 1e-6 of the local run's. In exactly homogeneous flow the two
+/// agree to round-off (`nonlocal_plasticity::tests`).
+#[test]
+fn nonlocal_plasticity_leaves_the_uniaxial_cube() {
+    let plain = edited("uniaxial_cube_power.toml", &[]);
+    let nonlocal = edited("uniaxial_cube_power.toml", &[("gradient_correction = true", NONLOCAL)]);
+    let (mut a, mut b) = (run_to_end::<3>(&plain, |_| {}), run_to_end::<3>(&nonlocal, |_| {}));
+    let n = a.n_real();
+    let scale = a.particles().stress[..n].iter().map(|s| s.norm()).fold(0.0, f64::max);
+    let ds = (0..n).map(|i| (a.particles().stress[i] - b.particles().stress[i]).norm()).fold(0.0, f64::max);
+    let pmax = (0..n).map(|i| a.plastic_point(i).plastic_strain_eq).fold(0.0, f64::max);
+    let dp = (0..n).map(|i| (a.plastic_point(i).plastic_strain_eq - b.plastic_point(i).plastic_strain_eq).abs()).fold(0.0, f64::max);
+    let (ba, bb) = (a.energy_report().balance_error, b.energy_report().balance_error);
+    eprintln!(
+        "uniaxial cube: largest stress change {:.2e} relative, ε̄p {:.2e} relative; balance {ba:.2e} → {bb:.2e}",
+        ds / scale,
+        dp / pmax
+    );
+    assert!(ds <= 1e-2 * scale && dp <= 2e-3 * pmax, "stress {ds} of {scale}, ε̄p {dp} of {pmax}");
+    assert!((ba - bb).abs() <= 1e-6, "balance {ba} → {bb}");
+}
+
+/// The non-local pass is a gather in a fixed order: one thread and two give the same bits after
+/// 200 steps of the punch with it.
+#[test]
+fn nonlocal_plasticity_one_and_two_threads_identical() {
+    let scene = edited("punch_offset.toml", &[("gradient_correction = true", NONLOCAL)]);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
