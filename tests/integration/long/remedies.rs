@@ -162,6 +162,10 @@ fn shepard_szz(sim: &Simulation<3>, point: &[f64; 3]) -> f64 {
     let (mut num, mut den) = (0.0, 0.0);
     for i in 0..sim.n_real() {
         let p = sim.particles();
+        // The block only (body 0), not a punch body above it.
+        if p.body[i] != 0 {
+            continue;
+        }
         let w = kernel.w((p.initial_position[i] - q).norm()) * p.mass[i] / p.density[i];
         num += w * p.stress[i].0[2];
         den += w;
@@ -364,4 +368,57 @@ fn nonlocal_plasticity_one_and_two_threads_identical() {
         })
     };
     assert!(run(1) == run(2), "1 and 2 threads differ");
+}
+
+/// The offset punch with the footprint modelled as a body of prescribed particles above the
+/// block (three layers of the block's lattice over the footprint, whole velocity −1 m/s,
+/// `contact.model = "sph"` so the block's sums include them) instead of a prescribed top row
+/// (docs/theory.md §23, "Where the mode comes from"). Measured at 0.1 mm: roughness (23.1) of the
+/// block 0.244 (0.403 with the prescribed row); force 4722 N (FEM 4730 N: −0.2 %); σzz down the
+/// edge column x = 4.25, y = 4.75 mm −259, −288, −248, −229, −202, −173 MPa (no alternation);
+/// probes P1–P3 as particle values 39.0 / 16.8 / 30.6 %, Shepard 13.8 / 6.5 / 31.6 %; largest
+/// balance error 2.1e-3. The target (≤ 10 % as particle values) is NOT met: P1 sits on the
+/// footprint's edge, whose singular field the 0.5 mm lattice does not resolve. The test records
+/// the truth as the others do: each value within ±10 % of its measured size, the force within
+/// 5 % of the FEM, the balance within 5 %.
+#[test]
+fn punch_as_a_prescribed_body_on_the_offset_punch() {
+    let scene = edited(
+        "punch_offset.toml",
+        &[
+            ("model = \"none\"", "model = \"sph\""),
+            ("# the punch footprint: whole velocity prescribed (sticking)\nbody = \"block\"", "# the punch body\nbody = \"punch\""),
+            (
+                "region = { min = [0.0005, 0.003, 0.0045], max = [0.0045, 0.007, 0.0051] }",
+                "region = { min = [0.0, 0.0, 0.0049], max = [0.01, 0.01, 0.008] }",
+            ),
+            (
+                "max = [0.01, 0.01, 0.005]",
+                "max = [0.01, 0.01, 0.005]\n\n[[bodies]]\nname = \"punch\"\nmaterial = \"aluminium\"\nspacing = 0.5e-3\n[bodies.shape]\ntype = \"box\"\nmin = [0.0005, 0.003, 0.005]\nmax = [0.0045, 0.007, 0.0065]",
+            ),
+        ],
+    );
+    let fem = fem_force_at_final_depth();
+    let (sim, particle, shepard) = probe_errors(&scene);
+    let r = sim.stress_roughness()[0].1;
+    let f = footprint_force(&sim);
+    let balance = sim.health().largest_balance_error;
+    eprintln!(
+        "punch_offset, punch as a prescribed body: roughness {r:.3}; force {f:.0} N (FEM {fem:.0}: {:+.2} %); balance {balance:.2e}",
+        100.0 * (f / fem - 1.0)
+    );
+    for (k, name) in ["P1", "P2", "P3"].iter().enumerate() {
+        eprintln!(
+            "  {name} vs FEM: particle {:.1} %, Shepard {:.1} % (target ≤ 10 % as particle values: missed)",
+            100.0 * particle[k],
+            100.0 * shepard[k]
+        );
+    }
+    let near = |got: f64, measured: f64| (got / measured - 1.0).abs() <= 0.10;
+    assert!(near(r, 0.244), "roughness {r}, measured 0.244");
+    for (k, (&p, &s)) in [0.390, 0.168, 0.306].iter().zip(&[0.138, 0.065, 0.316]).enumerate() {
+        assert!(near(particle[k], p) && near(shepard[k], s), "P{}: {} / {}, measured {p} / {s}", k + 1, particle[k], shepard[k]);
+    }
+    assert!((f / fem - 1.0).abs() <= 0.05, "force {f}, FEM {fem}");
+    assert!(balance < 0.05, "energy balance {balance}");
 }
