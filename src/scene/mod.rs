@@ -282,6 +282,18 @@ pub struct SphSettings {
     /// Refined zones: each fine particle's h graded to the coarser lattice's over one coarse
     /// support radius of the interface (docs/theory.md (27.8)); false: h = κ dx everywhere.
     pub graded_support: bool,
+    /// Non-local plastic multiplier of the radial return (docs/theory.md (23.8)–(23.10));
+    /// `None`: off (the local return).
+    pub nonlocal_plasticity: Option<NonlocalPlasticity>,
+}
+
+/// `[sph.nonlocal_plasticity]`: the plastic multiplier of each particle's radial return blended
+/// with the kernel average of its body's neighbourhood, Δγ ← (1 − θ) Δγ + θ ⟨Δγ⟩
+/// (docs/theory.md (23.8)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NonlocalPlasticity {
+    /// θ in (0, 1] (dimensionless).
+    pub weight: f64,
 }
 
 /// `[sph.ul_hourglass]`: the pair force (23.5) against the odd–even modes of the

@@ -183,6 +183,16 @@ pub struct SphFile {
     /// (27.8)); default false.
     #[serde(default)]
     pub graded_support: bool,
+    /// Present: the non-local plastic multiplier (23.8) on (updated-Lagrangian only).
+    pub nonlocal_plasticity: Option<NonlocalPlasticityFile>,
+}
+
+/// `[sph.nonlocal_plasticity]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NonlocalPlasticityFile {
+    /// θ in (0, 1].
+    pub weight: f64,
 }
 
 /// `[sph.ul_hourglass]`.
@@ -233,6 +243,7 @@ impl Default for SphFile {
             stress_smoothing: None,
             ul_hourglass: None,
             graded_support: false,
+            nonlocal_plasticity: None,
         }
     }
 }
