@@ -416,27 +416,20 @@ fn reduce_writes_the_file_and_refuses_bad_requests() {
 /// the planes were reported "not symmetric".)
 #[test]
 fn a_centred_refined_zone_keeps_the_planes() {
-    let s = common::edited_shipped_scene(
-        "punch_centred.toml",
-        &[(
-            "max = [0.01, 0.01, 0.005]",
-            "max = [0.01, 0.01, 0.005]\n[[bodies.refine]]\nregion = { min = [0.002, 0.002, 0.003], max = [0.008, 0.008, 0.005] }\nspacing = 0.25e-3",
-        )],
-    );
-    let d = symmetry::detect(&s);
+    // The centred punch with a 0.25 mm zone over x ∈ [2 mm, x_max], y, z as below.
+    let with_zone = |x_max: &str| {
+        let zone = format!(
+            "max = [0.01, 0.01, 0.005]\n[[bodies.refine]]\nregion = {{ min = [0.002, 0.002, 0.003], max = [{x_max}, 0.008, 0.005] }}\nspacing = 0.25e-3"
+        );
+        symmetry::detect(&common::edited_shipped_scene("punch_centred.toml", &[("max = [0.01, 0.01, 0.005]", &zone)]))
+    };
+    let d = with_zone("0.008");
     for (axis, at) in [(0, 0.005), (1, 0.005)] {
         assert!(d[axis].is_symmetric(), "{}", d[axis].describe());
         assert!((d[axis].plane.position - at).abs() < 1e-12, "{}", d[axis].describe());
     }
     // An off-centre zone breaks the plane about x.
-    let off = common::edited_shipped_scene(
-        "punch_centred.toml",
-        &[(
-            "max = [0.01, 0.01, 0.005]",
-            "max = [0.01, 0.01, 0.005]\n[[bodies.refine]]\nregion = { min = [0.002, 0.002, 0.003], max = [0.007, 0.008, 0.005] }\nspacing = 0.25e-3",
-        )],
-    );
-    let d = symmetry::detect(&off);
+    let d = with_zone("0.007");
     assert!(!d[0].is_symmetric(), "{}", d[0].describe());
     assert!(d[1].is_symmetric(), "{}", d[1].describe());
 }

@@ -270,10 +270,16 @@ fn ul_hourglass_on_the_offset_punch() {
 #[test]
 fn ul_hourglass_one_and_two_threads_identical() {
     let scene = edited("punch_offset.toml", &[("gradient_correction = true", UL_HOURGLASS)]);
+    assert_same_on_one_and_two_threads(&scene);
+}
+
+/// 200 steps of `scene` on one thread and on two: the same positions, stresses and energy
+/// balance, bit for bit.
+fn assert_same_on_one_and_two_threads(scene: &Scene) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let mut sim = Simulation::<3>::new(&scene).unwrap();
+            let mut sim = Simulation::<3>::new(scene).unwrap();
             for _ in 0..200 {
                 sim.step(f64::INFINITY).unwrap();
             }
@@ -302,13 +308,25 @@ const NONLOCAL: &str = "gradient_correction = true\n[sph.nonlocal_plasticity]\nw
 fn nonlocal_plasticity_on_the_offset_punch() {
     let fem = fem_force_at_final_depth();
     let (sim, particle, shepard) = probe_errors(&edited("punch_offset.toml", &[("gradient_correction = true", NONLOCAL)]));
+    let measured = Measured { roughness: 0.428, particle: [0.341, 0.972, 0.490], shepard: [0.297, 0.078, 0.479] };
+    check_punch_remedy("punch_offset non-local return θ = 1", &sim, &particle, &shepard, fem, &measured);
+}
+
+/// A punch remedy's measured values (roughness R (23.1), P1–P3 relative L2 as particle values
+/// and Shepard-interpolated), each held within ±10 % of its size.
+struct Measured {
+    roughness: f64,
+    particle: [f64; 3],
+    shepard: [f64; 3],
+}
+
+/// Prints and checks a punch run against its recorded `measured` values, its footprint force
+/// within 5 % of the FEM's `fem` (N) and the energy balance within the detector's 5 %.
+fn check_punch_remedy(label: &str, sim: &Simulation<3>, particle: &[f64], shepard: &[f64], fem: f64, measured: &Measured) {
     let r = sim.stress_roughness()[0].1;
-    let f = footprint_force(&sim);
+    let f = footprint_force(sim);
     let balance = sim.health().largest_balance_error;
-    eprintln!(
-        "punch_offset non-local return θ = 1: roughness {r:.3}; force {f:.0} N (FEM {fem:.0}: {:+.2} %); balance {balance:.2e}",
-        100.0 * (f / fem - 1.0)
-    );
+    eprintln!("{label}: roughness {r:.3}; force {f:.0} N (FEM {fem:.0}: {:+.2} %); balance {balance:.2e}", 100.0 * (f / fem - 1.0));
     for (k, name) in ["P1", "P2", "P3"].iter().enumerate() {
         eprintln!(
             "  {name} vs FEM: particle {:.1} %, Shepard {:.1} % (target ≤ 10 % as particle values: missed)",
@@ -317,8 +335,8 @@ fn nonlocal_plasticity_on_the_offset_punch() {
         );
     }
     let near = |got: f64, measured: f64| (got / measured - 1.0).abs() <= 0.10;
-    assert!(near(r, 0.428), "roughness {r}, measured 0.428");
-    for (k, (&p, &s)) in [0.341, 0.972, 0.490].iter().zip(&[0.297, 0.078, 0.479]).enumerate() {
+    assert!(near(r, measured.roughness), "roughness {r}, measured {}", measured.roughness);
+    for (k, (&p, &s)) in measured.particle.iter().zip(&measured.shepard).enumerate() {
         assert!(near(particle[k], p) && near(shepard[k], s), "P{}: {} / {}, measured {p} / {s}", k + 1, particle[k], shepard[k]);
     }
     assert!((f / fem - 1.0).abs() <= 0.05, "force {f}, FEM {fem}");
@@ -357,17 +375,7 @@ fn nonlocal_plasticity_leaves_the_uniaxial_cube() {
 #[test]
 fn nonlocal_plasticity_one_and_two_threads_identical() {
     let scene = edited("punch_offset.toml", &[("gradient_correction = true", NONLOCAL)]);
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| {
-            let mut sim = Simulation::<3>::new(&scene).unwrap();
-            for _ in 0..200 {
-                sim.step(f64::INFINITY).unwrap();
-            }
-            (sim.particles().position.clone(), sim.particles().stress.clone(), sim.energy_report().balance_error.to_bits())
-        })
-    };
-    assert!(run(1) == run(2), "1 and 2 threads differ");
+    assert_same_on_one_and_two_threads(&scene);
 }
 
 /// The offset punch with the footprint modelled as a body of prescribed particles above the
@@ -400,25 +408,6 @@ fn punch_as_a_prescribed_body_on_the_offset_punch() {
     );
     let fem = fem_force_at_final_depth();
     let (sim, particle, shepard) = probe_errors(&scene);
-    let r = sim.stress_roughness()[0].1;
-    let f = footprint_force(&sim);
-    let balance = sim.health().largest_balance_error;
-    eprintln!(
-        "punch_offset, punch as a prescribed body: roughness {r:.3}; force {f:.0} N (FEM {fem:.0}: {:+.2} %); balance {balance:.2e}",
-        100.0 * (f / fem - 1.0)
-    );
-    for (k, name) in ["P1", "P2", "P3"].iter().enumerate() {
-        eprintln!(
-            "  {name} vs FEM: particle {:.1} %, Shepard {:.1} % (target ≤ 10 % as particle values: missed)",
-            100.0 * particle[k],
-            100.0 * shepard[k]
-        );
-    }
-    let near = |got: f64, measured: f64| (got / measured - 1.0).abs() <= 0.10;
-    assert!(near(r, 0.244), "roughness {r}, measured 0.244");
-    for (k, (&p, &s)) in [0.390, 0.168, 0.306].iter().zip(&[0.138, 0.065, 0.316]).enumerate() {
-        assert!(near(particle[k], p) && near(shepard[k], s), "P{}: {} / {}, measured {p} / {s}", k + 1, particle[k], shepard[k]);
-    }
-    assert!((f / fem - 1.0).abs() <= 0.05, "force {f}, FEM {fem}");
-    assert!(balance < 0.05, "energy balance {balance}");
+    let measured = Measured { roughness: 0.244, particle: [0.390, 0.168, 0.306], shepard: [0.138, 0.065, 0.316] };
+    check_punch_remedy("punch_offset, punch as a prescribed body", &sim, &particle, &shepard, fem, &measured);
 }
