@@ -173,8 +173,8 @@ fn a_run_on_two_ranks_writes_the_plain_runs_files() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
-/// What the distributed passes do not cover (the total-Lagrangian formulation) is refused on
-/// every rank, before any step.
+/// What the distributed passes do not cover (the total-Lagrangian formulation, the
+/// updated-Lagrangian hourglass force) is refused on every rank, before any step.
 #[test]
 fn total_lagrangian_is_refused_on_several_ranks() {
     let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-refusal-{}", std::process::id()));
@@ -183,6 +183,14 @@ fn total_lagrangian_is_refused_on_several_ranks() {
     let tl = edited_shipped_scene("punch_centred_quarter.toml", &[("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\n")]);
     let e = run(&tl, &options).unwrap_err().to_string();
     assert!(e.contains("sph.formulation") && e.contains("not supported on several MPI ranks"), "{e}");
+    assert!(!tmp.exists(), "a refused run writes nothing");
+    // The updated-Lagrangian hourglass force likewise (the pieces carry no F).
+    let hg = edited_shipped_scene(
+        "punch_centred_quarter.toml",
+        &[("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0")],
+    );
+    let e = run(&hg, &options).unwrap_err().to_string();
+    assert!(e.contains("sph.ul_hourglass") && e.contains("not supported on several MPI ranks"), "{e}");
     assert!(!tmp.exists(), "a refused run writes nothing");
 }
 
@@ -256,4 +264,18 @@ fn a_checkpoint_resumes_on_another_rank_count() {
         }
     }
     std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// The non-local radial return (docs/theory.md (23.8)–(23.10)) sums over each particle's own
+/// list in a fixed order, so on ranks it gives the plain run's bits too.
+#[test]
+fn nonlocal_plasticity_is_bit_identical_on_1_2_3_ranks() {
+    let scene = edited_shipped_scene(
+        "punch_centred_quarter.toml",
+        &[
+            ("end_time = 1.0e-4", "end_time = 1.0e-5"),
+            ("gradient_correction = true", "gradient_correction = true\n[sph.nonlocal_plasticity]\nweight = 1.0"),
+        ],
+    );
+    check_scene::<3>(&scene, 60);
 }
