@@ -12,6 +12,7 @@
 //! depend on the thread count.
 
 use super::health::{StressBlock, StressMeasure, BLOCK};
+use super::roughness::{shepard_average, ShepardFields};
 use crate::boundary::Ghosts;
 use crate::kernel::PairKernel;
 use crate::material::{PlasticPoint, VonMises};
@@ -31,6 +32,8 @@ pub struct NonlocalScratch {
     increment: Vec<SymTensor>,
     /// Local multiplier Δγ of every particle (ghosts: their source's), indexed like the particles.
     multiplier: Vec<f64>,
+    /// The blended multiplier (23.8) of each real particle of the body.
+    blended: Vec<f64>,
 }
 
 /// What the non-local update of one body reads.
@@ -70,7 +73,7 @@ pub(super) fn update_body<const D: usize>(input: Inputs<'_, D>, out: Outputs<'_>
     let g3 = 3.0 * material.elastic.shear_modulus();
     let inv_rho0 = 1.0 / material.elastic.density;
     let (start, len) = (range.start, range.len());
-    let NonlocalScratch { trial, before, increment, multiplier } = scratch;
+    let NonlocalScratch { trial, before, increment, multiplier, blended } = scratch;
     trial.resize(len, SymTensor::default());
     before.resize(len, SymTensor::default());
     increment.resize(len, SymTensor::default());
@@ -108,22 +111,13 @@ pub(super) fn update_body<const D: usize>(input: Inputs<'_, D>, out: Outputs<'_>
     // stress work and strain (23.10).
     let multiplier = &multiplier[..];
     let density_all = &*density;
-    let blended = |i: usize| -> f64 {
-        let own = mass[i] / density_all[i] * kernel.w(i, i, 0.0);
-        let (mut sum, mut w_sum) = (own * multiplier[i], own);
-        let (xi, b) = (position[i], body[i]);
-        for &j in neighbours.of(i) {
-            let j = j as usize;
-            if body[j] != b {
-                continue;
-            }
-            let w = mass[j] / density_all[j] * kernel.w(i, j, (xi - position[j]).norm());
-            sum += w * multiplier[j];
-            w_sum += w;
-        }
-        (1.0 - weight) * multiplier[i] + weight * (sum / w_sum)
-    };
-    let gammas: Vec<f64> = (start..start + len).into_par_iter().map(blended).collect();
+    let fields = ShepardFields { position, mass, density: density_all, body };
+    blended.resize(len, 0.0);
+    blended.par_iter_mut().enumerate().for_each(|(k, g)| {
+        let i = start + k;
+        let average = shepard_average(i, neighbours.of(i), &fields, kernel, |j| multiplier[j]);
+        *g = (1.0 - weight) * multiplier[i] + weight * average;
+    });
     let fold = |mut acc: StressBlock, (k, m): (usize, StressMeasure)| {
         acc.add(start + k, &m);
         acc
@@ -133,7 +127,7 @@ pub(super) fn update_body<const D: usize>(input: Inputs<'_, D>, out: Outputs<'_>
         .zip(strain[range.clone()].par_iter_mut())
         .zip(internal_energy[range.clone()].par_iter_mut())
         .zip(plastic.par_iter_mut())
-        .zip(gammas.par_iter())
+        .zip(blended.par_iter())
         .enumerate()
         .map(|(k, ((((sigma, eps), e), point), &g))| {
             let i = start + k;

@@ -8,7 +8,7 @@
 
 use super::Simulation;
 use crate::kernel::PairKernel;
-use crate::math::SymTensor;
+use crate::math::{SymTensor, Vector};
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use rayon::prelude::*;
@@ -18,8 +18,34 @@ use rayon::prelude::*;
 /// pair's h_IJ under variable resolution (27.1).
 #[inline]
 pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particles<D>, kernel: PairKernel<'_, D>) -> SymTensor {
+    let fields = ShepardFields { position: &p.position, mass: &p.mass, density: &p.density, body: &p.body };
+    shepard_average(i, list, &fields, kernel, |j| p.stress[j])
+}
+
+/// The particle fields a Shepard average weighs by: V = m/ρ and W of the pair's distance, over
+/// the particles of one body.
+pub(crate) struct ShepardFields<'a, const D: usize> {
+    pub position: &'a [Vector<D>],
+    pub mass: &'a [f64],
+    pub density: &'a [f64],
+    pub body: &'a [u32],
+}
+
+/// The Shepard average ⟨f⟩_I of (23.1) of any field `value` (a stress, a scalar), over I itself
+/// and the particles of `list` in I's body.
+#[inline]
+pub(crate) fn shepard_average<const D: usize, T>(
+    i: usize,
+    list: &[u32],
+    p: &ShepardFields<'_, D>,
+    kernel: PairKernel<'_, D>,
+    value: impl Fn(usize) -> T,
+) -> T
+where
+    T: Copy + std::ops::Mul<f64, Output = T> + std::ops::AddAssign,
+{
     let self_weight = p.mass[i] / p.density[i] * kernel.w(i, i, 0.0);
-    let mut sum = p.stress[i] * self_weight;
+    let mut sum = value(i) * self_weight;
     let mut weight = self_weight;
     let (xi, body) = (p.position[i], p.body[i]);
     for &j in list {
@@ -28,7 +54,7 @@ pub(crate) fn shepard_stress<const D: usize>(i: usize, list: &[u32], p: &Particl
             continue;
         }
         let w = p.mass[j] / p.density[j] * kernel.w(i, j, (xi - p.position[j]).norm());
-        sum += p.stress[j] * w;
+        sum += value(j) * w;
         weight += w;
     }
     sum * (1.0 / weight)
