@@ -8,11 +8,27 @@ use sphsolid::simd::Backend;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// `println!` that survives a closed pipe: `sphsolid check SCENE | head` ends quietly with the
+/// shell's code for a broken pipe (128 + SIGPIPE) instead of a panic; another write error of
+/// stdout exits 4, as an output file that could not be written does.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(141);
+            }
+            eprintln!("error: standard output: {e}");
+            std::process::exit(4);
+        }
+    }};
+}
+
 /// The exit codes, for `--help` (the README has the same table).
 const EXIT_CODES: &str =
     "Exit codes: 0 done; 2 refused input (scene, flag, output folder, checkpoint or resources: nothing is run or written); \
 3 the run went unstable; 4 an output file could not be written (disk full, permission denied); \
-130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`).";
+130 interrupted by SIGINT/SIGTERM (final snapshot and checkpoint written: continue with `run SCENE --resume DIR`); 141 standard output closed by its reader (`sphsolid check SCENE | head`).";
 
 #[derive(Parser)]
 #[command(
@@ -346,7 +362,7 @@ fn main() -> ExitCode {
         }
         Command::Check { scene, ignore_memory_limit } => match sphsolid::scene::load_checked(&scene, &memory_budget(ignore_memory_limit)) {
             Ok((s, estimate)) => {
-                println!(
+                out!(
                     "{}: valid, {}D, {} bodies, {} particles, end time {:e} s",
                     scene.display(),
                     s.dimension,
@@ -354,10 +370,10 @@ fn main() -> ExitCode {
                     estimate.particles,
                     s.run.end_time
                 );
-                println!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
+                out!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
                 match std::fs::read_to_string(&scene) {
-                    Ok(text) => sphsolid::scene::symmetry::check_lines(&s, &text).iter().for_each(|l| println!("{l}")),
-                    Err(e) => println!("symmetry: not checked ({}: {e})", scene.display()),
+                    Ok(text) => sphsolid::scene::symmetry::check_lines(&s, &text).iter().for_each(|l| out!("{l}")),
+                    Err(e) => out!("symmetry: not checked ({}: {e})", scene.display()),
                 }
                 ExitCode::SUCCESS
             }
@@ -370,7 +386,7 @@ fn main() -> ExitCode {
             match sphsolid::scene::symmetry::reduce::write(&scene, &out, planes.as_deref(), force) {
                 Ok(r) => {
                     let list: Vec<String> = r.planes.iter().map(sphsolid::scene::symmetry::plane_name).collect();
-                    println!(
+                    out!(
                         "{}: the {} model of {} (planes {}): {} particles of {}; scale its reactions and energies by {} (see its header)",
                         out.display(),
                         sphsolid::scene::symmetry::reduce::fraction_name(r.planes.len()),
@@ -392,7 +408,7 @@ fn main() -> ExitCode {
             match render_command(&out_dir, time, view.as_deref(), color, slice.as_deref(), plastic_black, &size, out) {
                 Ok(written) => {
                     for r in &written {
-                        println!("{} (snapshot {}, t = {:e} s)", r.path.display(), r.index, r.time);
+                        out!("{} (snapshot {}, t = {:e} s)", r.path.display(), r.index, r.time);
                     }
                     ExitCode::SUCCESS
                 }

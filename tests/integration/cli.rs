@@ -223,3 +223,17 @@ fn backend_flag_selects_the_pair_loops() {
     assert!(err.contains("--backend") && err.contains("plain") && err.contains("avx512") && err.contains("avx2"), "{err}");
     assert!(!out.exists());
 }
+
+/// `sphsolid check SCENE | head -1`: the reader closes the pipe before the report is printed.
+/// The binary ends with the shell's broken-pipe code (128 + SIGPIPE = 141) and no panic, as
+/// Unix filters do, instead of the panic of Rust's `println!` on a closed stdout.
+#[test]
+fn a_closed_stdout_pipe_ends_check_quietly() {
+    // The read end is closed before the child starts, so its first write fails: no race.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = bin().arg("check").arg(scene_path("punch_offset.toml")).stdout(writer).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "check panicked on a closed pipe: {stderr}");
+    assert_eq!(out.status.code(), Some(141), "exit status {:?}, stderr: {stderr}", out.status);
+}

@@ -73,6 +73,7 @@ pub fn affine_field<const D: usize>() -> (sphsolid::math::Matrix<D>, sphsolid::m
 pub fn relative_error(measured: f64, expected: f64) -> f64 {
     (measured - expected).abs() / expected.abs()
 }
+pub mod big_scenes;
 pub mod impact;
 pub mod reference;
 pub mod vessel;
