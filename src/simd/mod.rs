@@ -57,7 +57,9 @@ use crate::neighbours::NeighbourList;
 /// and FMA only, and to [`Backend::Plain`] elsewhere.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Backend {
-    /// The fastest loops this CPU can run.
+    /// The fastest loops this CPU can run for the scene: AVX-512, else AVX2, else plain; AVX2
+    /// over AVX-512 under variable resolution (docs/theory.md §27), whose per-pair h only the
+    /// AVX2 loops take (`Simulation::with_options` makes that choice).
     #[default]
     Auto,
     /// The plain pair loops: the reference implementation, on every CPU.

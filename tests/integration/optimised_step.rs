@@ -155,7 +155,7 @@ fn two_dimensional() {
 /// Variable resolution (docs/theory.md §27): the refined off-centre punch (1, 0.5 and 0.25 mm
 /// lattices, h_IJ = ½(h_I + h_J) per pair (27.1), Monaghan's ℓ = ½h_IJ). The AVX2 loops take
 /// h_IJ per lane; the AVX-512 ones run plain there (their pass counts are not vectorised, so
-/// only AVX2 is compared). The same 1e-9 bound as the uniform scenes: the per-lane constants
+/// only AVX2 is compared, and `auto` takes AVX2 here on every CPU that has it). The same 1e-9 bound as the uniform scenes: the per-lane constants
 /// (1/h by division, h^−(D+2) by products of it) differ from the plain kernel's by round-off
 /// only. Also: one thread and two give the same AVX2 step, bit for bit.
 #[test]
@@ -186,6 +186,16 @@ fn variable_resolution() {
     {
         assert!(a == b, "{label}: the AVX2 {what} depends on the thread count");
     }
+    // `auto` on this scene: the AVX2 loops, also on an AVX-512 CPU (whose loops take one h and
+    // would leave both pair passes plain), and every pass vectorised.
+    let mut auto = Simulation::<3>::new(&scene).unwrap();
+    assert_eq!(auto.backend(), Backend::Avx2, "{label}: `auto` chose {:?} for a variable-resolution scene", auto.backend());
+    let before = auto.passes_by_backend();
+    for _ in 0..2 {
+        auto.step(f64::INFINITY).unwrap();
+    }
+    let after = auto.passes_by_backend();
+    assert_eq!((after.0 - before.0, after.1 - before.1), (4, 0), "{label}: `auto` ran plain passes");
 }
 
 /// Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
