@@ -39,8 +39,8 @@ pub fn velocity_gradient<const D: usize>(
     let Particles { position, velocity, mass, density, .. } = particles;
     let StepFields { velocity_gradient, density_rate, correction, .. } = fields;
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
-    // Variable resolution (§27): the AVX2 loop takes h_IJ per lane; the AVX-512 one runs plain.
-    let fast = backend.vectorised() && D <= 3 && (!pairs.is_variable() || backend == Backend::Avx2);
+    // Variable resolution (§27): both vectorised loops take h_IJ per lane.
+    let fast = backend.vectorised() && D <= 3;
     let spacing = simd::pair_spacing(&pairs, false);
     scratch.count_pass(fast);
     let kernel = pairs.kernel;
@@ -182,8 +182,12 @@ fn fast_sums<const D: usize>(
                 (Backend::Avx2, KernelKind::WendlandC2) => {
                     avx2::velocity_gradient_sums_packed::<D, avx2::Wendland>(i, list, rec, cache, consts, spacing)
                 }
-                (_, KernelKind::CubicSpline) => avx512::velocity_gradient_sums_packed::<D, avx512::Cubic>(i, list, rec, cache, consts),
-                (_, KernelKind::WendlandC2) => avx512::velocity_gradient_sums_packed::<D, avx512::Wendland>(i, list, rec, cache, consts),
+                (_, KernelKind::CubicSpline) => {
+                    avx512::velocity_gradient_sums_packed::<D, avx512::Cubic>(i, list, rec, cache, consts, spacing)
+                }
+                (_, KernelKind::WendlandC2) => {
+                    avx512::velocity_gradient_sums_packed::<D, avx512::Wendland>(i, list, rec, cache, consts, spacing)
+                }
             }
         };
         (Matrix::<D>::from_fn(|a, b| l[a][b]), Matrix::<D>::from_fn(|a, b| m[a][b]), drho, n_active)

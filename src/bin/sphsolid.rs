@@ -76,8 +76,7 @@ enum Command {
         /// Run even if the memory estimate exceeds this machine's available memory.
         #[arg(long)]
         ignore_memory_limit: bool,
-        /// Pair loops: auto (AVX-512 where the CPU has it, else AVX2 with FMA, else plain; AVX2 over
-        /// AVX-512 for a scene with variable resolution, whose per-pair h only the AVX2 loops take), plain
+        /// Pair loops: auto (AVX-512 where the CPU has it, else AVX2 with FMA, else plain), plain
         /// (the reference loops), avx512 (refused on a CPU without it), avx2 (the updated- and
         /// total-Lagrangian pair passes in AVX2 blocks; refused on a CPU without AVX2 and FMA).
         /// Results agree to round-off.

@@ -94,11 +94,8 @@ pub fn accelerations<const D: usize>(
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
-    // Variable resolution (§27): the AVX2 loop takes h_IJ per lane; the AVX-512 one runs plain.
-    let fast = model.backend.vectorised()
-        && model.artificial_stress.is_none()
-        && D <= 3
-        && (!kernel.is_variable() || model.backend == simd::Backend::Avx2);
+    // Variable resolution (§27): both vectorised loops take h_IJ per lane.
+    let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3;
     let pair_spacing = simd::pair_spacing(&kernel, model.viscosity.is_some());
     scratch.count_pass(fast);
     let consts = simd::KernelConsts::from(kernel.kernel);
@@ -268,33 +265,33 @@ fn fast_sums<const D: usize>(
         // (column-major); every index in `list` is a particle.
         let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
         macro_rules! call {
-            ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr, [$($x:tt)*]) => {
-                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v $($x)*)
+            ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr) => {
+                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v, pairs)
             };
         }
         macro_rules! dispatch {
-            ($m:ident $($x:tt)*) => {
+            ($m:ident) => {
                 match (cache.is_some(), kernel_kind(model), model.viscosity.is_some(), pack_x) {
                     // The stored factors stand for the kernel: its kind no longer matters.
-                    (true, _, true, true) => call!($m, Cubic, true, true, true, [$($x)*]),
-                    (true, _, false, true) => call!($m, Cubic, false, true, true, [$($x)*]),
-                    (true, _, true, false) => call!($m, Cubic, true, false, true, [$($x)*]),
-                    (true, _, false, false) => call!($m, Cubic, false, false, true, [$($x)*]),
-                    (false, KernelKind::CubicSpline, true, true) => call!($m, Cubic, true, true, false, [$($x)*]),
-                    (false, KernelKind::CubicSpline, false, true) => call!($m, Cubic, false, true, false, [$($x)*]),
-                    (false, KernelKind::WendlandC2, true, true) => call!($m, Wendland, true, true, false, [$($x)*]),
-                    (false, KernelKind::WendlandC2, false, true) => call!($m, Wendland, false, true, false, [$($x)*]),
-                    (false, KernelKind::CubicSpline, true, false) => call!($m, Cubic, true, false, false, [$($x)*]),
-                    (false, KernelKind::CubicSpline, false, false) => call!($m, Cubic, false, false, false, [$($x)*]),
-                    (false, KernelKind::WendlandC2, true, false) => call!($m, Wendland, true, false, false, [$($x)*]),
-                    (false, KernelKind::WendlandC2, false, false) => call!($m, Wendland, false, false, false, [$($x)*]),
+                    (true, _, true, true) => call!($m, Cubic, true, true, true),
+                    (true, _, false, true) => call!($m, Cubic, false, true, true),
+                    (true, _, true, false) => call!($m, Cubic, true, false, true),
+                    (true, _, false, false) => call!($m, Cubic, false, false, true),
+                    (false, KernelKind::CubicSpline, true, true) => call!($m, Cubic, true, true, false),
+                    (false, KernelKind::CubicSpline, false, true) => call!($m, Cubic, false, true, false),
+                    (false, KernelKind::WendlandC2, true, true) => call!($m, Wendland, true, true, false),
+                    (false, KernelKind::WendlandC2, false, true) => call!($m, Wendland, false, true, false),
+                    (false, KernelKind::CubicSpline, true, false) => call!($m, Cubic, true, false, false),
+                    (false, KernelKind::CubicSpline, false, false) => call!($m, Cubic, false, false, false),
+                    (false, KernelKind::WendlandC2, true, false) => call!($m, Wendland, true, false, false),
+                    (false, KernelKind::WendlandC2, false, false) => call!($m, Wendland, false, false, false),
                 }
             };
         }
         // SAFETY: as above; `kf` (when used) holds one kernel factor per entry of `list`.
         let (a, n) = unsafe {
             if model.backend == simd::Backend::Avx2 {
-                dispatch!(avx2, pairs)
+                dispatch!(avx2)
             } else {
                 dispatch!(avx512)
             }

@@ -57,9 +57,7 @@ use crate::neighbours::NeighbourList;
 /// and FMA only, and to [`Backend::Plain`] elsewhere.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Backend {
-    /// The fastest loops this CPU can run for the scene: AVX-512, else AVX2, else plain; AVX2
-    /// over AVX-512 under variable resolution (docs/theory.md §27), whose per-pair h only the
-    /// AVX2 loops take (`Simulation::with_options` makes that choice).
+    /// The fastest loops this CPU can run.
     #[default]
     Auto,
     /// The plain pair loops: the reference implementation, on every CPU.
@@ -195,7 +193,7 @@ impl Scratch {
 
 /// Kernel constants for the vectorised loops: ∂W/∂r / r = `inner`·(12 S − 8) for S ≤ ½ and
 /// `outer`·(1 − S)²/r beyond (cubic spline), or `inner`·(1 − S)³ (Wendland C2), S = r/h.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct KernelConsts {
     pub inv_h: f64,
     pub h2: f64,
@@ -227,7 +225,7 @@ pub struct PairSpacing<'a> {
     pub viscous: bool,
 }
 
-/// The supports of the pairs' h_IJ for the AVX2 loops under variable resolution (docs/theory.md
+/// The supports of the pairs' h_IJ for the vectorised loops under variable resolution (docs/theory.md
 /// (27.1)), None for one support radius; `viscous` whether Monaghan's ℓ = ½h_IJ is wanted.
 pub fn pair_spacing<'a, const D: usize>(pairs: &PairKernel<'a, D>, viscous: bool) -> Option<PairSpacing<'a>> {
     pairs.variable_support().map(|support| PairSpacing {

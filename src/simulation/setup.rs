@@ -109,10 +109,6 @@ impl<const D: usize> Simulation<D> {
         let deformable: Vec<f64> = scene.bodies.iter().filter(|b| !b.rigid).map(|b| b.spacing).collect();
         let variable = deformable.iter().any(|&s| s != max_spacing) || scene.bodies.iter().any(|b| !b.refine.is_empty());
         let max_spacing = if variable { scene.bodies.iter().map(|b| b.spacing).fold(max_spacing, f64::max) } else { max_spacing };
-        // The AVX-512 pair loops take one h, the AVX2 ones h_IJ per lane (27.1): under variable
-        // resolution `auto` takes the AVX2 ones (an AVX-512 CPU has AVX2 and FMA), which would
-        // otherwise leave the UL pair passes to the plain loops.
-        let backend = if options.backend == Backend::Auto && backend == Backend::Avx512 && variable { Backend::Avx2 } else { backend };
         let h = scene.sph.support_ratio * max_spacing;
         let kernel = Kernel::<D>::new(scene.sph.kernel, h);
         let search_radius = h * (1.0 + scene.sph.skin);

@@ -153,49 +153,39 @@ fn two_dimensional() {
 }
 
 /// Variable resolution (docs/theory.md §27): the refined off-centre punch (1, 0.5 and 0.25 mm
-/// lattices, h_IJ = ½(h_I + h_J) per pair (27.1), Monaghan's ℓ = ½h_IJ). The AVX2 loops take
-/// h_IJ per lane; the AVX-512 ones run plain there (their pass counts are not vectorised, so
-/// only AVX2 is compared, and `auto` takes AVX2 here on every CPU that has it). The same 1e-9 bound as the uniform scenes: the per-lane constants
-/// (1/h by division, h^−(D+2) by products of it) differ from the plain kernel's by round-off
-/// only. Also: one thread and two give the same AVX2 step, bit for bit.
+/// lattices, h_IJ = ½(h_I + h_J) per pair (27.1), Monaghan's ℓ = ½h_IJ). Both vectorised
+/// loops take h_IJ per lane (`compare` asserts that every pass of each ran vectorised). The same
+/// 1e-9 bound as the uniform scenes: the per-lane constants (1/h by division, h^−(D+2) by
+/// products of it) differ from the plain kernel's by round-off only. Also: one thread and two
+/// give the same step on each backend, bit for bit; `auto` runs no plain pass.
 #[test]
 fn variable_resolution() {
     let label = "punch, refined zones";
-    if !avx2_or_skip(label) {
-        return;
-    }
     let scene = load("punch_offset_refined.toml");
     let steps = 40;
-    let plain = run::<3>(&scene, steps, Backend::Plain, PACKED_X_MAX_PARTICLES);
-    let fast = run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES);
-    let errors = [
-        ("position", rel(&fast.x, &plain.x)),
-        ("velocity", rel(&fast.v, &plain.v)),
-        ("stress", rel(&fast.s, &plain.s)),
-        ("density", rel(&fast.rho, &plain.rho)),
-    ];
-    eprintln!("{label}, avx2 ({steps} steps): {errors:?}");
-    for (what, e) in errors {
-        assert!(e < 1e-9, "{label}: {what} differs by {e:e} (relative to its largest value) between AVX2 and plain");
-    }
+    compare::<3>(label, &scene, steps);
     let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
-    let one = pool(1).install(|| run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES));
-    let two = pool(2).install(|| run::<3>(&scene, steps, Backend::Avx2, PACKED_X_MAX_PARTICLES));
-    for (what, a, b) in
-        [("position", &one.x, &two.x), ("velocity", &one.v, &two.v), ("stress", &one.s, &two.s), ("density", &one.rho, &two.rho)]
-    {
-        assert!(a == b, "{label}: the AVX2 {what} depends on the thread count");
+    for (backend, available) in [(Backend::Avx512, Backend::avx512_available()), (Backend::Avx2, Backend::avx2_available())] {
+        if !available {
+            continue;
+        }
+        let one = pool(1).install(|| run::<3>(&scene, steps, backend, PACKED_X_MAX_PARTICLES));
+        let two = pool(2).install(|| run::<3>(&scene, steps, backend, PACKED_X_MAX_PARTICLES));
+        for (what, a, b) in
+            [("position", &one.x, &two.x), ("velocity", &one.v, &two.v), ("stress", &one.s, &two.s), ("density", &one.rho, &two.rho)]
+        {
+            assert!(a == b, "{label}: the {} {what} depends on the thread count", backend.name());
+        }
     }
-    // `auto` on this scene: the AVX2 loops, also on an AVX-512 CPU (whose loops take one h and
-    // would leave both pair passes plain), and every pass vectorised.
     let mut auto = Simulation::<3>::new(&scene).unwrap();
-    assert_eq!(auto.backend(), Backend::Avx2, "{label}: `auto` chose {:?} for a variable-resolution scene", auto.backend());
     let before = auto.passes_by_backend();
     for _ in 0..2 {
         auto.step(f64::INFINITY).unwrap();
     }
     let after = auto.passes_by_backend();
-    assert_eq!((after.0 - before.0, after.1 - before.1), (4, 0), "{label}: `auto` ran plain passes");
+    if auto.backend().vectorised() {
+        assert_eq!((after.0 - before.0, after.1 - before.1), (4, 0), "{label}: `auto` ({:?}) ran plain passes", auto.backend());
+    }
 }
 
 /// Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass

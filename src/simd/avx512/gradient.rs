@@ -2,7 +2,7 @@
 //! partition of each list (neighbours inside the support first) and the kernel factors for pass 2.
 
 use super::*;
-use crate::simd::KernelConsts;
+use crate::simd::{KernelConsts, PairSpacing, ViscConsts};
 use std::arch::x86_64::*;
 
 /// Longest list that pass 1 partitions (its skin entries wait in a stack buffer); longer
@@ -16,12 +16,14 @@ pub const MAX_PARTITION: usize = 256;
 ///
 /// With a non-null `cache` (room for `list.len()` values) it also stores each pair's kernel
 /// factor ∂W/∂r / r at the pair's new position in the list (0 for pairs outside the
-/// support), for the momentum pass of the same positions.
+/// support), for the momentum pass of the same positions. With `pairs` (variable resolution,
+/// docs/theory.md (27.1)) each pair takes its own h_IJ, also in the support test of the
+/// partition; without, the scene's `k`.
 ///
 /// # Safety
 /// The CPU must have AVX-512F/VL, AVX2 and FMA; `rec` holds an aligned record (x, v, m, V)
 /// for `i` and every index in `list`; `cache` is null or valid for `list.len()` writes;
-/// D ≤ 3.
+/// `pairs` holds a spacing for every particle; D ≤ 3.
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
 pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     i: usize,
@@ -29,6 +31,21 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     rec: *const crate::simd::Record,
     cache: *mut f64,
     k: &KernelConsts,
+    pairs: Option<&PairSpacing<'_>>,
+) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
+    match pairs {
+        None => sums::<D, K, _>(i, list, rec, cache, Uniform(Lanes::splat(k, &ViscConsts::default()))),
+        Some(p) => sums::<D, K, _>(i, list, rec, cache, PerPair::<D>::new(p, i)),
+    }
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn sums<const D: usize, K: Shape, S: Support>(
+    i: usize,
+    list: &mut [u32],
+    rec: *const crate::simd::Record,
+    cache: *mut f64,
+    sup: S,
 ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
@@ -36,7 +53,6 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     let mut l = [[zero; D]; D];
     let mut m = [[zero; D]; D];
     let mut drho = zero;
-    let inv_h = _mm512_set1_pd(k.inv_h);
     let n = list.len();
     let partition = n <= MAX_PARTITION;
     // Uninitialised: only the n_rest entries written by the compress stores are read.
@@ -46,6 +62,9 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
     while c < n {
         let j = block_indices(list, c, i);
         let f = load_rows(rec, &j);
+        let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
+        let kl = sup.lanes(idx);
+        let k = &kl;
         let lanes = tail_mask(n, c);
         c += 8;
         let (dx, r2) = separation::<D>(&xi, &f);
@@ -54,7 +73,6 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
         if partition {
             // The block is in registers and n_active + its count ≤ c: the in-place store
             // overwrites only entries already read (the skin ones among them are in `rest`).
-            let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
             let skin = lanes & !mask;
             // In the steady state the front blocks are all inside and stay where they
             // are: storing them again would only dirty their cache lines.
@@ -79,7 +97,7 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
         let vol = f[2 * D + 1];
         let inv_r = rsqrt(r2);
         let r = _mm512_mul_pd(r2, inv_r);
-        let w = K::factor(_mm512_mul_pd(r, inv_h), inv_r, k);
+        let w = K::factor(_mm512_mul_pd(r, k.inv_h), inv_r, k);
         let gfac = _mm512_maskz_mov_pd(mask, w);
         if !cache.is_null() {
             if partition {

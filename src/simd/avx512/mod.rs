@@ -29,18 +29,18 @@ use std::arch::x86_64::*;
 pub trait Shape {
     /// # Safety
     /// The CPU must have AVX-512F.
-    unsafe fn factor(s: __m512d, inv_r: __m512d, k: &KernelConsts) -> __m512d;
+    unsafe fn factor(s: __m512d, inv_r: __m512d, k: &Lanes) -> __m512d;
 }
 pub struct Cubic;
 pub struct Wendland;
 
 impl Shape for Cubic {
     #[inline(always)]
-    unsafe fn factor(s: __m512d, inv_r: __m512d, k: &KernelConsts) -> __m512d {
+    unsafe fn factor(s: __m512d, inv_r: __m512d, k: &Lanes) -> __m512d {
         let one = _mm512_set1_pd(1.0);
-        let inner = _mm512_mul_pd(_mm512_set1_pd(k.inner), _mm512_fmsub_pd(_mm512_set1_pd(12.0), s, _mm512_set1_pd(8.0)));
+        let inner = _mm512_mul_pd(k.inner, _mm512_fmsub_pd(_mm512_set1_pd(12.0), s, _mm512_set1_pd(8.0)));
         let t = _mm512_max_pd(_mm512_sub_pd(one, s), _mm512_setzero_pd());
-        let outer = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(k.outer), _mm512_mul_pd(t, t)), inv_r);
+        let outer = _mm512_mul_pd(_mm512_mul_pd(k.outer, _mm512_mul_pd(t, t)), inv_r);
         let is_inner = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(s, _mm512_set1_pd(0.5));
         _mm512_mask_blend_pd(is_inner, outer, inner)
     }
@@ -48,9 +48,9 @@ impl Shape for Cubic {
 
 impl Shape for Wendland {
     #[inline(always)]
-    unsafe fn factor(s: __m512d, _inv_r: __m512d, k: &KernelConsts) -> __m512d {
+    unsafe fn factor(s: __m512d, _inv_r: __m512d, k: &Lanes) -> __m512d {
         let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
-        _mm512_mul_pd(_mm512_set1_pd(k.inner), _mm512_mul_pd(_mm512_mul_pd(t, t), t))
+        _mm512_mul_pd(k.inner, _mm512_mul_pd(_mm512_mul_pd(t, t), t))
     }
 }
 
@@ -84,8 +84,8 @@ pub(super) unsafe fn recip(x: __m512d) -> __m512d {
 }
 
 /// Monaghan's Π_IJ on 8 lanes (`forces::MonaghanViscosity::pi`) from vx = v_IJ·x_IJ, r²
-/// and the pair's densities and sound speeds; zero except in the lanes of `valid` that
-/// approach (vx < 0).
+/// and the pair's densities and sound speeds, with ℓ and 0.01 ℓ² of `k` (the scene's, or each
+/// pair's ½h_IJ); zero except in the lanes of `valid` that approach (vx < 0).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) unsafe fn monaghan_pi(
@@ -97,16 +97,17 @@ pub(super) unsafe fn monaghan_pi(
     c_j: __m512d,
     valid: __mmask8,
     v: &ViscConsts,
+    k: &Lanes,
 ) -> __m512d {
     let half = _mm512_set1_pd(0.5);
-    let q = _mm512_add_pd(r2, _mm512_set1_pd(v.eps_l2));
+    let q = _mm512_add_pd(r2, k.eps_l2);
     let rb = _mm512_mul_pd(half, _mm512_add_pd(rho_i, rho_j));
     let cb = _mm512_mul_pd(half, _mm512_add_pd(c_i, c_j));
     // One reciprocal for 1/q and 1/ρ̄.
     let inv = recip(_mm512_mul_pd(q, rb));
     let inv_rb = _mm512_mul_pd(q, inv);
     let inv_q = _mm512_mul_pd(rb, inv);
-    let mu = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(v.l), vx), inv_q);
+    let mu = _mm512_mul_pd(_mm512_mul_pd(k.l, vx), inv_q);
     // (−α c̄ μ + β μ²)/ρ̄ = μ (β μ − α c̄)/ρ̄
     let pi =
         _mm512_mul_pd(_mm512_mul_pd(mu, _mm512_fmsub_pd(_mm512_set1_pd(v.beta), mu, _mm512_mul_pd(_mm512_set1_pd(v.alpha), cb))), inv_rb);
@@ -242,8 +243,109 @@ pub(super) unsafe fn separation<const D: usize>(xi: &[__m512d; D], f: &[__m512d;
 
 /// Lanes with 0 < r² < h²: real pairs inside the support.
 #[inline(always)]
-pub(super) unsafe fn active(r2: __m512d, k: &KernelConsts) -> __mmask8 {
-    _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, _mm512_set1_pd(k.h2)) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd())
+pub(super) unsafe fn active(r2: __m512d, k: &Lanes) -> __mmask8 {
+    _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, k.h2) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd())
+}
+
+/// The kernel and viscosity constants of a block's 8 pairs (those of `KernelConsts` and
+/// `ViscConsts`, one value per lane): the scene's, broadcast, or those of each pair's h_IJ
+/// (as `super::avx2::Lanes`).
+#[derive(Clone, Copy)]
+pub struct Lanes {
+    pub inv_h: __m512d,
+    pub h2: __m512d,
+    pub inner: __m512d,
+    pub outer: __m512d,
+    /// Monaghan's ℓ and 0.01 ℓ² (zero without viscosity).
+    pub l: __m512d,
+    pub eps_l2: __m512d,
+}
+
+impl Lanes {
+    /// One support radius: the scene's constants in every lane.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F.
+    #[inline(always)]
+    pub unsafe fn splat(k: &KernelConsts, v: &ViscConsts) -> Self {
+        Lanes {
+            inv_h: _mm512_set1_pd(k.inv_h),
+            h2: _mm512_set1_pd(k.h2),
+            inner: _mm512_set1_pd(k.inner),
+            outer: _mm512_set1_pd(k.outer),
+            l: _mm512_set1_pd(v.l),
+            eps_l2: _mm512_set1_pd(v.eps_l2),
+        }
+    }
+}
+
+/// Where a block's constants come from.
+pub(super) trait Support: Copy {
+    /// # Safety
+    /// The CPU must have AVX-512F and AVX2; every index in `idx` is a particle.
+    unsafe fn lanes(&self, idx: __m256i) -> Lanes;
+}
+
+/// One support radius for every pair (the constants hoisted out of the loop).
+#[derive(Clone, Copy)]
+pub(super) struct Uniform(pub Lanes);
+
+impl Support for Uniform {
+    #[inline(always)]
+    unsafe fn lanes(&self, _idx: __m256i) -> Lanes {
+        self.0
+    }
+}
+
+/// h_IJ = ½(h_I + h_J) per lane (27.1), h_J gathered, with the constants of that h: 1/h (one
+/// division per block), h², the kernel factors and ℓ = ½h_IJ — the operations of
+/// `super::avx2::PerPair`, lane for lane, so both backends give the plain loop's constants.
+#[derive(Clone, Copy)]
+pub(super) struct PerPair<const D: usize> {
+    pub support: *const f64,
+    pub h_i: __m512d,
+    pub inner: __m512d,
+    pub outer: __m512d,
+    pub viscous: __m512d,
+}
+
+impl<const D: usize> PerPair<D> {
+    /// # Safety
+    /// The CPU must have AVX-512F; `p.support` holds particle i's h.
+    #[inline(always)]
+    pub unsafe fn new(p: &super::PairSpacing<'_>, i: usize) -> Self {
+        PerPair {
+            support: p.support.as_ptr(),
+            h_i: _mm512_set1_pd(p.support[i]),
+            inner: _mm512_set1_pd(p.unit.inner),
+            outer: _mm512_set1_pd(p.unit.outer),
+            viscous: _mm512_set1_pd(if p.viscous { 1.0 } else { 0.0 }),
+        }
+    }
+}
+
+impl<const D: usize> Support for PerPair<D> {
+    #[inline(always)]
+    unsafe fn lanes(&self, idx: __m256i) -> Lanes {
+        let h_j = gather(idx, self.support);
+        // The operations of `PairKernel::support`: ½(h_I + h_J).
+        let h = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_add_pd(self.h_i, h_j));
+        let inv_h = _mm512_div_pd(_mm512_set1_pd(1.0), h);
+        // inv_h^(D+1)
+        let mut p = inv_h;
+        for _ in 0..D {
+            p = _mm512_mul_pd(p, inv_h);
+        }
+        let l = _mm512_mul_pd(self.viscous, _mm512_mul_pd(_mm512_set1_pd(0.5), h));
+        Lanes {
+            inv_h,
+            h2: _mm512_mul_pd(h, h),
+            inner: _mm512_mul_pd(_mm512_mul_pd(self.inner, p), inv_h),
+            outer: _mm512_mul_pd(self.outer, p),
+            l,
+            eps_l2: _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.01), l), l),
+        }
+    }
 }
 
 /// The 8 neighbour indices of block `c` of `list` as a vector (padded with `i`), with the

@@ -1,7 +1,7 @@
 //! Pass 2 in blocks of 8: the momentum sum and the Monaghan viscosity.
 
 use super::*;
-use crate::simd::{KernelConsts, ViscConsts};
+use crate::simd::{KernelConsts, PairSpacing, ViscConsts};
 use std::arch::x86_64::*;
 
 /// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W), over `list` (the
@@ -18,7 +18,9 @@ use std::arch::x86_64::*;
 /// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
 /// holds the record x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c
 /// in 2D); `factor` holds D² values, `weight` and `sound` one per particle; with `CACHED`,
-/// `cache` holds `list.len()` kernel factors; indices·D² < 2³¹; D ≤ 3.
+/// `cache` holds `list.len()` kernel factors; `pairs` (variable resolution, docs/theory.md
+/// (27.1): h_IJ and ℓ = ½h_IJ per pair, as the plain loop) holds a spacing for every particle;
+/// indices·D² < 2³¹; D ≤ 3.
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
@@ -32,6 +34,27 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
     sound: *const f64,
     k: &KernelConsts,
     v: &ViscConsts,
+    pairs: Option<&PairSpacing<'_>>,
+) -> ([f64; D], [f64; D]) {
+    match pairs {
+        None => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(Lanes::splat(k, v))),
+        Some(p) => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, PerPair::<D>::new(p, i)),
+    }
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, S: Support>(
+    i: usize,
+    list: &[u32],
+    cache: *const f64,
+    rec: *const crate::simd::Record,
+    xrec: *const crate::simd::Record,
+    factor: *const f64,
+    weight: *const f64,
+    sound: *const f64,
+    v: &ViscConsts,
+    sup: S,
 ) -> ([f64; D], [f64; D]) {
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
@@ -41,7 +64,6 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
     let mut acc = [zero; D];
     let mut gsum = [zero; D];
     let mut num = [zero; D];
-    let inv_h = _mm512_set1_pd(k.inv_h);
     let mut c = 0;
     while c < list.len() {
         let j = block_indices(list, c, i);
@@ -51,6 +73,8 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
         let f = load_rows(rec, &j);
         let g = if XREC { load_rows(xrec, &j) } else { [zero; 8] };
         let idx = _mm256_loadu_si256(j.as_ptr() as *const __m256i);
+        let kl = sup.lanes(idx);
+        let k = &kl;
         let (dx, r2) = separation::<D>(&xi, &f);
         // X_J (D² entries), w_J, c_J: from the record where they fit, else gathered.
         let idf = scaled(idx, D * D);
@@ -63,7 +87,7 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
                 let vij = _mm512_sub_pd(vi[a], f[D + a]);
                 vx = _mm512_fmadd_pd(vij, dx[a], vx);
             }
-            _mm512_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, 0xff, v), f[2 * D])
+            _mm512_mul_pd(monaghan_pi(vx, r2, rho_i, f[2 * D + 1], c_i, cj, 0xff, v, k), f[2 * D])
         } else {
             zero
         };
@@ -72,7 +96,7 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
         } else {
             let inv_r = rsqrt(r2);
             let r = _mm512_mul_pd(r2, inv_r);
-            _mm512_maskz_mov_pd(active(r2, k), K::factor(_mm512_mul_pd(r, inv_h), inv_r, k))
+            _mm512_maskz_mov_pd(active(r2, k), K::factor(_mm512_mul_pd(r, k.inv_h), inv_r, k))
         };
         let gw = _mm512_mul_pd(fk, wj);
         // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.

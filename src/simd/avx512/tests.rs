@@ -124,7 +124,7 @@ unsafe fn pass1(
     cache: &mut [f64],
     k: &KernelConsts,
 ) -> ([[f64; 3]; 3], [[f64; 3]; 3], f64, usize) {
-    velocity_gradient_sums_packed::<3, Cubic>(i, list, rec.as_ptr(), cache.as_mut_ptr(), k)
+    velocity_gradient_sums_packed::<3, Cubic>(i, list, rec.as_ptr(), cache.as_mut_ptr(), k, None)
 }
 
 /// A particle and a scatter of neighbours, some inside the support, some in the skin:

@@ -100,6 +100,8 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
     v: &ViscConsts,
 ) -> ([f64; D], [f64; D], [f64; D]) {
     let zero = _mm512_setzero_pd();
+    // Only ℓ and 0.01 ℓ² of the lanes are read (the viscosity's one smoothing length).
+    let visc_lanes = Lanes::splat(&crate::simd::KernelConsts::default(), v);
     let (mut xi, mut vi, mut x0i) = ([zero; D], [zero; D], [zero; D]);
     let mut fi = [[zero; D]; D];
     for a in 0..D {
@@ -180,7 +182,7 @@ pub unsafe fn tl_force_sums<const D: usize, const HG: bool, const VISC: bool>(
                 let vij = _mm512_sub_pd(vi[a], gather(idd, p.velocity.add(a)));
                 vx = _mm512_fmadd_pd(vij, x_ij[a], vx);
             }
-            let pi = monaghan_pi(vx, r2, rho_i, gather(idx, p.density), c_i, gather(idx, p.sound), valid, v);
+            let pi = monaghan_pi(vx, r2, rho_i, gather(idx, p.density), c_i, gather(idx, p.sound), valid, v, &visc_lanes);
             let mpi = _mm512_mul_pd(gather(idx, p.mass), pi);
             for a in 0..D {
                 a_visc[a] = _mm512_fnmadd_pd(g[a], mpi, a_visc[a]);
