@@ -154,6 +154,14 @@ impl<const D: usize> Ghosts<D> {
         crate::math::Matrix::<D>::from_fn(|a, b| m[(a, b)] * sign[a] * sign[b])
     }
 
+    /// Ghost deformation gradients from their sources: F' = S F S with S the mirror's sign
+    /// matrix (`f` holds the real particles, then the ghosts).
+    pub fn update_deformation_gradient(&self, f: &mut [crate::math::Matrix<D>], n_real: usize) {
+        for k in 0..self.source.len() {
+            f[n_real + k] = self.mirror_matrix(k, &f[self.source[k] as usize]);
+        }
+    }
+
     /// Ghost positions and velocities from their sources.
     pub fn update_kinematics(&self, p: &mut Particles<D>, n_real: usize) {
         for k in 0..self.source.len() {

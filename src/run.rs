@@ -68,9 +68,9 @@ impl std::fmt::Debug for Ranks {
 }
 
 /// A distributed run's passes around the simulation's own (docs/theory.md §29); refuses what
-/// they do not cover yet: fixed (total-Lagrangian) lists, and the updated-Lagrangian hourglass
-/// force (23.5), which reads each neighbour's deformation gradient, a field the rank pieces do
-/// not carry.
+/// they do not cover yet: the updated-Lagrangian hourglass force (23.5), whose pair sums read
+/// each neighbour's reference position (`Workspace::reference_position`, with the ghosts'
+/// images), which the rank pieces do not carry.
 fn distribute<const D: usize>(
     sim: &mut Simulation<D>,
     scene: &Scene,
@@ -78,13 +78,10 @@ fn distribute<const D: usize>(
 ) -> Result<Option<Arc<std::sync::Mutex<crate::distributed::RankLoad>>>> {
     let Some(Ranks(comm)) = &options.ranks else { return Ok(None) };
     let refuse = |field: &str, why: &str| Err(Error::scene(&scene.file, field, format!("{why}: not supported on several MPI ranks yet")));
-    if !sim.neighbours_follow_particles() {
-        return refuse("sph.formulation", "total_lagrangian (its lists are fixed at set-up, held by the formulation)");
-    }
     if scene.sph.ul_hourglass.is_some() {
         return refuse(
             "sph.ul_hourglass",
-            "the updated-Lagrangian hourglass force (its pair sums read the neighbours' deformation gradients)",
+            "the updated-Lagrangian hourglass force (its pair sums read the neighbours' reference positions)",
         );
     }
     let load = Arc::new(std::sync::Mutex::new(crate::distributed::RankLoad::default()));

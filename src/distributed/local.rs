@@ -2,9 +2,12 @@
 //! full simulation's order) followed by the halo — every other entry its lists reach (real
 //! particles of other ranks and mirror ghosts, in the full simulation's order) — with the
 //! lists renumbered to these local indices in their original order, so each particle's sums
-//! take the same terms in the same order as on one rank (docs/theory.md (29.3)). Built at
-//! every neighbour rebuild of the full simulation; between rebuilds only the fields a pass
-//! reads are refreshed (`pack::kinematics`, `pack::stress_state`).
+//! take the same terms in the same order as on one rank (docs/theory.md (29.3)). The lists are
+//! the workspace's SPH and contact lists, rebuilt with the particles, or the formulation's own
+//! lists fixed at set-up (total-Lagrangian), which the piece renumbers for the formulation's
+//! piece (`Formulation::restrict`). Built at every neighbour rebuild of the full simulation
+//! (once, with fixed lists); between rebuilds only the fields a pass reads are refreshed
+//! (`pack::kinematics`, `pack::stress_state`, `pack::reference_state`).
 
 use super::pack::{self, Put};
 use crate::math::Vector;
@@ -21,6 +24,10 @@ pub struct Local<const D: usize> {
     pub owned: Range<usize>,
     pub state: State<D>,
     pub ws: Workspace<D>,
+    /// The formulation's own lists (`Formulation::own_lists`) of the owned particles in local
+    /// indices, until the formulation's piece takes them; `None` when the passes run over the
+    /// workspace's lists (`ws` holds them renumbered).
+    pub own_lists: Option<NeighbourList>,
     /// Scratch of the refreshes (one record per entry).
     buf: Vec<f64>,
 }
@@ -41,8 +48,10 @@ fn renumber(list: &NeighbourList, owned: &Range<usize>, local_of: &[u32]) -> Nei
 }
 
 impl<const D: usize> Local<D> {
-    /// The piece of `owned` from the full state and workspace just after a neighbour rebuild.
-    pub fn build(full: &mut State<D>, ws: &Workspace<D>, owned: Range<usize>) -> Self {
+    /// The piece of `owned` from the full state and workspace just after a neighbour rebuild;
+    /// `own_lists` are the formulation's lists if it holds them (the halo is then what they
+    /// reach, and the piece's workspace lists are empty).
+    pub fn build(full: &mut State<D>, ws: &Workspace<D>, owned: Range<usize>, own_lists: Option<&NeighbourList>) -> Self {
         let total = full.particles.len();
         let mut local_of = vec![UNSET; total];
         let mut global: Vec<u32> = owned.clone().map(|i| i as u32).collect();
@@ -51,7 +60,11 @@ impl<const D: usize> Local<D> {
         }
         // The halo in the full order: sorted, so the same on any rank count.
         let mut halo: Vec<u32> = Vec::new();
-        for list in [&ws.sph_neighbours, &ws.contact_neighbours] {
+        let reach: Vec<&NeighbourList> = match own_lists {
+            Some(l) => vec![l],
+            None => vec![&ws.sph_neighbours, &ws.contact_neighbours],
+        };
+        for list in reach {
             if list.is_empty() {
                 continue;
             }
@@ -77,16 +90,32 @@ impl<const D: usize> Local<D> {
         }
         let mut lws = Workspace::<D>::default();
         lws.fields.resize(&state.particles.mass, !ws.fields.artificial_stress.is_empty());
-        lws.sph_neighbours = renumber(&ws.sph_neighbours, &owned, &local_of);
-        lws.contact_neighbours = if ws.contact_neighbours.is_empty() {
-            NeighbourList::empty(owned.len())
+        let own_lists = own_lists.map(|l| renumber(l, &owned, &local_of));
+        if own_lists.is_some() {
+            lws.sph_neighbours = NeighbourList::empty(owned.len());
+            lws.contact_neighbours = NeighbourList::empty(owned.len());
         } else {
-            renumber(&ws.contact_neighbours, &owned, &local_of)
-        };
-        lws.sound_speed = global.iter().map(|&g| ws.sound_speed[g as usize]).collect();
-        lws.contact_modulus = global.iter().map(|&g| ws.contact_modulus[g as usize]).collect();
+            lws.sph_neighbours = renumber(&ws.sph_neighbours, &owned, &local_of);
+            lws.contact_neighbours = if ws.contact_neighbours.is_empty() {
+                NeighbourList::empty(owned.len())
+            } else {
+                renumber(&ws.contact_neighbours, &owned, &local_of)
+            };
+        }
+        let by_entry = |v: &[f64]| global.iter().map(|&g| v[g as usize]).collect::<Vec<f64>>();
+        lws.sound_speed = by_entry(&ws.sound_speed);
+        lws.contact_modulus = by_entry(&ws.contact_modulus);
+        // B (the total-Lagrangian B₀ lives there for the whole run; the updated-Lagrangian
+        // pass 1 rewrites it), F and the hourglass moduli where the formulation keeps them.
+        lws.fields.correction = global.iter().map(|&g| ws.fields.correction[g as usize]).collect();
+        if !full.deformation_gradient.is_empty() {
+            state.deformation_gradient = global.iter().map(|&g| full.deformation_gradient[g as usize]).collect();
+        }
+        if !ws.hourglass_modulus.is_empty() {
+            lws.hourglass_modulus = by_entry(&ws.hourglass_modulus);
+        }
         lws.simd.packed_x_max_particles = ws.simd.packed_x_max_particles;
-        Local { global, owned, state, ws: lws, buf }
+        Local { global, owned, state, ws: lws, own_lists, buf }
     }
 
     /// Entries of the halo (other ranks' particles and mirror ghosts).
@@ -108,28 +137,38 @@ impl<const D: usize> Local<D> {
         }
     }
 
-    /// Before the force pass: ρ, σ and the momentum factors of every entry.
+    /// Before the force pass: ρ, σ and the momentum factors of every entry, and F and the
+    /// hourglass moduli where the formulation keeps them (F of the halo changed in the
+    /// velocity-gradient pass of its owner, α E_t in the stress update).
     pub fn refresh_stress(&mut self, full: &mut State<D>, ws: &mut Workspace<D>) {
         self.buf.clear();
         for &g in &self.global {
-            pack::stress_state(&mut full.particles, &mut ws.fields, &mut Put { index: g as usize, out: &mut self.buf });
+            let put = &mut Put { index: g as usize, out: &mut self.buf };
+            pack::stress_state(&mut full.particles, &mut ws.fields, put);
+            pack::reference_state(&mut full.deformation_gradient, &mut ws.hourglass_modulus, put);
         }
         let mut get = pack::Get { index: 0, buf: &self.buf, push: false };
         for k in 0..self.global.len() {
             get.index = k;
             pack::stress_state(&mut self.state.particles, &mut self.ws.fields, &mut get);
+            pack::reference_state(&mut self.state.deformation_gradient, &mut self.ws.hourglass_modulus, &mut get);
         }
     }
 
-    /// The owned particles' results of the velocity-gradient pass, flat: L (D²), dρ/dt, B (D²).
+    /// The owned particles' results of the velocity-gradient pass, flat: L (D²), dρ/dt, B (D²),
+    /// and F (D²) where the formulation advances it (total-Lagrangian).
     pub fn velocity_gradient_results(&mut self) -> Vec<f64> {
         let n = self.owned.len();
         let f = &mut self.ws.fields;
-        let mut out = Vec::with_capacity(n * (2 * D * D + 1));
+        let gradients = &self.state.deformation_gradient;
+        let mut out = Vec::with_capacity(n * velocity_gradient_width::<D>(!gradients.is_empty()));
         for k in 0..n {
             pack::Field::put(&f.velocity_gradient[k], &mut out);
             out.push(f.density_rate[k]);
             pack::Field::put(&f.correction[k], &mut out);
+            if !gradients.is_empty() {
+                pack::Field::put(&gradients[k], &mut out);
+            }
         }
         out
     }
@@ -149,10 +188,16 @@ impl<const D: usize> Local<D> {
     }
 }
 
+/// Values per particle of the velocity-gradient results, with or without F.
+fn velocity_gradient_width<const D: usize>(with_f: bool) -> usize {
+    2 * D * D + 1 + if with_f { D * D } else { 0 }
+}
+
 /// Writes a rank's velocity-gradient results (from [`Local::velocity_gradient_results`]) into the
-/// full workspace at its owned range.
-pub fn store_velocity_gradient<const D: usize>(ws: &mut Workspace<D>, range: Range<usize>, values: &[f64]) {
-    let w = 2 * D * D + 1;
+/// full workspace (and F into the full state, where it has one) at its owned range.
+pub fn store_velocity_gradient<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, range: Range<usize>, values: &[f64]) {
+    let with_f = !state.deformation_gradient.is_empty();
+    let w = velocity_gradient_width::<D>(with_f);
     assert_eq!(values.len(), range.len() * w, "velocity-gradient results of the wrong size");
     let f = &mut ws.fields;
     for (k, i) in range.enumerate() {
@@ -160,6 +205,9 @@ pub fn store_velocity_gradient<const D: usize>(ws: &mut Workspace<D>, range: Ran
         f.velocity_gradient[i] = pack::Field::get(r);
         f.density_rate[i] = r[D * D];
         f.correction[i] = pack::Field::get(&r[D * D + 1..]);
+        if with_f {
+            state.deformation_gradient[i] = pack::Field::get(&r[2 * D * D + 1..]);
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! Particles as flat `f64` records for the messages: the one list of the state's particle
 //! fields ([`particle_fields`]; a new field in `crate::particles::Particles` is one line there)
-//! and the two short lists of what the halo passes read ([`kinematics`], [`stress_state`]).
+//! and the short lists of what the halo passes read ([`kinematics`], [`stress_state`],
+//! [`reference_state`]).
 //! Every value travels bit for bit (`f64` as is; `u32` ids and bodies exactly, below 2^53).
 
 use crate::math::SymTensor;
@@ -95,6 +96,22 @@ pub fn stress_state<const D: usize, V: Visit>(p: &mut Particles<D>, f: &mut Step
     v.field(&mut f.pair_weight);
     if !f.artificial_stress.is_empty() {
         v.field(&mut f.artificial_stress);
+    }
+}
+
+/// What the total-Lagrangian force pass reads of a neighbour beside [`stress_state`]: its
+/// deformation gradient F (the hourglass term (12.7)) and, with tangent scaling, its α E_t
+/// (12.9); each only where the run keeps it (a field left empty travels as nothing).
+pub fn reference_state<const D: usize, V: Visit>(
+    deformation_gradient: &mut Vec<nalgebra::SMatrix<f64, D, D>>,
+    hourglass_modulus: &mut Vec<f64>,
+    v: &mut V,
+) {
+    if !deformation_gradient.is_empty() {
+        v.field(deformation_gradient);
+    }
+    if !hourglass_modulus.is_empty() {
+        v.field(hourglass_modulus);
     }
 }
 

@@ -11,6 +11,13 @@
 //! the partition is kept while its imbalance is within [`REBALANCE_IMBALANCE`] and redrawn
 //! otherwise (29.2) — the piece changes hands then (migration), with nothing to send, since
 //! every rank holds the full state.
+//!
+//! A formulation that holds its own lists fixed at set-up (total-Lagrangian, docs/theory.md
+//! §12) has no rebuilds: the piece is built once, from those lists and their work, and the
+//! formulation's piece (`Formulation::restrict`: the per-pair reference data of the owned
+//! particles, the per-particle data of the piece's entries) runs the passes on it; the
+//! velocity-gradient results then carry the advanced F, whose ghost images are made on the
+//! full state.
 
 use super::comm::Comm;
 use super::local::{self, Local};
@@ -48,6 +55,9 @@ pub struct RankLoad {
 
 struct Pieces<const D: usize> {
     local: Option<Local<D>>,
+    /// The formulation's piece when it holds per-particle data (`Formulation::restrict`);
+    /// `None`: the inner formulation runs on the piece as it is.
+    formulation: Option<Box<dyn Formulation<D>>>,
     ranges: Vec<Range<usize>>,
     /// The full simulation's rebuild count the piece was built at.
     built_at: u64,
@@ -62,13 +72,11 @@ pub struct DistributedPasses<const D: usize> {
 }
 
 impl<const D: usize> DistributedPasses<D> {
-    /// Wraps `inner` (whose neighbours must follow the particles: the total-Lagrangian
-    /// formulation holds its own lists and is refused by the caller). `load` is filled as the
-    /// run goes.
+    /// Wraps `inner`. `load` is filled as the run goes.
     pub fn new(inner: Box<dyn Formulation<D>>, comm: SharedComm, load: Arc<Mutex<RankLoad>>) -> Self {
-        assert!(inner.neighbours_follow_particles(), "distributed passes need the updated-Lagrangian lists");
         load.lock().expect("rank load").ranks = comm.size();
-        DistributedPasses { inner, comm, pieces: Mutex::new(Pieces { local: None, ranges: Vec::new(), built_at: u64::MAX }), load }
+        let pieces = Pieces { local: None, formulation: None, ranges: Vec::new(), built_at: u64::MAX };
+        DistributedPasses { inner, comm, pieces: Mutex::new(pieces), load }
     }
 
     /// Rebuilds this rank's piece if the full simulation rebuilt its lists since.
@@ -77,11 +85,15 @@ impl<const D: usize> DistributedPasses<D> {
             return;
         }
         let n = state.n_real;
+        let own_lists = self.inner.own_lists();
         let work: Vec<u64> = (0..n)
             .map(|i| {
-                particle_work(
-                    ws.sph_neighbours.of(i).len() + if ws.contact_neighbours.is_empty() { 0 } else { ws.contact_neighbours.of(i).len() },
-                )
+                particle_work(match own_lists {
+                    Some(l) => l.of(i).len(),
+                    None => {
+                        ws.sph_neighbours.of(i).len() + if ws.contact_neighbours.is_empty() { 0 } else { ws.contact_neighbours.of(i).len() }
+                    }
+                })
             })
             .collect();
         let p = self.comm.size();
@@ -93,7 +105,8 @@ impl<const D: usize> DistributedPasses<D> {
         }
         load.imbalance = imbalance(&work, &pieces.ranges);
         let owned = pieces.ranges[self.comm.rank()].clone();
-        let piece = Local::build(state, ws, owned);
+        let mut piece = Local::build(state, ws, owned.clone(), own_lists);
+        pieces.formulation = piece.own_lists.take().and_then(|lists| self.inner.restrict(owned, &piece.global, lists));
         // Every rank builds its piece from the same full state: the halo sizes are known
         // here only for this rank, so they travel once per rebuild.
         let halos = self.comm.all_gather(&[piece.halo_len() as f64]);
@@ -119,7 +132,11 @@ impl<const D: usize> DistributedPasses<D> {
 
 impl<const D: usize> Formulation<D> for DistributedPasses<D> {
     fn neighbours_follow_particles(&self) -> bool {
-        true
+        self.inner.neighbours_follow_particles()
+    }
+
+    fn own_lists(&self) -> Option<&NeighbourList> {
+        self.inner.own_lists()
     }
 
     fn mean_neighbours(&self, workspace: &Workspace<D>) -> f64 {
@@ -133,15 +150,20 @@ impl<const D: usize> Formulation<D> for DistributedPasses<D> {
     fn velocity_gradient(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, dt: f64) {
         let mut pieces = self.pieces.lock().expect("pieces");
         self.ensure_piece(&mut pieces, state, ws);
-        let Pieces { local, ranges, .. } = &mut *pieces;
+        let Pieces { local, formulation, ranges, .. } = &mut *pieces;
         let piece = local.as_mut().expect("built above");
+        let passes = formulation.as_deref().unwrap_or(&*self.inner);
         piece.refresh_kinematics(state);
-        // ρ changed in the last stress update; the force pass's refresh brought it.
-        self.inner.velocity_gradient(&mut piece.state, &mut piece.ws, model, dt);
+        // ρ changed in the last stress update; the force pass's refresh brought it (and F,
+        // which only the owner's pass advances).
+        passes.velocity_gradient(&mut piece.state, &mut piece.ws, model, dt);
         ws.simd.vectorised_passes = piece.ws.simd.vectorised_passes;
         ws.simd.plain_passes = piece.ws.simd.plain_passes;
         let results = piece.velocity_gradient_results();
-        self.gather(&results, ranges, |r, v| local::store_velocity_gradient(ws, r, v));
+        self.gather(&results, ranges, |r, v| local::store_velocity_gradient(state, ws, r, v));
+        if !state.deformation_gradient.is_empty() {
+            ws.ghosts.update_deformation_gradient(&mut state.deformation_gradient, state.n_real);
+        }
     }
 
     fn stress_factors(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>) {
@@ -152,11 +174,12 @@ impl<const D: usize> Formulation<D> for DistributedPasses<D> {
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
         let mut pieces = self.pieces.lock().expect("pieces");
         self.ensure_piece(&mut pieces, state, ws);
-        let Pieces { local, ranges, .. } = &mut *pieces;
+        let Pieces { local, formulation, ranges, .. } = &mut *pieces;
         let piece = local.as_mut().expect("built above");
+        let passes = formulation.as_deref().unwrap_or(&*self.inner);
         piece.refresh_kinematics(state);
         piece.refresh_stress(state, ws);
-        self.inner.accelerations(&mut piece.state, &mut piece.ws, model, kick_dt);
+        passes.accelerations(&mut piece.state, &mut piece.ws, model, kick_dt);
         let results = piece.force_results();
         let n = state.n_real;
         ws.force_work.numerical_power.resize(n, 0.0);
@@ -171,7 +194,11 @@ impl<const D: usize> Formulation<D> for DistributedPasses<D> {
     /// The pieces' SPH lists, which pass 1 partitions (the full lists keep their rebuild
     /// order), sent to rank 0 in the full numbering and joined in rank order: the lists a run
     /// on one rank would hold now, so a checkpoint resumes on any rank count (docs/theory.md §29).
+    /// None with the formulation's own lists: no pass reorders a list then.
     fn pass_order_lists(&self, workspace: &Workspace<D>) -> Option<NeighbourList> {
+        if self.inner.own_lists().is_some() {
+            return None;
+        }
         let pieces = self.pieces.lock().expect("pieces");
         let piece = pieces.local.as_ref()?;
         let mut send = vec![Vec::new(); self.comm.size()];

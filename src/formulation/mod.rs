@@ -18,6 +18,7 @@ use crate::neighbours::NeighbourList;
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
+use std::ops::Range;
 pub use total_lagrangian::TotalLagrangian;
 pub use updated_lagrangian::UpdatedLagrangian;
 
@@ -53,6 +54,21 @@ pub trait Formulation<const D: usize>: Send + Sync {
     /// configuration (the reference one mapped by F under total-Lagrangian), so it follows
     /// the deforming surface.
     fn pressure_area_vector(&self, state: &State<D>, workspace: &Workspace<D>, model: &Model<D>, i: usize) -> Vector<D>;
+
+    /// The pair lists the passes run over when the formulation holds them itself (fixed at
+    /// set-up: total-Lagrangian); `None` when they are the workspace's.
+    fn own_lists(&self) -> Option<&NeighbourList> {
+        None
+    }
+
+    /// This formulation's passes on a rank's piece (docs/theory.md §29) when it holds data per
+    /// particle or pair: real particles `owned` (full indices) are the piece's 0..owned.len(),
+    /// `global[k]` is the full index of its entry k, and `lists` are [`Self::own_lists`] of the
+    /// owned particles renumbered to the piece's indices in their order. `None` when the
+    /// formulation holds nothing of the kind, so its own passes run on the piece as they are.
+    fn restrict(&self, _owned: Range<usize>, _global: &[u32], _lists: NeighbourList) -> Option<Box<dyn Formulation<D>>> {
+        None
+    }
 
     /// The SPH lists in the order the passes left them, for a checkpoint, when that order lives
     /// outside `workspace` (a distributed run's pieces partition their own copies): on rank 0

@@ -38,6 +38,7 @@ use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::{StepFields, Workspace};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The fixed reference configuration of a total-Lagrangian run (its deformation gradient F is
 /// state: `State::deformation_gradient`). All of it is computed from the initial positions.
@@ -59,6 +60,11 @@ pub struct TotalLagrangian<const D: usize> {
     /// Whether the hourglass modulus follows the tangent (12.9): then each pair uses the
     /// smaller of the two particles' α E_t (`Workspace::hourglass_modulus`).
     tangent: bool,
+    /// Whether any particle has hourglass control (α E > 0), decided over all particles.
+    hourglass: bool,
+    /// Full index of the first real particle this holds: 0, or the start of a rank's range
+    /// on a piece ([`Formulation::restrict`]); it maps the model's per-particle data.
+    first: usize,
 }
 
 impl<const D: usize> TotalLagrangian<D> {
@@ -125,7 +131,31 @@ impl<const D: usize> TotalLagrangian<D> {
             reference_density: density.clone(),
             volume,
             hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
+            hourglass: youngs_modulus.iter().any(|&e| alpha * e > 0.0),
             tangent: tangent && alpha > 0.0,
+            first: 0,
+        }
+    }
+
+    /// The reference of a rank's piece (docs/theory.md §29): real particles `owned` (full
+    /// indices) become local 0..owned.len(), `global[k]` is the full index of local entry k,
+    /// and `lists` are this reference's lists of the owned particles renumbered to local
+    /// indices in their order. Each pair keeps its ∇₀W and hourglass weight, each particle
+    /// its V₀, ρ₀ and α E: the piece's sums take the full sums' terms in the same order.
+    fn piece(&self, owned: Range<usize>, global: &[u32], lists: NeighbourList) -> Self {
+        let pairs = self.neighbours.offsets[owned.start]..self.neighbours.offsets[owned.end];
+        assert_eq!(lists.indices.len(), pairs.len(), "the piece's lists are the owned particles' lists");
+        let by_entry = |v: &[f64]| global.iter().map(|&g| v[g as usize]).collect::<Vec<f64>>();
+        TotalLagrangian {
+            neighbours: lists,
+            kernel_gradient: std::array::from_fn(|a| self.kernel_gradient[a][pairs.clone()].to_vec()),
+            hourglass_weight: self.hourglass_weight[pairs].to_vec(),
+            volume: by_entry(&self.volume),
+            reference_density: by_entry(&self.reference_density),
+            hourglass_modulus: self.hourglass_modulus[owned.clone()].to_vec(),
+            tangent: self.tangent,
+            hourglass: self.hourglass,
+            first: owned.start,
         }
     }
 
@@ -176,12 +206,7 @@ impl<const D: usize> TotalLagrangian<D> {
                     *rho_rate = -density[i] * l.trace();
                 }
             });
-        // F of the ghosts from their sources: F' = S F S with S the mirror's sign matrix.
-        let ghosts = &ws.ghosts;
-        for k in 0..ghosts.len() {
-            let s = ghosts.source[k] as usize;
-            state.deformation_gradient[n_real + k] = ghosts.mirror_matrix(k, &state.deformation_gradient[s]);
-        }
+        ws.ghosts.update_deformation_gradient(&mut state.deformation_gradient, n_real);
     }
 }
 
@@ -225,6 +250,14 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         self.deformation_rate(state, workspace, model, dt);
     }
 
+    fn own_lists(&self) -> Option<&NeighbourList> {
+        Some(&self.neighbours)
+    }
+
+    fn restrict(&self, owned: Range<usize>, global: &[u32], lists: NeighbourList) -> Option<Box<dyn Formulation<D>>> {
+        Some(Box::new(self.piece(owned, global, lists)))
+    }
+
     /// The momentum factor X_I = P_I B₀_Iᵀ = det F σ F⁻ᵀ B₀ᵀ of every real particle, then the
     /// ghosts' copies (the pair weight V₀ is set once in `new`); with tangent scaling, the
     /// particles' hourglass moduli α E_t (12.9) from the plastic state just updated.
@@ -262,7 +295,8 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
 
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
         let n_real = state.n_real;
-        let (viscosity, sound_speed, half_kick, free) = (model.viscosity, &ws.sound_speed[..], 0.5 * kick_dt, &model.damped[..]);
+        let (viscosity, sound_speed, half_kick) = (model.viscosity, &ws.sound_speed[..], 0.5 * kick_dt);
+        let free = &model.damped[self.first..self.first + n_real];
         let work = &mut ws.force_work;
         work.numerical_power.resize(n_real, 0.0);
         work.contact_energy.resize(n_real, 0.0);
@@ -283,7 +317,7 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
         let pair_modulus: &[f64] = if self.tangent { &ws.hourglass_modulus } else { &[] };
         let tangent = self.tangent;
         // The current pair geometry is needed only by the hourglass and viscous terms.
-        let hourglass = hg_modulus.iter().any(|&e| e > 0.0);
+        let hourglass = self.hourglass;
         let with_pair_geometry = hourglass || viscosity.is_some();
         let fast = model.backend.vectorised() && D <= 3;
         let avx2 = model.backend == simd::Backend::Avx2;

@@ -30,6 +30,10 @@ fn fingerprint<const D: usize>(sim: &Simulation<D>) -> Vec<u64> {
         v.extend([p.density[i], p.internal_energy[i]].map(f64::to_bits));
         let q = sim.plastic_point(i);
         v.extend([q.plastic_strain_eq.to_bits(), q.yielding as u64]);
+        // F under the total-Lagrangian formulation (empty otherwise).
+        if let Some(f) = sim.state.deformation_gradient.get(i) {
+            v.extend(f.iter().map(|x| x.to_bits()));
+        }
     }
     v.extend([sim.time(), sim.state.dt].map(f64::to_bits));
     v.push(sim.steps());
@@ -52,11 +56,11 @@ fn advance<const D: usize>(sim: &mut Simulation<D>, steps: usize) {
     }
 }
 
-/// The plain simulation after [`advance`], and its neighbour rebuilds.
-fn plain<const D: usize>(scene: &Scene, steps: usize) -> (Vec<u64>, u64) {
+/// The plain simulation after [`advance`].
+fn plain<const D: usize>(scene: &Scene, steps: usize) -> Simulation<D> {
     let mut sim = Simulation::<D>::new(scene).unwrap();
     advance(&mut sim, steps);
-    (fingerprint(&sim), sim.rebuilds())
+    sim
 }
 
 /// The same on `ranks` threads; every rank's fingerprint, and rank 0's load record.
@@ -87,10 +91,20 @@ fn distributed<const D: usize>(scene: &Scene, steps: usize, ranks: usize) -> (Ve
     (prints, load0.unwrap())
 }
 
-fn check_scene<const D: usize>(scene: &Scene, steps: usize) {
-    let (reference, rebuilds) = plain::<D>(scene, steps);
-    // The comparison spans a neighbour rebuild after set-up (the pieces are rebuilt then).
-    assert!(rebuilds >= 2, "{}: only {rebuilds} rebuilds in {steps} steps", scene.name);
+/// The plain run and the runs on 1, 2 and 3 ranks after `steps` steps: every rank's
+/// fingerprint equal to the plain one, the load record as (29.1) promises. Returns the plain
+/// simulation (for what a test asserts of the run itself).
+fn check_scene<const D: usize>(scene: &Scene, steps: usize) -> Simulation<D> {
+    let sim = plain::<D>(scene, steps);
+    let (reference, rebuilds) = (fingerprint(&sim), sim.rebuilds());
+    let fixed = !sim.neighbours_follow_particles();
+    if fixed {
+        // Total-Lagrangian: the set-up's lists for the whole run, so one piece per rank.
+        assert_eq!(rebuilds, 1, "{}: fixed lists are never rebuilt", scene.name);
+    } else {
+        // The comparison spans a neighbour rebuild after set-up (the pieces are rebuilt then).
+        assert!(rebuilds >= 2, "{}: only {rebuilds} rebuilds in {steps} steps", scene.name);
+    }
     for ranks in [1, 2, 3] {
         let (prints, load) = distributed::<D>(scene, steps, ranks);
         for (r, f) in prints.iter().enumerate() {
@@ -106,7 +120,11 @@ fn check_scene<const D: usize>(scene: &Scene, steps: usize) {
             assert!(load.halo_per_rank.iter().all(|&h| h > 0), "{}: ranks share a boundary, so each has a halo", scene.name);
         }
         assert_eq!(load.exchanges, 2 * steps as u64, "two gathers per step");
+        if fixed {
+            assert_eq!(load.repartitions, 1, "{}: the pieces of fixed lists are built once", scene.name);
+        }
     }
+    sim
 }
 
 /// The 2D penalty-contact scene: two free blocks meeting (contact lists across the ranks).
@@ -173,18 +191,13 @@ fn a_run_on_two_ranks_writes_the_plain_runs_files() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
-/// What the distributed passes do not cover (the total-Lagrangian formulation, the
-/// updated-Lagrangian hourglass force) is refused on every rank, before any step.
+/// What the distributed passes do not cover (the updated-Lagrangian hourglass force) is
+/// refused on every rank, before any step.
 #[test]
-fn total_lagrangian_is_refused_on_several_ranks() {
+fn the_ul_hourglass_is_refused_on_several_ranks() {
     let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-refusal-{}", std::process::id()));
     let one = ThreadComm::group(1).pop().unwrap();
     let options = RunOptions { out_dir: tmp.clone(), quiet: true, ranks: Some(Ranks(Arc::new(one))), ..RunOptions::default() };
-    let tl = edited_shipped_scene("punch_centred_quarter.toml", &[("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\n")]);
-    let e = run(&tl, &options).unwrap_err().to_string();
-    assert!(e.contains("sph.formulation") && e.contains("not supported on several MPI ranks"), "{e}");
-    assert!(!tmp.exists(), "a refused run writes nothing");
-    // The updated-Lagrangian hourglass force likewise (the pieces carry no F).
     let hg = edited_shipped_scene(
         "punch_centred_quarter.toml",
         &[("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0")],
@@ -192,6 +205,74 @@ fn total_lagrangian_is_refused_on_several_ranks() {
     let e = run(&hg, &options).unwrap_err().to_string();
     assert!(e.contains("sph.ul_hourglass") && e.contains("not supported on several MPI ranks"), "{e}");
     assert!(!tmp.exists(), "a refused run writes nothing");
+}
+
+/// The output files of a run's folder by name, with their bytes: all but summary.json (wall
+/// times, the ranks), the manifest, the checkpoint and hidden files.
+fn output_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n != "summary.json" && n != sphsolid::checkpoint::FILE_NAME && !n.starts_with('.') && !n.contains("manifest"))
+        .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
+        .collect()
+}
+
+/// Whole runs of `scene` through `run` on 1, 2 and 3 ranks: rank 0's folder byte for byte
+/// the plain run's; returns the plain run's result.
+fn same_files_on_1_2_3_ranks(tag: &str, scene: &Scene) -> sphsolid::run::RunResult {
+    let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let options = |dir: &str| RunOptions { out_dir: tmp.join(dir), quiet: true, ..RunOptions::default() };
+    let whole = run_on_ranks(0, scene, options("plain"));
+    let reference = output_files(&tmp.join("plain"));
+    assert!(reference.len() >= 5, "{tag}: snapshots, .pvd and CSVs: {:?}", reference.keys());
+    for ranks in [1, 2, 3] {
+        let dir = format!("ranks{ranks}");
+        let got = run_on_ranks(ranks, scene, options(&dir));
+        assert_eq!(got.summary.steps, whole.summary.steps);
+        assert_eq!(got.summary.distributed.map(|d| d.ranks), Some(ranks));
+        let files = output_files(&tmp.join(&dir));
+        assert_eq!(files.keys().collect::<Vec<_>>(), reference.keys().collect::<Vec<_>>(), "{tag} on {ranks} ranks: the same files");
+        for (name, bytes) in &reference {
+            assert!(&files[name] == bytes, "{tag}: {name} differs between the plain run and rank 0 of {ranks}");
+        }
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+    whole
+}
+
+/// The plastic punch under the total-Lagrangian formulation (docs/theory.md §12) with its
+/// hourglass control scaled by the tangent (12.9): 10 µs (about 400 steps), outputs every 2.5 µs.
+const TL_PUNCH: [(&str, &str); 3] = [
+    ("end_time = 1.0e-4", "end_time = 1.0e-5"),
+    ("output_interval = 1.0e-5", "output_interval = 2.5e-6"),
+    ("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\nhourglass_control = 1.0\nhourglass_scaling = \"tangent\"\n"),
+];
+
+/// Total-Lagrangian runs on ranks (docs/theory.md §29): the reference lists split by their
+/// work, each piece built once with its pairs' ∇₀W and hourglass weights, F gathered with L.
+/// The punch quarter has mirror ghosts in the halo (their F the images of their sources') and
+/// yields under the punch, so the tangent hourglass moduli of the halo matter too.
+#[test]
+fn total_lagrangian_plastic_punch_is_bit_identical_on_1_2_3_ranks() {
+    let scene = edited_shipped_scene("punch_centred_quarter.toml", &TL_PUNCH);
+    let sim = check_scene::<3>(&scene, 300);
+    let yielded = (0..sim.n_real()).filter(|&i| sim.plastic_point(i).plastic_strain_eq > 0.0).count();
+    assert!(yielded >= 10, "the punch yields: {yielded} plastic particles after 300 steps");
+    let whole = same_files_on_1_2_3_ranks("tl-punch", &scene);
+    assert!(whole.summary.steps >= 300, "{} steps", whole.summary.steps);
+}
+
+/// An elastic total-Lagrangian scene with hourglass control (elastic modulus): the clamped
+/// plate of Gray, Monaghan & Swift in its first 3 ms (about 330 steps), 2D plane strain.
+#[test]
+fn total_lagrangian_elastic_plate_is_bit_identical_on_1_2_3_ranks() {
+    let edits = [("end_time = 0.6", "end_time = 3.0e-3"), ("output_interval = 0.01", "output_interval = 5.0e-4")];
+    let scene = edited_shipped_scene("oscillating_plate.toml", &edits);
+    assert!(scene.sph.hourglass_control > 0.0);
+    check_scene::<2>(&scene, 300);
+    same_files_on_1_2_3_ranks("tl-plate", &scene);
 }
 
 /// `run` on `ranks` ranks as threads (0: the plain run), one rayon thread each; rank 0 in
@@ -225,27 +306,36 @@ fn run_on_ranks(ranks: usize, scene: &Scene, options: RunOptions) -> sphsolid::r
 /// the checkpoint aside).
 #[test]
 fn a_checkpoint_resumes_on_another_rank_count() {
-    let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-ckpt-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).unwrap();
     // 3D: there the vectorised pass 1 partitions the lists (the 2D scenes run the plain loops,
     // whose lists keep their rebuild order, and would not test the gathered order).
-    let text = std::fs::read_to_string(common::shipped_scene_path("paper_offset_collision.toml"))
-        .unwrap()
-        .replace("end_time = 1.2e-4", "end_time = 2.0e-5");
-    let file = tmp.join("paper_offset_collision.toml");
+    checkpoint_resumes_on_other_rank_counts("ckpt", "paper_offset_collision.toml", &[("end_time = 1.2e-4", "end_time = 2.0e-5")]);
+}
+
+/// The same under the total-Lagrangian formulation (fixed lists held by the formulation, F in
+/// the state): the plastic punch with tangent hourglass control.
+#[test]
+fn a_total_lagrangian_checkpoint_resumes_on_another_rank_count() {
+    checkpoint_resumes_on_other_rank_counts("ckpt-tl", "punch_centred_quarter.toml", &TL_PUNCH);
+}
+
+/// The scene `name` with `edits` written to a scratch folder, run whole on the plain run and
+/// cut at step 37 and resumed on the pairs of rank counts of
+/// [`a_checkpoint_resumes_on_another_rank_count`].
+fn checkpoint_resumes_on_other_rank_counts(tag: &str, name: &str, edits: &[(&str, &str)]) {
+    let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut text = std::fs::read_to_string(common::shipped_scene_path(name)).unwrap();
+    for (from, to) in edits {
+        assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once in {name}");
+        text = text.replacen(from, to, 1);
+    }
+    let file = tmp.join(name);
     std::fs::write(&file, &text).unwrap();
     let scene = sphsolid::scene::load(&file).unwrap();
     let base = |dir: &str| RunOptions { out_dir: tmp.join(dir), quiet: true, checkpoint_every: Some(1.0e-5), ..RunOptions::default() };
     let whole = run_on_ranks(0, &scene, base("whole"));
-    let files = |dir: &std::path::Path| -> std::collections::BTreeMap<String, Vec<u8>> {
-        std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .filter(|n| n != "summary.json" && n != sphsolid::checkpoint::FILE_NAME && !n.starts_with('.') && !n.contains("manifest"))
-            .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
-            .collect()
-    };
+    let files = output_files;
     let reference = files(&tmp.join("whole"));
     assert!(reference.len() >= 5, "{:?}", reference.keys());
     for (written, resumed) in [(2, 0), (2, 2), (2, 3), (0, 2)] {
@@ -260,7 +350,10 @@ fn a_checkpoint_resumes_on_another_rank_count() {
         let got = files(&tmp.join(&dir));
         assert_eq!(got.keys().collect::<Vec<_>>(), reference.keys().collect::<Vec<_>>(), "{dir}: the same files");
         for (name, bytes) in &reference {
-            assert!(&got[name] == bytes, "written on {written} ranks, resumed on {resumed}: {name} differs from the uninterrupted run's");
+            assert!(
+                &got[name] == bytes,
+                "{tag}: written on {written} ranks, resumed on {resumed}: {name} differs from the uninterrupted run's"
+            );
         }
     }
     std::fs::remove_dir_all(&tmp).unwrap();
