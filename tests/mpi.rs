@@ -1,8 +1,8 @@
 //! Distributed runs under a real MPI launcher (docs/theory.md §29): `mpirun -n 1` and `-n 2`
 //! of the binary, outputs compared byte for byte with each other and with the plain run;
 //! a checkpoint written on 2 ranks resumes on 1 (and without the launcher) and one written on 1
-//! resumes on 2, as the uninterrupted run; an instability stops both ranks with one message; a
-//! scene refused is refused once. Built
+//! resumes on 2, as the uninterrupted run; a total-Lagrangian run gives the plain run's files
+//! too; an instability stops both ranks with one message; a scene refused is refused once. Built
 //! without the `mpi` feature, the binary started on 2 ranks must say how to build it.
 //!
 //! Needs `mpirun` (Debian: openmpi-bin); without one every test prints SKIPPED, unless
@@ -83,12 +83,17 @@ fn ok(o: &Output, what: &str) {
 }
 
 fn compare_ranks(name: &str, edits: &[(&str, &str)]) {
+    compare_ranks_in(name.trim_end_matches(".toml"), name, edits);
+}
+
+/// [`compare_ranks`] in the scratch folder `tag` (tests of one scene run at the same time).
+fn compare_ranks_in(tag: &str, name: &str, edits: &[(&str, &str)]) {
     if !cfg!(feature = "mpi") {
         eprintln!("SKIPPED: {name} on 1 and 2 ranks needs `--features mpi`");
         return;
     }
     let Some(mpirun) = mpirun() else { return };
-    let dir = scratch(name.trim_end_matches(".toml"));
+    let dir = scratch(tag);
     let scene = edited(name, edits, &dir);
     ok(&plain(&scene, &dir.join("plain")), "the plain run");
     ok(&launch(&mpirun, 1, &scene, &dir.join("one")), "the run on 1 rank");
@@ -122,6 +127,21 @@ fn offset_collision_on_1_and_2_ranks() {
 #[test]
 fn punch_with_symmetry_planes_on_1_and_2_ranks() {
     compare_ranks("punch_centred_quarter.toml", &[("end_time = 1.0e-4", "end_time = 1.0e-5")]);
+}
+
+/// The total-Lagrangian formulation (fixed reference lists, F) on the plastic punch with
+/// tangent hourglass control: the pieces built once from the reference lists (docs/theory.md §29).
+#[test]
+fn total_lagrangian_punch_on_1_and_2_ranks() {
+    compare_ranks_in(
+        "punch_centred_quarter_tl",
+        "punch_centred_quarter.toml",
+        &[
+            ("end_time = 1.0e-4", "end_time = 1.0e-5"),
+            ("output_interval = 1.0e-5", "output_interval = 2.5e-6"),
+            ("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\nhourglass_control = 1.0\nhourglass_scaling = \"tangent\"\n"),
+        ],
+    );
 }
 
 /// A run checkpointed on `write` ranks (`--checkpoint-every`, to its end) and resumed with
@@ -209,7 +229,8 @@ fn an_instability_stops_every_rank_with_one_diagnosis() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A scene the distributed run refuses (total-Lagrangian) is refused once, exit 2, nothing written.
+/// A scene the distributed run refuses (the updated-Lagrangian hourglass force) is refused
+/// once, exit 2, nothing written.
 #[test]
 fn a_refused_scene_is_refused_once() {
     if !cfg!(feature = "mpi") {
@@ -218,12 +239,16 @@ fn a_refused_scene_is_refused_once() {
     }
     let Some(mpirun) = mpirun() else { return };
     let dir = scratch("refused");
-    let scene = edited("punch_centred_quarter.toml", &[("[sph]\n", "[sph]\nformulation = \"total_lagrangian\"\n")], &dir);
+    let scene = edited(
+        "punch_centred_quarter.toml",
+        &[("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0")],
+        &dir,
+    );
     let o = launch(&mpirun, 2, &scene, &dir.join("two"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.matches("error: ").count(), 1, "one message:\n{err}");
-    assert!(err.contains("sph.formulation") && err.contains("not supported on several MPI ranks"), "{err}");
+    assert!(err.contains("sph.ul_hourglass") && err.contains("not supported on several MPI ranks"), "{err}");
     assert!(!dir.join("two").exists(), "a refused run writes nothing");
     std::fs::remove_dir_all(&dir).unwrap();
 }
