@@ -259,4 +259,29 @@ mod tests {
         assert_eq!(g.momentum_factor[1], f.momentum_factor[1]);
         assert_eq!(dst.stress[1], src.stress[1]);
     }
+
+    /// The total-Lagrangian list: F (9 values in 3D) and α E_t where the run keeps them, nothing
+    /// for an empty field; the values arrive bit for bit.
+    #[test]
+    fn the_reference_state_carries_only_the_kept_fields() {
+        let width = |f: &mut Vec<Matrix<3>>, e: &mut Vec<f64>| {
+            let mut w = Width::default();
+            reference_state(f, e, &mut w);
+            w.0
+        };
+        let mut f: Vec<Matrix<3>> = (0..3).map(|k| Matrix::<3>::from_fn(|a, b| 1.0 / (1.0 + (k * 9 + a * 3 + b) as f64))).collect();
+        let mut e = vec![7.1e9, 6.86e10, 1e-300];
+        assert_eq!(width(&mut Vec::new(), &mut Vec::new()), 0, "an updated-Lagrangian run sends nothing");
+        assert_eq!(width(&mut f, &mut Vec::new()), 9);
+        assert_eq!(width(&mut f, &mut e), 10);
+        let mut buf = Vec::new();
+        reference_state(&mut f, &mut e, &mut Put { index: 2, out: &mut buf });
+        let (mut g, mut d) = (vec![Matrix::<3>::zeros(); 3], vec![0.0; 3]);
+        let mut get = Get { index: 0, buf: &buf, push: false };
+        reference_state(&mut g, &mut d, &mut get);
+        assert!(get.buf.is_empty());
+        assert_eq!(g[0].map(f64::to_bits), f[2].map(f64::to_bits));
+        assert_eq!(d[0].to_bits(), e[2].to_bits());
+        assert_eq!(g[1], Matrix::<3>::zeros(), "only the entry read into changes");
+    }
 }
