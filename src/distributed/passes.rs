@@ -106,7 +106,10 @@ impl<const D: usize> DistributedPasses<D> {
         load.imbalance = imbalance(&work, &pieces.ranges);
         let owned = pieces.ranges[self.comm.rank()].clone();
         let mut piece = Local::build(state, ws, owned.clone(), own_lists);
-        pieces.formulation = piece.own_lists.take().and_then(|lists| self.inner.restrict(owned, &piece.global, lists));
+        // A formulation with its own lists must give the piece its data in the piece's numbering.
+        pieces.formulation = piece.own_lists.take().map(|lists| {
+            self.inner.restrict(owned, &piece.global, lists).expect("a formulation holding its own lists restricts them to a piece")
+        });
         // Every rank builds its piece from the same full state: the halo sizes are known
         // here only for this rank, so they travel once per rebuild.
         let halos = self.comm.all_gather(&[piece.halo_len() as f64]);
