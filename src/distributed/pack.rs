@@ -1,6 +1,7 @@
 //! Particles as flat `f64` records for the messages: the one list of the state's particle
 //! fields ([`particle_fields`]; a new field in `crate::particles::Particles` is one line there)
-//! and the two short lists of what the halo passes read ([`kinematics`], [`stress_state`]).
+//! and the short lists of what the halo passes read ([`kinematics`], [`stress_state`],
+//! [`reference_state`]).
 //! Every value travels bit for bit (`f64` as is; `u32` ids and bodies exactly, below 2^53).
 
 use crate::math::SymTensor;
@@ -95,6 +96,22 @@ pub fn stress_state<const D: usize, V: Visit>(p: &mut Particles<D>, f: &mut Step
     v.field(&mut f.pair_weight);
     if !f.artificial_stress.is_empty() {
         v.field(&mut f.artificial_stress);
+    }
+}
+
+/// What the total-Lagrangian force pass reads of a neighbour beside [`stress_state`]: its
+/// deformation gradient F (the hourglass term (12.7)) and, with tangent scaling, its α E_t
+/// (12.9); each only where the run keeps it (a field left empty travels as nothing).
+pub fn reference_state<const D: usize, V: Visit>(
+    deformation_gradient: &mut Vec<nalgebra::SMatrix<f64, D, D>>,
+    hourglass_modulus: &mut Vec<f64>,
+    v: &mut V,
+) {
+    if !deformation_gradient.is_empty() {
+        v.field(deformation_gradient);
+    }
+    if !hourglass_modulus.is_empty() {
+        v.field(hourglass_modulus);
     }
 }
 
@@ -241,5 +258,30 @@ mod tests {
         stress_state(&mut dst, &mut g, &mut Get { index: 1, buf: &buf, push: false });
         assert_eq!(g.momentum_factor[1], f.momentum_factor[1]);
         assert_eq!(dst.stress[1], src.stress[1]);
+    }
+
+    /// The total-Lagrangian list: F (9 values in 3D) and α E_t where the run keeps them, nothing
+    /// for an empty field; the values arrive bit for bit.
+    #[test]
+    fn the_reference_state_carries_only_the_kept_fields() {
+        let width = |f: &mut Vec<Matrix<3>>, e: &mut Vec<f64>| {
+            let mut w = Width::default();
+            reference_state(f, e, &mut w);
+            w.0
+        };
+        let mut f: Vec<Matrix<3>> = (0..3).map(|k| Matrix::<3>::from_fn(|a, b| 1.0 / (1.0 + (k * 9 + a * 3 + b) as f64))).collect();
+        let mut e = vec![7.1e9, 6.86e10, 1e-300];
+        assert_eq!(width(&mut Vec::new(), &mut Vec::new()), 0, "an updated-Lagrangian run sends nothing");
+        assert_eq!(width(&mut f, &mut Vec::new()), 9);
+        assert_eq!(width(&mut f, &mut e), 10);
+        let mut buf = Vec::new();
+        reference_state(&mut f, &mut e, &mut Put { index: 2, out: &mut buf });
+        let (mut g, mut d) = (vec![Matrix::<3>::zeros(); 3], vec![0.0; 3]);
+        let mut get = Get { index: 0, buf: &buf, push: false };
+        reference_state(&mut g, &mut d, &mut get);
+        assert!(get.buf.is_empty());
+        assert_eq!(g[0].map(f64::to_bits), f[2].map(f64::to_bits));
+        assert_eq!(d[0].to_bits(), e[2].to_bits());
+        assert_eq!(g[1], Matrix::<3>::zeros(), "only the entry read into changes");
     }
 }
