@@ -67,27 +67,16 @@ impl std::fmt::Debug for Ranks {
     }
 }
 
-/// A distributed run's passes around the simulation's own (docs/theory.md §29); refuses what
-/// they do not cover yet: the updated-Lagrangian hourglass force (23.5), whose pair sums read
-/// each neighbour's reference position (`Workspace::reference_position`, with the ghosts'
-/// images), which the rank pieces do not carry.
+/// A distributed run's passes around the simulation's own (docs/theory.md §29).
 fn distribute<const D: usize>(
     sim: &mut Simulation<D>,
-    scene: &Scene,
     options: &RunOptions,
-) -> Result<Option<Arc<std::sync::Mutex<crate::distributed::RankLoad>>>> {
-    let Some(Ranks(comm)) = &options.ranks else { return Ok(None) };
-    let refuse = |field: &str, why: &str| Err(Error::scene(&scene.file, field, format!("{why}: not supported on several MPI ranks yet")));
-    if scene.sph.ul_hourglass.is_some() {
-        return refuse(
-            "sph.ul_hourglass",
-            "the updated-Lagrangian hourglass force (its pair sums read the neighbours' reference positions)",
-        );
-    }
+) -> Option<Arc<std::sync::Mutex<crate::distributed::RankLoad>>> {
+    let Ranks(comm) = options.ranks.as_ref()?;
     let load = Arc::new(std::sync::Mutex::new(crate::distributed::RankLoad::default()));
     let (c, l) = (comm.clone(), load.clone());
     sim.wrap_formulation(|inner| Box::new(crate::distributed::DistributedPasses::new(inner, c, l)));
-    Ok(Some(load))
+    Some(load)
 }
 
 /// What a finished (or stopped) run reports.
@@ -186,7 +175,7 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
         scene,
         crate::simulation::SimulationOptions { backend: options.backend, ..crate::simulation::SimulationOptions::default() },
     )?;
-    let rank_load = distribute(&mut sim, scene, options)?;
+    let rank_load = distribute(&mut sim, options);
     let ranks = options.ranks.as_ref().map(|Ranks(c)| c);
     // Rank 0 says whether the run resumes: the other ranks write into scratch folders of
     // their own, taken afresh, and restore from rank 0's checkpoint.

@@ -89,6 +89,10 @@ pub struct Workspace<const D: usize> {
     /// Initial position X of each particle (m), the ghosts' mirrored from their sources'
     /// (`[sph.ul_hourglass]`, (23.5)); empty when it is off.
     pub reference_position: Vec<Vector<D>>,
+    /// Index in the full simulation of this workspace's particle 0: 0, but on a distributed
+    /// rank's piece (`crate::distributed::local`) the start of its owned range, since the
+    /// model's per-particle arrays (`Model::damped`) keep the full numbering.
+    pub first_particle: usize,
     /// The smoothed stresses of the real particles (`sph.stress_smoothing`, (23.2)) before they
     /// replace the state's; empty when the smoothing is off.
     pub smoothed_stress: Vec<SymTensor>,

@@ -229,8 +229,8 @@ fn an_instability_stops_every_rank_with_one_diagnosis() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A scene the distributed run refuses (the updated-Lagrangian hourglass force) is refused
-/// once, exit 2, nothing written.
+/// A scene refused on every rank (a Courant number out of range) is refused once, by rank 0's
+/// message, exit 2, nothing written.
 #[test]
 fn a_refused_scene_is_refused_once() {
     if !cfg!(feature = "mpi") {
@@ -239,16 +239,12 @@ fn a_refused_scene_is_refused_once() {
     }
     let Some(mpirun) = mpirun() else { return };
     let dir = scratch("refused");
-    let scene = edited(
-        "punch_centred_quarter.toml",
-        &[("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0")],
-        &dir,
-    );
+    let scene = edited("punch_centred_quarter.toml", &[("cfl = 0.3", "cfl = -0.3")], &dir);
     let o = launch(&mpirun, 2, &scene, &dir.join("two"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.matches("error: ").count(), 1, "one message:\n{err}");
-    assert!(err.contains("sph.ul_hourglass") && err.contains("not supported on several MPI ranks"), "{err}");
+    assert!(err.contains("run.cfl"), "{err}");
     assert!(!dir.join("two").exists(), "a refused run writes nothing");
     std::fs::remove_dir_all(&dir).unwrap();
 }

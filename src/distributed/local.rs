@@ -114,6 +114,9 @@ impl<const D: usize> Local<D> {
         if !ws.hourglass_modulus.is_empty() {
             lws.hourglass_modulus = by_entry(&ws.hourglass_modulus);
         }
+        lws.reference_position =
+            global.iter().filter(|_| !ws.reference_position.is_empty()).map(|&g| ws.reference_position[g as usize]).collect();
+        lws.first_particle = owned.start;
         lws.simd.packed_x_max_particles = ws.simd.packed_x_max_particles;
         Local { global, owned, state, ws: lws, own_lists, buf }
     }
@@ -137,10 +140,23 @@ impl<const D: usize> Local<D> {
         }
     }
 
-    /// Before the force pass: ρ, σ and the momentum factors of every entry, and F and the
-    /// hourglass moduli where the formulation keeps them (F of the halo changed in the
-    /// velocity-gradient pass of its owner, α E_t in the stress update).
+    /// Before the force pass: ρ, σ and the momentum factors of every entry, and F, the
+    /// hourglass moduli and the reference positions where the run keeps them (F of the halo
+    /// changed in the velocity-gradient pass of its owner, α E_t in the stress update; the
+    /// piece's own pass 1 rewrites its reference positions for the owned particles only).
     pub fn refresh_stress(&mut self, full: &mut State<D>, ws: &mut Workspace<D>) {
+        // The full state may have started keeping these after the piece was built.
+        let n = self.global.len();
+        if !full.deformation_gradient.is_empty() {
+            self.state.deformation_gradient.resize(n, crate::math::Matrix::<D>::identity());
+        }
+        if !ws.hourglass_modulus.is_empty() {
+            self.ws.hourglass_modulus.resize(n, 0.0);
+        }
+        if !ws.reference_position.is_empty() {
+            self.ws.reference_position.clear();
+            self.ws.reference_position.extend(self.global.iter().map(|&g| ws.reference_position[g as usize]));
+        }
         self.buf.clear();
         for &g in &self.global {
             let put = &mut Put { index: g as usize, out: &mut self.buf };

@@ -164,7 +164,11 @@ impl<const D: usize> Formulation<D> for DistributedPasses<D> {
         ws.simd.plain_passes = piece.ws.simd.plain_passes;
         let results = piece.velocity_gradient_results();
         self.gather(&results, ranges, |r, v| local::store_velocity_gradient(state, ws, r, v));
-        if !state.deformation_gradient.is_empty() {
+        if model.scene.sph.ul_hourglass.is_some() {
+            // F of every real particle is in (each advanced by its owner's pass, (23.4)): the
+            // ghosts' mirrored F and X on the full state, which the force pass's pieces read.
+            crate::formulation::ul_stabilisation::advance(state, ws, 0.0);
+        } else if !state.deformation_gradient.is_empty() {
             ws.ghosts.update_deformation_gradient(&mut state.deformation_gradient, state.n_real);
         }
     }

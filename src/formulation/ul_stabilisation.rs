@@ -75,7 +75,8 @@ pub fn add_forces<const D: usize>(state: &mut State<D>, ws: &mut Workspace<D>, m
     let p = &mut state.particles;
     let (x, v, m, rho) = (&p.position[..], &p.velocity[..], &p.mass[..], &p.density[..]);
     let (x0, f, k) = (&ws.reference_position[..], &state.deformation_gradient[..], &ws.hourglass_modulus[..]);
-    let (list, kernel, free, half_kick) = (&ws.sph_neighbours, &model.kernel, &model.damped[..], 0.5 * kick_dt);
+    // `damped` is in the full numbering; a rank's piece starts at `first_particle`.
+    let (list, kernel, free, half_kick) = (&ws.sph_neighbours, &model.kernel, &model.damped[ws.first_particle..], 0.5 * kick_dt);
     p.acceleration[..n].par_iter_mut().zip(ws.force_work.numerical_power[..n].par_iter_mut()).enumerate().for_each(|(i, (acc, power))| {
         let vol_i = m[i] / rho[i];
         let mut force = Vector::<D>::zeros();

@@ -191,20 +191,21 @@ fn a_run_on_two_ranks_writes_the_plain_runs_files() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
-/// What the distributed passes do not cover (the updated-Lagrangian hourglass force) is
-/// refused on every rank, before any step.
+/// The updated-Lagrangian hourglass force (docs/theory.md (23.4)–(23.7)): each owner advances
+/// F of its particles, the full state makes the ghosts' F and X, and the pieces read F, α E_t
+/// and X of their halo before the force pass, so the pair sums take the plain run's terms in
+/// its order: bit-identical on 1, 2 and 3 ranks, per particle and in every output file.
 #[test]
-fn the_ul_hourglass_is_refused_on_several_ranks() {
-    let tmp = std::env::temp_dir().join(format!("sphsolid-distributed-refusal-{}", std::process::id()));
-    let one = ThreadComm::group(1).pop().unwrap();
-    let options = RunOptions { out_dir: tmp.clone(), quiet: true, ranks: Some(Ranks(Arc::new(one))), ..RunOptions::default() };
-    let hg = edited_shipped_scene(
+fn ul_hourglass_is_bit_identical_on_1_2_3_ranks() {
+    let scene = edited_shipped_scene(
         "punch_centred_quarter.toml",
-        &[("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0")],
+        &[
+            ("end_time = 1.0e-4", "end_time = 1.0e-5"),
+            ("gradient_correction = true", "gradient_correction = true\n[sph.ul_hourglass]\nalpha = 1.0"),
+        ],
     );
-    let e = run(&hg, &options).unwrap_err().to_string();
-    assert!(e.contains("sph.ul_hourglass") && e.contains("not supported on several MPI ranks"), "{e}");
-    assert!(!tmp.exists(), "a refused run writes nothing");
+    check_scene::<3>(&scene, 60);
+    same_files_on_1_2_3_ranks("ul-hourglass", &scene);
 }
 
 /// The output files of a run's folder by name, with their bytes: all but summary.json (wall
