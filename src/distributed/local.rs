@@ -114,8 +114,7 @@ impl<const D: usize> Local<D> {
         if !ws.hourglass_modulus.is_empty() {
             lws.hourglass_modulus = by_entry(&ws.hourglass_modulus);
         }
-        lws.reference_position =
-            global.iter().filter(|_| !ws.reference_position.is_empty()).map(|&g| ws.reference_position[g as usize]).collect();
+        // The reference positions X of (23.5) come with every force pass (`refresh_stress`).
         lws.first_particle = owned.start;
         lws.simd.packed_x_max_particles = ws.simd.packed_x_max_particles;
         Local { global, owned, state, ws: lws, own_lists, buf }

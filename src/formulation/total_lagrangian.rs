@@ -62,9 +62,6 @@ pub struct TotalLagrangian<const D: usize> {
     tangent: bool,
     /// Whether any particle has hourglass control (α E > 0), decided over all particles.
     hourglass: bool,
-    /// Full index of the first real particle this holds: 0, or the start of a rank's range
-    /// on a piece ([`Formulation::restrict`]); it maps the model's per-particle data.
-    first: usize,
 }
 
 impl<const D: usize> TotalLagrangian<D> {
@@ -133,7 +130,6 @@ impl<const D: usize> TotalLagrangian<D> {
             hourglass_modulus: youngs_modulus.iter().map(|e| alpha * e).collect(),
             hourglass: youngs_modulus.iter().any(|&e| alpha * e > 0.0),
             tangent: tangent && alpha > 0.0,
-            first: 0,
         }
     }
 
@@ -155,7 +151,6 @@ impl<const D: usize> TotalLagrangian<D> {
             hourglass_modulus: self.hourglass_modulus[owned.clone()].to_vec(),
             tangent: self.tangent,
             hourglass: self.hourglass,
-            first: owned.start,
         }
     }
 
@@ -296,7 +291,8 @@ impl<const D: usize> Formulation<D> for TotalLagrangian<D> {
     fn accelerations(&self, state: &mut State<D>, ws: &mut Workspace<D>, model: &Model<D>, kick_dt: f64) {
         let n_real = state.n_real;
         let (viscosity, sound_speed, half_kick) = (model.viscosity, &ws.sound_speed[..], 0.5 * kick_dt);
-        let free = &model.damped[self.first..self.first + n_real];
+        // `damped` is in the full numbering; a rank's piece starts at `first_particle`.
+        let free = &model.damped[ws.first_particle..ws.first_particle + n_real];
         let work = &mut ws.force_work;
         work.numerical_power.resize(n_real, 0.0);
         work.contact_energy.resize(n_real, 0.0);
