@@ -22,6 +22,11 @@ pub struct CellGrid<const D: usize> {
     backend: crate::simd::Backend,
 }
 
+/// What one chunk of scanners of [`CellGrid::neighbour_list_by_support`] found: the real
+/// scanners' own counts and hits, and the (smaller real particle, scanner) pairs to add to the
+/// smaller one's list.
+type ScanChunk = (Vec<usize>, Vec<u32>, Vec<(u32, u32)>);
+
 /// Squared distance, the one expression every search uses (so brute force and grid agree bit for bit).
 #[inline]
 pub fn distance_squared<const D: usize>(a: &Vector<D>, b: &Vector<D>) -> f64 {
@@ -259,43 +264,113 @@ impl<const D: usize> CellGrid<D> {
         });
         NeighbourList::new(offsets, indices)
     }
-    /// Neighbour lists of the first `n` particles with each pair's own radius: j is a
-    /// neighbour of i when |x_i − x_j| < `radius(i, j)` (variable resolution, docs/theory.md
-    /// (27.2); every radius at most the grid's), in the order of [`Self::for_each_neighbour`];
-    /// gathered in parallel chunks, the same for any number of threads.
-    pub fn neighbour_list_within(&self, positions: &[Vector<D>], n: usize, radius: impl Fn(usize, usize) -> f64 + Sync) -> NeighbourList {
+    /// Neighbour lists of the first `n` particles when particles have different supports
+    /// (variable resolution, docs/theory.md (27.2)): j is a neighbour of i when
+    /// |x_i − x_j| < `reach` · ½(h_i + h_j), h = `support`.
+    ///
+    /// The grid's cells need only be as large as the smallest radius, `reach` · min h: every
+    /// binned particle s (ghosts too) scans the cells within its own `reach` · h_s and keeps the
+    /// t with h_t ≤ h_s, whose pair radius is at most that; so each pair is found by its particle
+    /// of larger support, and one found by the strictly larger one is added to the smaller's list
+    /// as well. A fine particle then scans a fine particle's neighbourhood, not a coarse one's,
+    /// and the pairs are exactly those of a search at the largest radius. Each list: its own scan's
+    /// hits in cell order, then the pairs its larger neighbours found, by their index; the same
+    /// for any number of threads.
+    pub fn neighbour_list_by_support(&self, positions: &[Vector<D>], n: usize, support: &[f64], reach: f64) -> NeighbourList {
         const CHUNK: usize = 1024;
-        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+        let total = positions.len();
+        assert_eq!(support.len(), total, "one support radius per binned particle");
+        let chunks: Vec<ScanChunk> = (0..total.div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {
-                let (mut counts, mut list) = (Vec::new(), Vec::new());
-                for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-                    let before = list.len();
-                    let xi = &positions[i];
-                    let c = self.cell_coords(xi);
-                    self.for_each_cell_around(&c, |a, b| {
-                        for (t, &j) in (a..b).zip(&self.sorted[a..b]) {
-                            let xj = Vector::<D>::from_fn(|k, _| self.sorted_coord[k][t]);
-                            let r = radius(i, j as usize);
-                            if j as usize != i && distance_squared(xi, &xj) < r * r {
-                                list.push(j);
+                let (mut counts, mut own, mut up) = (Vec::new(), Vec::new(), Vec::new());
+                for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(total) {
+                    let before = own.len();
+                    let (xs, hs) = (&positions[s], support[s]);
+                    // Widened by 1e-9 so that the rounding of x ± r cannot drop a cell.
+                    let r = reach * hs * (1.0 + 1e-9);
+                    self.for_each_cell_in_box(&self.cell_coords(&xs.add_scalar(-r)), &self.cell_coords(&xs.add_scalar(r)), |a, b| {
+                        for (k, &t) in (a..b).zip(&self.sorted[a..b]) {
+                            let t = t as usize;
+                            let ht = support[t];
+                            if t == s || ht > hs {
+                                continue;
+                            }
+                            let xt = Vector::<D>::from_fn(|d, _| self.sorted_coord[d][k]);
+                            // The expression of every variable-resolution list (27.2), symmetric in s and t.
+                            let radius = reach * (0.5 * (hs + ht));
+                            if distance_squared(xs, &xt) < radius * radius {
+                                if s < n {
+                                    own.push(t as u32);
+                                }
+                                if t < n && ht < hs {
+                                    up.push((t as u32, s as u32));
+                                }
                             }
                         }
                     });
-                    counts.push(list.len() - before);
+                    if s < n {
+                        counts.push(own.len() - before);
+                    }
                 }
-                (counts, list)
+                (counts, own, up)
             })
             .collect();
+        let mut added = vec![0usize; n];
+        for (_, _, up) in &chunks {
+            for &(t, _) in up {
+                added[t as usize] += 1;
+            }
+        }
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);
-        let mut indices = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
-        for (counts, list) in chunks {
-            for c in counts {
-                offsets.push(offsets.last().copied().unwrap_or(0) + c);
+        let own_counts = chunks.iter().flat_map(|c| c.0.iter().copied());
+        for (i, c) in own_counts.enumerate() {
+            offsets.push(offsets[i] + c + added[i]);
+        }
+        let mut indices = vec![0u32; offsets[n]];
+        // Own hits first, then the added pairs in scanner order (chunks and scanners ascend).
+        let mut fill = vec![0usize; n];
+        let mut i = 0usize;
+        for (counts, own, _) in &chunks {
+            let mut k = 0;
+            for &c in counts {
+                indices[offsets[i]..offsets[i] + c].copy_from_slice(&own[k..k + c]);
+                fill[i] = offsets[i] + c;
+                k += c;
+                i += 1;
             }
-            indices.extend_from_slice(&list);
+        }
+        for (_, _, up) in &chunks {
+            for &(t, s) in up {
+                let slot = &mut fill[t as usize];
+                indices[*slot] = s;
+                *slot += 1;
+            }
         }
         NeighbourList::new(offsets, indices)
+    }
+
+    /// Calls `f(a, b)` with the range `sorted[a..b]` of every cell from `lo` to `hi` (inclusive,
+    /// per axis), the first axis fastest.
+    #[inline]
+    fn for_each_cell_in_box(&self, lo: &[usize; D], hi: &[usize; D], mut f: impl FnMut(usize, usize)) {
+        let mut c = *lo;
+        loop {
+            let lin: usize = (0..D).map(|k| c[k] * self.strides[k]).sum();
+            f(self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
+            let mut k = 0;
+            loop {
+                if k == D {
+                    return;
+                }
+                if c[k] < hi[k] {
+                    c[k] += 1;
+                    break;
+                }
+                c[k] = lo[k];
+                k += 1;
+            }
+        }
     }
 }

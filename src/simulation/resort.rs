@@ -36,12 +36,14 @@ impl<const D: usize> Simulation<D> {
         ws.sph_neighbours = NeighbourList::default();
         ws.contact_neighbours = NeighbourList::default();
         ws.simd.active_pairs.reset();
-        let grid = CellGrid::build(&state.particles.position, model.search_radius).with_backend(model.backend);
         let all = if model.variable_resolution {
-            // Each pair within its own h_IJ (1 + skin) (27.2).
+            // Each pair within its own h_IJ (1 + skin) (27.2), on cells of the smallest radius.
             let (h, reach) = (&state.particles.support, 1.0 + model.scene.sph.skin);
-            grid.neighbour_list_within(&state.particles.position, n_real, |i, j| reach * (0.5 * (h[i] + h[j])))
+            let smallest = h.iter().copied().fold(f64::INFINITY, f64::min);
+            let grid = CellGrid::build(&state.particles.position, reach * smallest).with_backend(model.backend);
+            grid.neighbour_list_by_support(&state.particles.position, n_real, h, reach)
         } else {
+            let grid = CellGrid::build(&state.particles.position, model.search_radius).with_backend(model.backend);
             grid.neighbour_list_of_first(&state.particles.position, n_real, model.search_radius)
         };
         let body = &state.particles.body;

@@ -88,10 +88,16 @@ impl<const D: usize> Simulation<D> {
     /// The stress roughness (23.1) of every deformable body, by name, at the current state.
     pub fn stress_roughness(&self) -> Vec<(String, f64)> {
         let p = &self.state.particles;
-        let radius = self.model.kernel.support_radius;
-        // Real particles and the mirror ghosts (their stress is the mirrored source's).
-        let grid = CellGrid::build(&p.position, radius);
-        let list = grid.neighbour_list_of_first(&p.position, self.state.n_real, radius);
+        // Real particles and the mirror ghosts (their stress is the mirrored source's); under
+        // variable resolution each pair within its own support (27.1), not the largest one,
+        // which would give a fine particle a coarse particle's neighbourhood of fine ones.
+        let list = if self.model.variable_resolution {
+            let smallest = p.support.iter().copied().fold(f64::INFINITY, f64::min);
+            CellGrid::build(&p.position, smallest).neighbour_list_by_support(&p.position, self.state.n_real, &p.support, 1.0)
+        } else {
+            let radius = self.model.kernel.support_radius;
+            CellGrid::build(&p.position, radius).neighbour_list_of_first(&p.position, self.state.n_real, radius)
+        };
         self.model
             .bodies
             .iter()

@@ -288,3 +288,73 @@ fn empty_and_single_particle() {
     assert_eq!(l.len(), 1);
     assert!(l.of(0).is_empty());
 }
+
+/// Variable resolution (docs/theory.md (27.2)): `neighbour_list_by_support` on cells of the
+/// smallest radius gives, for each of the first `n` particles, exactly the set of an O(N²)
+/// search with each pair's radius reach · ½(h_i + h_j), over all binned particles (the last
+/// ones stand for mirror ghosts: binned, found, but listing nothing themselves). Supports on
+/// three lattices' levels (R, R/2, R/4, regions of the cloud like refined zones) and, for a
+/// tenth of the particles, anywhere between, so ties, the strictly smaller and the strictly
+/// larger side of a pair all occur; no entry twice; the same lists on 1 and 2 threads and on a
+/// grid of the largest radius' cells (only the order may differ there).
+#[test]
+fn variable_supports_match_brute_force() {
+    fn check<const D: usize>(seed: u64) {
+        let (pts, _) = cloud::<D>(4000, seed);
+        let mut rng = SplitMix(seed ^ 0x5eed);
+        let support: Vec<f64> = pts
+            .iter()
+            .map(|x| {
+                if rng.below(10) == 0 {
+                    R * (0.25 + 0.75 * rng.f64())
+                } else if x[0] < 0.3 {
+                    0.25 * R
+                } else if x[0] < 0.6 {
+                    0.5 * R
+                } else {
+                    R
+                }
+            })
+            .collect();
+        let n = pts.len() - pts.len() / 10;
+        let reach = 1.1;
+        let mut offsets = vec![0];
+        let mut indices = Vec::new();
+        for i in 0..n {
+            for (j, xj) in pts.iter().enumerate() {
+                let r = reach * (0.5 * (support[i] + support[j]));
+                if i != j && sphsolid::neighbours::cell_grid::distance_squared(&pts[i], xj) < r * r {
+                    indices.push(j as u32);
+                }
+            }
+            offsets.push(indices.len());
+        }
+        let reference = NeighbourList::new(offsets, indices);
+        let smallest = support.iter().copied().fold(f64::INFINITY, f64::min);
+        let run = |threads: usize, cell: f64| {
+            let pool = ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| CellGrid::build(&pts, cell).neighbour_list_by_support(&pts, n, &support, reach))
+        };
+        let one = run(1, reach * smallest);
+        assert_same_sets(&one, &reference, &format!("{D}D variable supports"));
+        let (mut larger, mut smaller) = (0usize, 0usize);
+        for i in 0..n {
+            for &j in reference.of(i) {
+                let (hi, hj) = (support[i], support[j as usize]);
+                larger += (hj > hi) as usize;
+                smaller += (hj < hi) as usize;
+            }
+        }
+        eprintln!(
+            "{D}D: {n} listed of {} binned, {} pairs ({larger} to a larger support, {smaller} to a smaller)",
+            pts.len(),
+            reference.indices.len()
+        );
+        assert!(larger > 1000 && smaller > 1000, "the cloud must mix supports");
+        let two = run(2, reach * smallest);
+        assert_eq!((&one.offsets, &one.indices), (&two.offsets, &two.indices), "{D}D: 1 against 2 threads");
+        assert_same_sets(&run(2, reach * R), &reference, &format!("{D}D variable supports, cells of the largest radius"));
+    }
+    check::<2>(11);
+    check::<3>(12);
+}
