@@ -12,6 +12,7 @@ const GRID: Rgb = [0.88, 0.88, 0.88];
 pub(super) const RED: Rgb = [0.80, 0.15, 0.12];
 pub(super) const GREY: Rgb = [0.45, 0.45, 0.45];
 pub(super) const BLUE: Rgb = [0.15, 0.35, 0.75];
+pub(super) const ORANGE: Rgb = [0.90, 0.50, 0.10];
 
 /// A round tick step giving about `n` intervals over [0, hi].
 fn tick_step(hi: f64, n: f64) -> f64 {

@@ -1,7 +1,8 @@
 //! The paper's figures (Figs. 6, 7, 9, 10, 12) regenerated from the shipped scenes: runs, PNG
 //! pictures through [`crate::render`], the stress–strain history at the contact point P (Fig. 7)
 //! as CSV and a chart, the large-deformation numbers of Fig. 10, the perforation of the pipe
-//! (Fig. 12 carried on, [`perforation`]) and a Markdown gallery.
+//! (Fig. 12 carried on, [`perforation`]; at 2 m/s and at the paper's 0.1 m/s, the second
+//! compared with the first) and a Markdown gallery.
 //! `cargo run --release --example paper_figures` calls [`generate`] on [`paper_plan`].
 //!
 //! Every output is a deterministic function of the scenes (no wall times in the files), so a
@@ -50,6 +51,8 @@ pub struct Report {
 pub fn generate(plan: &Plan) -> Result<Report> {
     std::fs::create_dir_all(&plan.out_dir).map_err(|e| Error::io(&plan.out_dir, e))?;
     let mut report = Report::default();
+    // Each perforation run's curve, by figure tag, for a later run to compare with.
+    let mut perforations: Vec<(&str, f64, perforation::Perforation)> = Vec::new();
     let mut gallery = String::from(
         "# The paper's figures, regenerated\n\n\
          Written by `cargo run --release --example paper_figures` (`sphsolid::figures`); do not edit by hand. \
@@ -123,10 +126,30 @@ pub fn generate(plan: &Plan) -> Result<Report> {
             let png = csv.with_extension("png");
             let reaction = result.curve.iter().map(|p| (p.displacement * 1e3, p.force / 1e3)).collect();
             let mean = result.curve.windows(2).map(|w| (0.5e3 * (w[0].displacement + w[1].displacement), w[1].mean_force / 1e3)).collect();
+            let own_label = format!("beam force, mean from its work, drive at {} m/s", spec.drive_speed);
             let mut lines = vec![
                 chart::Line { label: "support reaction, sampled", points: reaction, colour: chart::GREY, dashed: true, markers: false },
-                chart::Line { label: "beam force, mean from its work", points: mean, colour: chart::BLUE, dashed: false, markers: true },
+                chart::Line { label: &own_label, points: mean, colour: chart::BLUE, dashed: false, markers: true },
             ];
+            let against = fig.perforation_against.map(|tag| {
+                perforations.iter().find(|(t, _, _)| *t == tag).map(|(_, v, p)| (*v, p)).ok_or_else(|| {
+                    Error::Output(format!(
+                        "figure {}: compares with `{tag}`, which is not an earlier perforation run of the plan",
+                        fig.figure
+                    ))
+                })
+            });
+            let against = against.transpose()?;
+            let mut comparison = String::new();
+            let other_label;
+            if let Some((speed, other)) = against {
+                let points =
+                    other.curve.windows(2).filter(|w| w[1].displacement <= result.curve.last().map_or(0.0, |c| c.displacement) + 1e-12);
+                let points = points.map(|w| (0.5e3 * (w[0].displacement + w[1].displacement), w[1].mean_force / 1e3)).collect();
+                other_label = format!("beam force, mean, drive at {speed} m/s");
+                lines.push(chart::Line { label: &other_label, points, colour: chart::ORANGE, dashed: false, markers: true });
+                comparison = perforation_comparison(&result, other, fig.perforation_against.unwrap_or_default());
+            }
             if let Some(k) = result.perforated_at {
                 let (x, top) = (result.curve[k].displacement * 1e3, result.curve[result.peak].force / 1e3);
                 lines.push(chart::Line {
@@ -160,13 +183,14 @@ pub fn generate(plan: &Plan) -> Result<Report> {
             };
             let _ = writeln!(
                 gallery,
-                "\n### Force against displacement\n\n{perforated} Data: [{}]({}).\n\n![force against beam displacement]({})",
+                "\n### Force against displacement\n\n{perforated}{comparison} Data: [{}]({}).\n\n![force against beam displacement]({})",
                 file_name(&csv),
                 file_name(&csv),
                 file_name(&png)
             );
             report.files.push(csv);
             report.files.push(png);
+            perforations.push((fig.figure, spec.drive_speed, result));
         }
         if let Some(probe) = &fig.stress_strain_probe {
             let points = stress_strain(&run_dir.join("probes.csv"), probe)?;
@@ -221,6 +245,26 @@ pub fn generate(plan: &Plan) -> Result<Report> {
     write(&path, &gallery)?;
     report.files.push(path);
     Ok(report)
+}
+
+/// The gallery's sentence comparing `this` perforation curve with `other` (`tag`'s) by the
+/// relative L2 of the mean beam force: up to the last output before either run's first
+/// failure, and up to the later perforation (or the shorter run's end).
+fn perforation_comparison(this: &perforation::Perforation, other: &perforation::Perforation, tag: &str) -> String {
+    let at = |p: &perforation::Perforation, k: Option<usize>| k.map(|k| p.curve[k].displacement);
+    let end = this.curve.last().map_or(0.0, |c| c.displacement).min(other.curve.last().map_or(0.0, |c| c.displacement));
+    let intact = this.intact_until().min(other.intact_until()).min(end);
+    let perforated = [at(this, this.perforated_at), at(other, other.perforated_at)].into_iter().flatten().fold(0.0, f64::max);
+    let through = if perforated > 0.0 { perforated.min(end) } else { end };
+    format!(
+        " Against `{tag}`'s curve (the same scene at its own drive speed), relative L2 of the mean beam force: {:.2} % up to the last \
+         output before the first failure ({:.2} mm), {:.2} % up to {:.2} mm ({}).",
+        100.0 * perforation::relative_l2(&this.curve, &other.curve, intact),
+        intact * 1e3,
+        100.0 * perforation::relative_l2(&this.curve, &other.curve, through),
+        through * 1e3,
+        if perforated > 0.0 { "the later perforation" } else { "the shorter run's end" }
+    )
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {

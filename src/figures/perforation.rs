@@ -107,6 +107,14 @@ impl Perforation {
     pub fn to_perforation(&self) -> &[CurvePoint] {
         &self.curve[..self.perforated_at.map_or(self.curve.len(), |k| k + 1)]
     }
+
+    /// The beam's displacement (m) at the last output time before the first failure: the
+    /// curve up to it is the dented pipe's alone (the interval in which the first particle
+    /// fails already holds the tearing). The last output if nothing fails.
+    pub fn intact_until(&self) -> f64 {
+        let k = self.first_failure_at.map_or(self.curve.len(), |k| k).saturating_sub(1);
+        self.curve.get(k).map_or(0.0, |c| c.displacement)
+    }
 }
 
 fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {

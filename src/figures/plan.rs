@@ -58,6 +58,10 @@ pub struct FigureRun {
     pub large_deformation: bool,
     /// Report the force–displacement curve to perforation ([`perforation`]).
     pub perforation: bool,
+    /// With `perforation`: the figure tag of an earlier perforation run of the same scene at
+    /// another drive speed, whose curve the chart shows beside this one and the gallery compares
+    /// (relative L2 of the mean force, [`perforation::relative_l2`]).
+    pub perforation_against: Option<&'static str>,
 }
 
 /// Everything [`generate`] does.
@@ -79,6 +83,14 @@ pub fn paper_plan(root: &Path) -> Plan {
     let small_times = vec![6.0e-5, 9.0e-5, 1.2e-4];
     let large_times = vec![1.0e-3, 3.0e-3, 5.0e-3];
     // B's top layer (z = 4.5 mm) seen from above: the contact face, which A hides in the iso view.
+    // The pipe cut through its middle, the failed particles marked (the perforation runs).
+    let failed_cut = Picture::slice(
+        "failed_cut",
+        "cut at y = 0, 1.2 mm thick, coloured by failure (1 = failed)",
+        "failed",
+        Slice { axis: 1, position: 0.0, thickness: Some(1.2e-3) },
+        false,
+    );
     let top_layer = Picture::slice("top_layer", "B's top layer (z = 4.5 mm) from above, plastic black", "eqps", cut(2, 4.5e-3), true);
     let large = |figure, which: &str, name: &str, probe: Option<&str>| {
         FigureRun {
@@ -96,6 +108,7 @@ pub fn paper_plan(root: &Path) -> Plan {
         stress_strain_probe: probe.map(String::from),
         large_deformation: true,
         perforation: false,
+                perforation_against: None,
     }
     };
     Plan {
@@ -115,6 +128,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 stress_strain_probe: None,
                 large_deformation: false,
                 perforation: false,
+                perforation_against: None,
             },
             FigureRun {
                 figure: "fig09",
@@ -131,6 +145,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 stress_strain_probe: None,
                 large_deformation: false,
                 perforation: false,
+                perforation_against: None,
             },
             large("fig10_offset", "offset", "paper_offset_collision_5ms", Some("P")),
             large("fig10_headon", "head-on", "paper_headon_collision_5ms", None),
@@ -150,6 +165,7 @@ pub fn paper_plan(root: &Path) -> Plan {
                 stress_strain_probe: None,
                 large_deformation: false,
                 perforation: false,
+                perforation_against: None,
             },
             FigureRun {
                 figure: "fig12_perforation",
@@ -163,16 +179,29 @@ pub fn paper_plan(root: &Path) -> Plan {
                 end_time: None,
                 output_interval: None,
                 times: vec![5.0e-4, 1.0e-3, 1.5e-3, 2.25e-3],
-                pictures: vec![Picture::slice(
-                    "failed_cut",
-                    "cut at y = 0, 1.2 mm thick, coloured by failure (1 = failed)",
-                    "failed",
-                    Slice { axis: 1, position: 0.0, thickness: Some(1.2e-3) },
-                    false,
-                )],
+                pictures: vec![failed_cut.clone()],
                 stress_strain_probe: None,
                 large_deformation: false,
                 perforation: true,
+                perforation_against: None,
+            },
+            FigureRun {
+                figure: "fig12_perforation_paper_speed",
+                title: "Fig. 12 carried on — perforation at the paper's drive speed, 0.1 m/s".into(),
+                caption: "The perforation scene with the beam at the paper's 0.1 m/s, everything else as at 2 m/s, through 3 mm of travel \
+                          (0.6 million steps, the longest run of this gallery). The chart sets its force–displacement curve beside the \
+                          2 m/s one, and the text below compares the two: before the first failure the difference measures the 2 m/s \
+                          drive's rate effect; after it, the order in which single particles fail (docs/theory.md §26). Cuts as above."
+                    .into(),
+                scene: scene("pipe_perforation_paper_speed"),
+                end_time: None,
+                output_interval: None,
+                times: vec![1.0e-2, 2.0e-2, 3.0e-2],
+                pictures: vec![failed_cut.clone()],
+                stress_strain_probe: None,
+                large_deformation: false,
+                perforation: true,
+                perforation_against: Some("fig12_perforation"),
             },
         ],
         out_dir: root.join("results").join("figures"),

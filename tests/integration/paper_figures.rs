@@ -53,6 +53,7 @@ fn shortened_offset_collision_gives_every_output() {
             stress_strain_probe: Some("P".into()),
             large_deformation: true,
             perforation: false,
+            perforation_against: None,
         }],
         out_dir: out.clone(),
         work_dir: work.clone(),

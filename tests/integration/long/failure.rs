@@ -6,33 +6,44 @@
 //!   wall beside it before the beam has travelled 3 mm (without failure the plug and the wall
 //!   move together; the paper's Fig. 12 run dents the wall by 0.05 mm);
 //! - the drive is quasi-static (issue 15, item 4): the pipe's kinetic energy is under 1 % of the
-//!   plastic dissipation at perforation, and the beam's force–displacement curves at the two
-//!   speeds agree within 2 % (relative L2) while the pipe is dented, up to the first failure — a
-//!   curve that depended on the speed would be dynamics, not the pipe's strength. After the first
-//!   failure the curves are compared and printed but not held to 2 %: with two particles through
-//!   the wall, each failure is one particle's event and the two runs tear the wall in a different
-//!   order (measured 24 Dec: 14.5 % L2 to 3 mm, perforation at 1.90 and 1.80 mm; docs/theory.md
-//!   §26). That this part of the curve is not reproducible at all, rather than speed-dependent, is
-//!   measured too: a third run at 2 m/s × (1 + 10⁻⁴), whose inertia differs from the first's by
-//!   2·10⁻⁴ relative, agrees with it to 0.001 % before the first failure and differs by 6.5 %
-//!   to 3 mm (perforation at 1.90 mm in both); the test asserts that it exceeds 2 %, so the
-//!   day the tearing becomes reproducible (a finer wall) the 2 % can be held through it;
+//!   plastic dissipation at perforation, and the beam's force–displacement curves at the two speeds
+//!   agree within 2 % (relative L2) while the pipe is dented, up to the last output before the first
+//!   failure — a curve that depended on the speed would be dynamics, not the pipe's strength. After
+//!   the first failure the curves are compared and printed but not held to 2 %: with two particles
+//!   through the wall, each failure is one particle's event and the two runs tear the wall in a
+//!   different order (measured 24 Dec: 14.5 % L2 to 3 mm, perforation at 1.90 and 1.80 mm;
+//!   docs/theory.md §26). That this part of the curve is not reproducible at all, rather than
+//!   speed-dependent, is measured too: a third run at 2 m/s × (1 + 10⁻⁴), whose inertia differs from the
+//!   first's by 2·10⁻⁴ relative, agrees with it to 0.001 % before the first failure and differs by
+//!   6.5 % to 3 mm (perforation at 1.90 mm in both); the test asserts that it exceeds 2 %, so the day
+//!   the tearing becomes reproducible (a finer wall) the 2 % can be held through it;
 //! - the energy balance holds as for every run (the detectors of §15 stop the run otherwise).
 //!
 //! Cost: about 3–4 min on 2 cores (three runs; the full tier, not in `cargo test-fast`).
+//!
+//! At the paper's own drive, 0.1 m/s (`scenes/pipe_perforation_paper_speed.toml`), the
+//! quasi-static question does not arise; `pipe_is_perforated_at_the_papers_speed` checks the
+//! perforation there and the 2 m/s curve against it before the first failure. It takes 0.6
+//! million steps (about 10 min on 2 cores), so it is ignored by default and says so:
+//! `cargo test --release --test integration -- --ignored papers_speed`.
 
 use sphsolid::figures::perforation::{analyse, relative_l2, Perforation, PerforationSpec};
 use sphsolid::run::{run, RunOptions};
 use sphsolid::scene::{self, InitialVelocity};
 use std::path::{Path, PathBuf};
 
-fn scene_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/pipe_perforation.toml")
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
 }
 
-/// Runs the scene with the beam at `speed` (m/s) until it has travelled `travel` (m).
+/// Runs the 2 m/s scene with the beam at `speed` (m/s) until it has travelled `travel` (m).
 fn drive(speed: f64, travel: f64) -> (Perforation, PerforationSpec, PathBuf) {
-    let mut scene = scene::load(&scene_path()).unwrap();
+    drive_scene("pipe_perforation.toml", speed, travel)
+}
+
+/// Runs scene `name` with the beam at `speed` (m/s) until it has travelled `travel` (m).
+fn drive_scene(name: &str, speed: f64, travel: f64) -> (Perforation, PerforationSpec, PathBuf) {
+    let mut scene = scene::load(&scene_path(name)).unwrap();
     for body in scene.bodies.iter_mut().filter(|b| b.rigid) {
         body.initial_velocity = InitialVelocity::Uniform([0.0, 0.0, -speed]);
     }
@@ -81,11 +92,11 @@ fn pipe_is_perforated_quasi_statically() {
         );
     }
     let whole = relative_l2(&slow.curve, &fast.curve, 3.0e-3);
-    let first_failure = slow.first_failure_at.unwrap().min(fast.first_failure_at.unwrap());
-    let up_to = slow.curve[first_failure].displacement;
+    assert!(slow.first_failure_at.is_some() && fast.first_failure_at.is_some());
+    let up_to = slow.intact_until().min(fast.intact_until());
     let dented = relative_l2(&slow.curve, &fast.curve, up_to);
     eprintln!(
-        "beam force–displacement, 2 against 1 m/s: relative L2 {:.2} % to the first failure ({:.2} mm), {:.2} % to 3 mm",
+        "beam force–displacement, 2 against 1 m/s: relative L2 {:.2} % to the last output before the first failure ({:.2} mm), {:.2} % to 3 mm",
         100.0 * dented,
         up_to * 1e3,
         100.0 * whole
@@ -108,4 +119,53 @@ fn pipe_is_perforated_quasi_statically() {
     let _ = std::fs::remove_dir_all(fast_dir);
     let _ = std::fs::remove_dir_all(slow_dir);
     let _ = std::fs::remove_dir_all(nudged_dir);
+}
+
+/// The paper's drive, 0.1 m/s, to 3 mm: the crown is perforated, the pipe's kinetic energy is
+/// under the issue's 1 % of the plastic work, and the 2 m/s scene's curve
+/// agrees with this one within the issue's 2 % up to the last output before either run's first
+/// failure (the interval in which a particle fails holds the tearing already) — the
+/// evidence, against the paper's own condition rather than a second fast run, that the
+/// shipped 2 m/s drive is quasi-static while the wall is dented. After the first failure the
+/// two are compared and printed, not bounded (see the file's doc: the order of single
+/// particles' failures decides the torn curve).
+#[test]
+#[ignore = "0.6 million steps at the paper's 0.1 m/s, about 10 min on 2 cores: cargo test --release --test integration -- --ignored papers_speed"]
+fn pipe_is_perforated_at_the_papers_speed() {
+    let (paper, spec, paper_dir) = drive_scene("pipe_perforation_paper_speed.toml", 0.1, 3.0e-3);
+    let (fast, _, fast_dir) = drive(2.0, 3.0e-3);
+    let k = paper.perforated_at.unwrap_or_else(|| panic!("0.1 m/s: not perforated by 3 mm; plug depth {:?}", paper.curve.last()));
+    let at = paper.curve[k];
+    let pipe_kinetic = at.kinetic - paper.curve[0].kinetic;
+    eprintln!(
+        "0.1 m/s: perforated at {:.2} mm of travel (t = {:.3e} s), mean force there {:.0} N, largest mean force {:.0} N at {:.2} mm; \
+         pipe kinetic {:.2e} J, plastic {:.3} J, viscous {:.4} J, external {:.3} J",
+        at.displacement * 1e3,
+        at.time,
+        at.mean_force,
+        paper.curve[paper.peak_mean].mean_force,
+        paper.curve[paper.peak_mean].displacement * 1e3,
+        pipe_kinetic,
+        at.plastic_dissipation,
+        at.viscous_dissipation,
+        at.external_work
+    );
+    assert!(at.plug_depth >= spec.wall_thickness);
+    assert!(pipe_kinetic.abs() < 0.01 * at.plastic_dissipation, "kinetic {pipe_kinetic} J against plastic {} J", at.plastic_dissipation);
+    assert!(paper.first_failure_at.is_some() && fast.first_failure_at.is_some());
+    let up_to = paper.intact_until().min(fast.intact_until());
+    let dented = relative_l2(&paper.curve, &fast.curve, up_to);
+    let perforated = fast.perforated_at.map_or(3.0e-3, |j| fast.curve[j].displacement).max(at.displacement);
+    eprintln!(
+        "beam force–displacement, 2 against 0.1 m/s: relative L2 {:.2} % to the last output before the first failure ({:.2} mm), {:.2} % to the later perforation ({:.2} mm), {:.2} % to 3 mm",
+        100.0 * dented,
+        up_to * 1e3,
+        100.0 * relative_l2(&paper.curve, &fast.curve, perforated),
+        perforated * 1e3,
+        100.0 * relative_l2(&paper.curve, &fast.curve, 3.0e-3)
+    );
+    assert!(up_to >= 0.5e-3, "the first failure at {:.2} mm leaves too little curve to compare", up_to * 1e3);
+    assert!(dented < 0.02, "2 m/s differs from the paper's 0.1 m/s by {:.2} % (L2) before failure: not quasi-static", 100.0 * dented);
+    let _ = std::fs::remove_dir_all(paper_dir);
+    let _ = std::fs::remove_dir_all(fast_dir);
 }
