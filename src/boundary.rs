@@ -66,6 +66,27 @@ pub fn apply_surface_forces<const D: usize>(particles: &mut Particles<D>, forces
     power
 }
 
+/// How far from a symmetry plane a real particle is mirrored (m).
+#[derive(Clone, Debug)]
+pub enum GhostBand {
+    /// One distance for every particle: the search radius h (1 + skin).
+    Uniform(f64),
+    /// Each real particle's own: under variable resolution (1 + skin) · ½(h_i + h_max), the
+    /// most any pair of i reaches (docs/theory.md (27.2)). A ghost is at least its source's
+    /// distance from the plane away from every real particle, so no pair needs a ghost beyond.
+    PerParticle(Vec<f64>),
+}
+
+impl GhostBand {
+    #[inline]
+    fn of(&self, i: usize) -> f64 {
+        match self {
+            GhostBand::Uniform(r) => *r,
+            GhostBand::PerParticle(r) => r[i],
+        }
+    }
+}
+
 /// Mirror ghosts of the real particles near the symmetry planes (and their corners).
 #[derive(Clone, Debug, Default)]
 pub struct Ghosts<const D: usize> {
@@ -78,7 +99,7 @@ pub struct Ghosts<const D: usize> {
 
 impl<const D: usize> Ghosts<D> {
     /// Appends to `particles` (after the `n_real` real ones, dropping old ghosts) the images of
-    /// every real particle within `radius` of a plane, and of every subset of planes it is near
+    /// every real particle within its `band` of a plane, and of every subset of planes it is near
     /// (corner and edge images), so each real particle near a plane sees a full neighbourhood.
     /// `fields` is sized to the new particle count (the ghosts' entries neutral, then their
     /// momentum factors and weights mirrored).
@@ -87,7 +108,7 @@ impl<const D: usize> Ghosts<D> {
         fields: &mut StepFields<D>,
         n_real: usize,
         planes: &[SymmetryPlane],
-        radius: f64,
+        band: &GhostBand,
     ) -> Self {
         particles.truncate(n_real);
         fields.truncate(n_real);
@@ -99,7 +120,7 @@ impl<const D: usize> Ghosts<D> {
         }
         let np = planes.len();
         for i in 0..n_real {
-            let x = particles.position[i];
+            let (x, radius) = (particles.position[i], band.of(i));
             let near: Vec<usize> = (0..np).filter(|&p| (x[planes[p].axis] - planes[p].position).abs() < radius).collect();
             if near.is_empty() {
                 continue;

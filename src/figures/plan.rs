@@ -82,7 +82,6 @@ pub fn paper_plan(root: &Path) -> Plan {
     let cut = |axis, position| Slice { axis, position, thickness: None };
     let small_times = vec![6.0e-5, 9.0e-5, 1.2e-4];
     let large_times = vec![1.0e-3, 3.0e-3, 5.0e-3];
-    // B's top layer (z = 4.5 mm) seen from above: the contact face, which A hides in the iso view.
     // The pipe cut through its middle, the failed particles marked (the perforation runs).
     let failed_cut = Picture::slice(
         "failed_cut",
@@ -91,6 +90,7 @@ pub fn paper_plan(root: &Path) -> Plan {
         Slice { axis: 1, position: 0.0, thickness: Some(1.2e-3) },
         false,
     );
+    // B's top layer (z = 4.5 mm) seen from above: the contact face, which A hides in the iso view.
     let top_layer = Picture::slice("top_layer", "B's top layer (z = 4.5 mm) from above, plastic black", "eqps", cut(2, 4.5e-3), true);
     let large = |figure, which: &str, name: &str, probe: Option<&str>| {
         FigureRun {
@@ -108,7 +108,7 @@ pub fn paper_plan(root: &Path) -> Plan {
         stress_strain_probe: probe.map(String::from),
         large_deformation: true,
         perforation: false,
-                perforation_against: None,
+        perforation_against: None,
     }
     };
     Plan {

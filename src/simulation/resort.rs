@@ -4,7 +4,7 @@
 //! per-particle array and index.
 
 use super::Simulation;
-use crate::boundary::Ghosts;
+use crate::boundary::{GhostBand, Ghosts};
 use crate::math::Vector;
 use crate::neighbours::{CellGrid, NeighbourList};
 use crate::scene::{ContactModel, Reorder};
@@ -30,7 +30,14 @@ impl<const D: usize> Simulation<D> {
         let t0 = Instant::now();
         let n_real = self.state.n_real;
         let (model, state, ws) = (&self.model, &mut self.state, &mut self.workspace);
-        ws.ghosts = Ghosts::generate(&mut state.particles, &mut ws.fields, n_real, &model.scene.symmetry, model.search_radius);
+        let band = if model.variable_resolution && !model.scene.symmetry.is_empty() {
+            let (h, reach) = (&state.particles.support[..n_real], 1.0 + model.scene.sph.skin);
+            let largest = h.iter().copied().fold(0.0, f64::max);
+            GhostBand::PerParticle(h.iter().map(|&h_i| reach * (0.5 * (h_i + largest))).collect())
+        } else {
+            GhostBand::Uniform(model.search_radius)
+        };
+        ws.ghosts = Ghosts::generate(&mut state.particles, &mut ws.fields, n_real, &model.scene.symmetry, &band);
         material_constants(model, state, ws);
         // Free the old lists first: the rebuild's peak is then one set of lists.
         ws.sph_neighbours = NeighbourList::default();

@@ -56,6 +56,7 @@ const EXPECTED: &[(&str, Expect)] = &[
     ("paper_pipe_penetration.toml", &[('S', 0.0), ('S', 0.0), ('N', 0.0)]),
     ("paper_pipe_penetration_fig12.toml", &[('S', 0.0), ('S', 0.0), ('N', 0.0)]),
     ("pipe_perforation.toml", &[('S', 0.0), ('S', 0.0), ('N', 0.0)]),
+    ("pipe_perforation_paper_speed.toml", &[('S', 0.0), ('S', 0.0), ('N', 0.0)]),
     ("punch_centred.toml", &[('R', 0.005), ('R', 0.005), ('N', 0.0)]),
     ("punch_centred_quarter.toml", &[('E', 0.005), ('E', 0.005), ('N', 0.0)]),
     // Footprint x 0.5–4.5 mm, y 3–7 mm: one plane.
