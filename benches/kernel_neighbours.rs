@@ -73,5 +73,43 @@ fn neighbour_search(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kernel_evaluation, neighbour_search);
+/// Variable resolution (docs/theory.md (27.2)): a 16 mm cube at 1 mm whose slab x < 4 mm is
+/// filled at 0.25 mm (a 4:1 refined zone; h = 2.4 dx each, lists to h_IJ (1 + 0.1)), searched
+/// by `neighbour_list_by_support` on cells of the smallest radius (each particle scanning its
+/// own reach) and, for comparison, on cells of the largest, as the search was before.
+fn refined_neighbour_search(c: &mut Criterion) {
+    let (coarse, fine) = (1e-3, 0.25e-3);
+    let mut pts = Vec::new();
+    let mut support = Vec::new();
+    for (dx, from, to) in [(fine, 0.0, 4e-3), (coarse, 4e-3, 16e-3)] {
+        let (nx, n) = (((to - from) / dx) as usize, (16e-3 / dx) as usize);
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..nx {
+                    pts.push(Vector::<3>::new(from + (i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx, (k as f64 + 0.5) * dx));
+                    support.push(2.4 * dx);
+                }
+            }
+        }
+    }
+    let (n, reach) = (pts.len(), 1.1);
+    let (smallest, largest) = (reach * 2.4 * fine, reach * 2.4 * coarse);
+    let list = CellGrid::build(&pts, smallest).neighbour_list_by_support(&pts, n, &support, reach);
+    eprintln!(
+        "refined neighbour search: {n} particles (4:1 zone), mean list length {:.2}, {} threads",
+        list.mean_count(),
+        rayon::current_num_threads()
+    );
+    let mut group = c.benchmark_group("neighbours_3d_refined");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(n as u64));
+    for (name, cell) in [("cells_of_the_smallest_radius", smallest), ("cells_of_the_largest_radius", largest)] {
+        group.bench_function(name, |b| {
+            b.iter(|| CellGrid::build(black_box(&pts), cell).neighbour_list_by_support(&pts, n, &support, reach))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, kernel_evaluation, neighbour_search, refined_neighbour_search);
 criterion_main!(benches);
