@@ -39,12 +39,13 @@ fn kernel_evaluation(c: &mut Criterion) {
     group.finish();
 }
 
-fn lattice(side: usize, dx: f64) -> Vec<Vector<3>> {
-    let mut p = Vec::with_capacity(side * side * side);
-    for k in 0..side {
-        for j in 0..side {
-            for i in 0..side {
-                p.push(Vector::<3>::new(i as f64 * dx, j as f64 * dx, k as f64 * dx));
+/// A lattice of n[0] × n[1] × n[2] sites at spacing `dx` from `origin`, the first axis fastest.
+fn lattice(n: [usize; 3], dx: f64, origin: [f64; 3]) -> Vec<Vector<3>> {
+    let mut p = Vec::with_capacity(n.iter().product());
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                p.push(Vector::<3>::new(origin[0] + i as f64 * dx, origin[1] + j as f64 * dx, origin[2] + k as f64 * dx));
             }
         }
     }
@@ -54,7 +55,7 @@ fn lattice(side: usize, dx: f64) -> Vec<Vector<3>> {
 fn neighbour_search(c: &mut Criterion) {
     let dx = 1e-3;
     let radius = 2.4 * dx;
-    let pts = lattice(47, dx);
+    let pts = lattice([47; 3], dx, [0.0; 3]);
     let n = pts.len();
     let list = CellGrid::build(&pts, radius).neighbour_list(&pts, radius);
     eprintln!(
@@ -83,14 +84,9 @@ fn refined_neighbour_search(c: &mut Criterion) {
     let mut support = Vec::new();
     for (dx, from, to) in [(fine, 0.0, 4e-3), (coarse, 4e-3, 16e-3)] {
         let (nx, n) = (((to - from) / dx) as usize, (16e-3 / dx) as usize);
-        for k in 0..n {
-            for j in 0..n {
-                for i in 0..nx {
-                    pts.push(Vector::<3>::new(from + (i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx, (k as f64 + 0.5) * dx));
-                    support.push(2.4 * dx);
-                }
-            }
-        }
+        let zone = lattice([nx, n, n], dx, [from + 0.5 * dx, 0.5 * dx, 0.5 * dx]);
+        support.extend(std::iter::repeat_n(2.4 * dx, zone.len()));
+        pts.extend(zone);
     }
     let (n, reach) = (pts.len(), 1.1);
     let (smallest, largest) = (reach * 2.4 * fine, reach * 2.4 * coarse);

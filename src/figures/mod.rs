@@ -125,7 +125,9 @@ pub fn generate(plan: &Plan) -> Result<Report> {
             perforation::write_csv(&csv, &result)?;
             let png = csv.with_extension("png");
             let reaction = result.curve.iter().map(|p| (p.displacement * 1e3, p.force / 1e3)).collect();
-            let mean = result.curve.windows(2).map(|w| (0.5e3 * (w[0].displacement + w[1].displacement), w[1].mean_force / 1e3)).collect();
+            // Charted in mm and kN.
+            let in_mm_kn = |points: Vec<(f64, f64)>| points.into_iter().map(|(d, f)| (d * 1e3, f / 1e3)).collect::<Vec<_>>();
+            let mean = in_mm_kn(perforation::interval_means(&result.curve));
             let own_label = format!("beam force, mean from its work, drive at {} m/s", spec.drive_speed);
             let mut lines = vec![
                 chart::Line { label: "support reaction, sampled", points: reaction, colour: chart::GREY, dashed: true, markers: false },
@@ -143,9 +145,8 @@ pub fn generate(plan: &Plan) -> Result<Report> {
             let mut comparison = String::new();
             let other_label;
             if let Some((speed, other)) = against {
-                let points =
-                    other.curve.windows(2).filter(|w| w[1].displacement <= result.curve.last().map_or(0.0, |c| c.displacement) + 1e-12);
-                let points = points.map(|w| (0.5e3 * (w[0].displacement + w[1].displacement), w[1].mean_force / 1e3)).collect();
+                let end = result.curve.last().map_or(0.0, |c| c.displacement);
+                let points = in_mm_kn(perforation::interval_means(&other.curve).into_iter().filter(|p| p.0 <= end).collect());
                 other_label = format!("beam force, mean, drive at {speed} m/s");
                 lines.push(chart::Line { label: &other_label, points, colour: chart::ORANGE, dashed: false, markers: true });
                 comparison = perforation_comparison(&result, other, fig.perforation_against.unwrap_or_default());

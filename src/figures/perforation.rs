@@ -217,14 +217,17 @@ pub fn analyse(run_dir: &Path, spec: &PerforationSpec) -> Result<Perforation> {
     Ok(Perforation { curve, peak, peak_mean, perforated_at, first_failure_at })
 }
 
+/// The beam's mean force over each output interval at the interval's midpoint: (displacement
+/// (m), force (N)), one point fewer than the curve.
+pub fn interval_means(curve: &[CurvePoint]) -> Vec<(f64, f64)> {
+    curve.windows(2).map(|w| (0.5 * (w[0].displacement + w[1].displacement), w[1].mean_force)).collect()
+}
+
 /// Relative L2 difference of curve `b` from curve `a`, the beam's mean force as a function of
 /// displacement: over a's intervals whose midpoints lie in (0, `up_to`] (m), b's interval means
 /// interpolated linearly between its midpoints, ‖F̄_b − F̄_a‖₂ / ‖F̄_a‖₂.
 pub fn relative_l2(a: &[CurvePoint], b: &[CurvePoint], up_to: f64) -> f64 {
-    let midpoints = |c: &[CurvePoint]| -> Vec<(f64, f64)> {
-        c.windows(2).map(|w| (0.5 * (w[0].displacement + w[1].displacement), w[1].mean_force)).collect()
-    };
-    let (ma, mb) = (midpoints(a), midpoints(b));
+    let (ma, mb) = (interval_means(a), interval_means(b));
     let interp = |d: f64| -> Option<f64> {
         mb.windows(2).find(|w| w[0].0 <= d && d <= w[1].0).map(|w| w[0].1 + (d - w[0].0) / (w[1].0 - w[0].0) * (w[1].1 - w[0].1))
     };

@@ -146,24 +146,12 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `f(a, b)` with the range `sorted[a..b]` of each of the 3^D cells around cell `c`
-    /// that lie in the grid, in a fixed order.
+    /// that lie in the grid, in a fixed order (the first axis fastest).
     #[inline(always)]
-    fn for_each_cell_around(&self, c: &[usize; D], mut f: impl FnMut(usize, usize)) {
-        let combos = 3usize.pow(D as u32);
-        'cells: for m in 0..combos {
-            let mut rest = m;
-            let mut lin = 0usize;
-            for k in 0..D {
-                let off = (rest % 3) as isize - 1;
-                rest /= 3;
-                let ck = c[k] as isize + off;
-                if ck < 0 || ck >= self.dims[k] as isize {
-                    continue 'cells;
-                }
-                lin += ck as usize * self.strides[k];
-            }
-            f(self.cell_start[lin] as usize, self.cell_start[lin + 1] as usize);
-        }
+    fn for_each_cell_around(&self, c: &[usize; D], f: impl FnMut(usize, usize)) {
+        let lo = std::array::from_fn(|k| c[k].saturating_sub(1));
+        let hi = std::array::from_fn(|k| (c[k] + 1).min(self.dims[k] - 1));
+        self.for_each_cell_in_box(&lo, &hi, f);
     }
 
     /// The grid scanning candidates with `backend`'s loops (a resolved backend; the default is
@@ -349,6 +337,19 @@ impl<const D: usize> CellGrid<D> {
             }
         }
         NeighbourList::new(offsets, indices)
+    }
+
+    /// [`Self::neighbour_list_by_support`] on a grid of `positions` built for it: cells of the
+    /// smallest radius, `reach` · min h.
+    pub fn lists_by_support(
+        positions: &[Vector<D>],
+        n: usize,
+        support: &[f64],
+        reach: f64,
+        backend: crate::simd::Backend,
+    ) -> NeighbourList {
+        let smallest = support.iter().copied().fold(f64::INFINITY, f64::min);
+        CellGrid::build(positions, reach * smallest).with_backend(backend).neighbour_list_by_support(positions, n, support, reach)
     }
 
     /// Calls `f(a, b)` with the range `sorted[a..b]` of every cell from `lo` to `hi` (inclusive,

@@ -44,11 +44,9 @@ impl<const D: usize> Simulation<D> {
         ws.contact_neighbours = NeighbourList::default();
         ws.simd.active_pairs.reset();
         let all = if model.variable_resolution {
-            // Each pair within its own h_IJ (1 + skin) (27.2), on cells of the smallest radius.
-            let (h, reach) = (&state.particles.support, 1.0 + model.scene.sph.skin);
-            let smallest = h.iter().copied().fold(f64::INFINITY, f64::min);
-            let grid = CellGrid::build(&state.particles.position, reach * smallest).with_backend(model.backend);
-            grid.neighbour_list_by_support(&state.particles.position, n_real, h, reach)
+            // Each pair within its own h_IJ (1 + skin) (27.2).
+            let p = &state.particles;
+            CellGrid::lists_by_support(&p.position, n_real, &p.support, 1.0 + model.scene.sph.skin, model.backend)
         } else {
             let grid = CellGrid::build(&state.particles.position, model.search_radius).with_backend(model.backend);
             grid.neighbour_list_of_first(&state.particles.position, n_real, model.search_radius)

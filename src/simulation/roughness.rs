@@ -92,8 +92,7 @@ impl<const D: usize> Simulation<D> {
         // variable resolution each pair within its own support (27.1), not the largest one,
         // which would give a fine particle a coarse particle's neighbourhood of fine ones.
         let list = if self.model.variable_resolution {
-            let smallest = p.support.iter().copied().fold(f64::INFINITY, f64::min);
-            CellGrid::build(&p.position, smallest).neighbour_list_by_support(&p.position, self.state.n_real, &p.support, 1.0)
+            CellGrid::lists_by_support(&p.position, self.state.n_real, &p.support, 1.0, crate::simd::Backend::Auto)
         } else {
             let radius = self.model.kernel.support_radius;
             CellGrid::build(&p.position, radius).neighbour_list_of_first(&p.position, self.state.n_real, radius)
