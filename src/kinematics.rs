@@ -15,12 +15,23 @@ use crate::simd::{self, Backend};
 use crate::workspace::StepFields;
 use rayon::prelude::*;
 
-/// Computes L_I = [Σ_J V_J (v_J − v_I) ⊗ ∇_I W_IJ] · B_I and dρ_I/dt = Σ_J m_J (v_I − v_J)·∇_I W_IJ
+/// Which sum gives dρ/dt (docs/theory.md (4.4)–(4.6)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ContinuityForm {
+    /// The paper's Σ_J m_J (v_I − v_J)·∇_I W_IJ (4.4): for pairs of one reference density.
+    #[default]
+    Mass,
+    /// ρ_I Σ_J V_J (v_I − v_J)·∇_I W_IJ (4.4b): where bodies of different reference densities
+    /// share the sums, so that a neighbour's density does not stand in for the particle's own.
+    Volume,
+    /// −ρ_I tr L_I with the (corrected) L of the stress update (4.6).
+    StrainRate,
+}
+
+/// Computes L_I = [Σ_J V_J (v_J − v_I) ⊗ ∇_I W_IJ] · B_I and dρ_I/dt by `continuity`
 /// for the first `n_real` particles, with V_J = m_J/ρ_J and B_I the correction
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any
 /// affine velocity field, also at free surfaces where the plain sum loses neighbours.
-///
-/// With `density_from_strain_rate`, dρ/dt = −ρ_I tr L_I instead (docs/theory.md (4.5)).
 /// Writes L, dρ/dt and B into `fields`. The vectorised loop (`backend` AVX-512 or AVX2) reorders each
 /// list (neighbours inside the support first) and records their number in
 /// `scratch.active_pairs`; the plain loop clears it.
@@ -32,7 +43,7 @@ pub fn velocity_gradient<const D: usize>(
     fields: &mut StepFields<D>,
     pairs: PairKernel<'_, D>,
     gradient_correction: bool,
-    density_from_strain_rate: bool,
+    continuity: ContinuityForm,
     backend: Backend,
     scratch: &mut simd::Scratch,
 ) {
@@ -41,11 +52,11 @@ pub fn velocity_gradient<const D: usize>(
     let (position, velocity, mass, density) = (&position[..], &velocity[..], &mass[..], &density[..]);
     // Variable resolution (§27): both vectorised loops take h_IJ per lane.
     let fast = backend.vectorised() && D <= 3;
-    let spacing = simd::pair_spacing(&pairs, false);
     scratch.count_pass(fast);
     let kernel = pairs.kernel;
     let consts = simd::KernelConsts::from(kernel);
-    let simd::Scratch { pass_records, active_pairs, .. } = scratch;
+    let simd::Scratch { pass_records, active_pairs, own_support_only, .. } = scratch;
+    let spacing = simd::pair_spacing(&pairs, false, own_support_only);
     if fast {
         pass_records.resize(position.len(), simd::Record::default());
         pass_records.par_iter_mut().enumerate().with_min_len(crate::particles::LIGHT_LOOP_MIN_LEN).for_each(|(j, r)| {
@@ -53,9 +64,11 @@ pub fn velocity_gradient<const D: usize>(
                 r.0[a] = position[j][a];
                 r.0[D + a] = velocity[j][a];
             }
-            r.0[2 * D] = mass[j];
-            // V_J = m_J/ρ_J once per particle, not once per pair.
-            r.0[2 * D + 1] = mass[j] / density[j];
+            // V_J = m_J/ρ_J once per particle, not once per pair; the continuity weight of
+            // (4.4) m_J, or of (4.4b) V_J.
+            let volume = mass[j] / density[j];
+            r.0[2 * D] = if continuity == ContinuityForm::Volume { volume } else { mass[j] };
+            r.0[2 * D + 1] = volume;
         });
     }
     let records = &pass_records[..];
@@ -89,7 +102,7 @@ pub fn velocity_gradient<const D: usize>(
                 *n_active = n as u32;
                 (l, m, drho)
             } else {
-                plain_sums(i, list, position, velocity, mass, density, pairs)
+                plain_sums(i, list, position, velocity, mass, density, pairs, continuity == ContinuityForm::Volume)
             };
             if gradient_correction {
                 // The vectorised sum is exactly symmetric: its inverse by cofactors, one division.
@@ -98,9 +111,13 @@ pub fn velocity_gradient<const D: usize>(
                 l *= *b_out;
             }
             *l_out = l;
-            // (4.5): the density follows the same (corrected) volumetric rate as the pressure,
-            // so a plastic (deviatoric) flow changes neither.
-            *rho_rate = if density_from_strain_rate { -density[i] * l.trace() } else { drho };
+            *rho_rate = match continuity {
+                ContinuityForm::Mass => drho,
+                ContinuityForm::Volume => density[i] * drho,
+                // (4.6): the density follows the same (corrected) volumetric rate as the
+                // pressure, so a plastic (deviatoric) flow changes neither.
+                ContinuityForm::StrainRate => -density[i] * l.trace(),
+            };
         });
     if !fast {
         active.clear();
@@ -116,8 +133,10 @@ pub fn velocity_gradient<const D: usize>(
 pub const KERNEL_FACTOR_CACHE_BYTES: usize = 1 << 20;
 
 /// The neighbour sums of particle i, one pair at a time: the reference implementation
-/// (and the path on CPUs without AVX-512).
+/// (and the path on CPUs without AVX-512). The continuity sum weighs each pair by m_J, or by
+/// V_J with `volume_weights` (4.4b, the factor ρ_I applied by the caller).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn plain_sums<const D: usize>(
     i: usize,
     list: &[u32],
@@ -126,6 +145,7 @@ fn plain_sums<const D: usize>(
     mass: &[f64],
     density: &[f64],
     kernel: PairKernel<'_, D>,
+    volume_weights: bool,
 ) -> (Matrix<D>, Matrix<D>, f64) {
     let xi = position[i];
     let vi = velocity[i];
@@ -141,7 +161,7 @@ fn plain_sums<const D: usize>(
         let vol = mass[j] / density[j];
         l += (v_ji * vol) * grad.transpose();
         m -= (x_ij * vol) * grad.transpose();
-        drho -= mass[j] * v_ji.dot(&grad);
+        drho -= if volume_weights { vol } else { mass[j] } * v_ji.dot(&grad);
     }
     (l, m, drho)
 }
@@ -195,7 +215,7 @@ fn fast_sums<const D: usize>(
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = (consts, records, cache, backend, spacing);
-        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, PairKernel::uniform(kernel));
+        let (l, m, drho) = plain_sums(i, list, position, velocity, mass, density, PairKernel::uniform(kernel), false);
         (l, m, drho, list.len())
     }
 }

@@ -96,12 +96,12 @@ pub fn accelerations<const D: usize>(
     // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
     // Variable resolution (§27): both vectorised loops take h_IJ per lane.
     let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3;
-    let pair_spacing = simd::pair_spacing(&kernel, model.viscosity.is_some());
     scratch.count_pass(fast);
     let consts = simd::KernelConsts::from(kernel.kernel);
     // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
     let pack_x = position.len() <= scratch.packed_x_max_particles;
-    let simd::Scratch { pass_records, momentum_records, active_pairs, .. } = scratch;
+    let simd::Scratch { pass_records, momentum_records, active_pairs, own_support_only, .. } = scratch;
+    let pair_spacing = simd::pair_spacing(&kernel, model.viscosity.is_some(), own_support_only);
     if fast {
         pack_records(position, velocity, mass, density, factor, weight, sound_speed, pass_records, momentum_records, pack_x);
     }

@@ -7,7 +7,7 @@ use super::{ul_stabilisation, Formulation};
 use crate::forces::{self, ForceModel, PenaltyContact, SurfaceContact};
 use crate::kinematics;
 use crate::math::{in_plane, Vector};
-use crate::scene::{ContactModel, DensityRate, HourglassScaling};
+use crate::scene::{ContactModel, HourglassScaling};
 use crate::simulation::Model;
 use crate::state::State;
 use crate::workspace::{StepFields, Workspace};
@@ -39,7 +39,7 @@ impl<const D: usize> Formulation<D> for UpdatedLagrangian {
             &mut ws.fields,
             model.pair_kernel(&state.particles),
             model.scene.sph.gradient_correction,
-            model.scene.sph.density_rate == DensityRate::StrainRate,
+            model.continuity,
             model.backend,
             &mut ws.simd,
         );

@@ -7,7 +7,7 @@
 //! list is processed in blocks of 8 (one 512-bit register of f64 per quantity). Neighbour data
 //! are packed per particle in 64-byte records, so a block is 8 aligned loads and an 8×8
 //! transpose instead of one gather per quantity: pass 1 reads one record per neighbour (x, v,
-//! m, V = m/ρ), pass 2 two (x, v, m, ρ with the current ρ, and the momentum factor X) plus, in
+//! the continuity weight m — V under docs/theory.md (4.4b) — and V = m/ρ), pass 2 two (x, v, m, ρ with the current ρ, and the momentum factor X) plus, in
 //! 3D, three gathers (the 9th entry of X, w, c); above [`Scratch::packed_x_max_particles`]
 //! particles X is gathered instead of packed, to save its 64 bytes per particle.
 //!
@@ -157,6 +157,10 @@ pub struct Scratch {
     pub momentum_records: Vec<Record>,
     /// Pass 1's partition of the SPH lists and its kernel factors, for pass 2.
     pub active_pairs: ActivePairs,
+    /// Under variable resolution, per real particle: every SPH neighbour has its support
+    /// ([`own_support_only`]); rewritten at each neighbour rebuild, empty otherwise (then every
+    /// particle takes the per-lane constants, which give the same sums).
+    pub own_support_only: Vec<bool>,
     /// Largest particle count whose X is packed ([`PACKED_X_MAX_PARTICLES`] by default; 0:
     /// always gather, as `tests/integration/optimised_step.rs` does to check that loop too).
     pub packed_x_max_particles: usize,
@@ -172,6 +176,7 @@ impl Default for Scratch {
             pass_records: Vec::new(),
             momentum_records: Vec::new(),
             active_pairs: ActivePairs::default(),
+            own_support_only: Vec::new(),
             packed_x_max_particles: PACKED_X_MAX_PARTICLES,
             vectorised_passes: 0,
             plain_passes: 0,
@@ -223,16 +228,37 @@ pub struct PairSpacing<'a> {
     pub support: &'a [f64],
     pub unit: KernelConsts,
     pub viscous: bool,
+    /// Per particle (may be empty or short): true when every SPH neighbour has the particle's own
+    /// support, so its blocks take one set of constants (`Scratch::own_support_only`).
+    pub own_support_only: &'a [bool],
+}
+
+impl PairSpacing<'_> {
+    /// Whether every neighbour of particle i has h_J = h_I (false when not recorded).
+    #[inline]
+    pub fn own_support_only(&self, i: usize) -> bool {
+        self.own_support_only.get(i).copied().unwrap_or(false)
+    }
 }
 
 /// The supports of the pairs' h_IJ for the vectorised loops under variable resolution (docs/theory.md
-/// (27.1)), None for one support radius; `viscous` whether Monaghan's ℓ = ½h_IJ is wanted.
-pub fn pair_spacing<'a, const D: usize>(pairs: &PairKernel<'a, D>, viscous: bool) -> Option<PairSpacing<'a>> {
+/// (27.1)), None for one support radius; `viscous` whether Monaghan's ℓ = ½h_IJ is wanted;
+/// `own_support_only` as [`Scratch::own_support_only`].
+pub fn pair_spacing<'a, const D: usize>(pairs: &PairKernel<'a, D>, viscous: bool, own_support_only: &'a [bool]) -> Option<PairSpacing<'a>> {
     pairs.variable_support().map(|support| PairSpacing {
         support,
         unit: KernelConsts::from(&Kernel::<D>::new(pairs.kernel.kind, 1.0)),
         viscous,
+        own_support_only,
     })
+}
+
+/// Per particle of `lists`: whether all its neighbours have its own support radius (`support`,
+/// ghosts included). Such a particle's pairs all have h_IJ = h_I, so the vectorised loops form
+/// the constants of that h once per particle instead of once per block — by the per-lane
+/// operations with h_J = h_I, so the sums are the same bit for bit.
+pub fn own_support_only(lists: &NeighbourList, support: &[f64]) -> Vec<bool> {
+    (0..lists.offsets.len().saturating_sub(1)).map(|i| lists.of(i).iter().all(|&j| support[j as usize] == support[i])).collect()
 }
 
 /// Viscosity constants (Monaghan): α, β, ℓ, 0.01 ℓ²; all zero without viscosity (the
@@ -247,7 +273,7 @@ pub struct ViscConsts {
 
 /// One particle's data for a pass, packed in a 64-byte cache line so that a block of 8
 /// neighbours is 8 aligned loads and an 8×8 transpose instead of one gather per quantity.
-/// Pass 1: x (D), v (D), m, V = m/ρ; pass 2: x (D), v (D), m, ρ and a second record with X
+/// Pass 1: x (D), v (D), the continuity weight (m, or V under (4.4b)), V = m/ρ; pass 2: x (D), v (D), m, ρ and a second record with X
 /// (D², column-major; the first 8 in 3D), then in 2D w and c.
 #[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

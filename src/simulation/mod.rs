@@ -94,6 +94,9 @@ pub struct Model<const D: usize> {
     /// zones): each pair then takes h_IJ = ½(h_I + h_J) of `Particles::support` (docs/theory.md
     /// (27.1)); false for one spacing, where every pair uses `kernel` as before.
     pub variable_resolution: bool,
+    /// The density rate's sum (docs/theory.md (4.4)–(4.6)): `sph.density_rate`, and (4.4b) in
+    /// place of (4.4) where bodies of different reference densities share the SPH sums.
+    pub continuity: crate::kinematics::ContinuityForm,
     /// The pair loops (resolved: `Plain`, `Avx512` or `Avx2`).
     pub backend: Backend,
 }

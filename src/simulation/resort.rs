@@ -60,6 +60,8 @@ impl<const D: usize> Simulation<D> {
                 (s, NeighbourList::empty(n_real))
             }
         };
+        ws.simd.own_support_only =
+            if model.variable_resolution { crate::simd::own_support_only(&sph, &state.particles.support) } else { Vec::new() };
         ws.sph_neighbours = sph;
         ws.contact_neighbours = contact;
         state.rebuild_position.clear();

@@ -239,7 +239,8 @@ fn same_files_on_1_2_3_ranks(tag: &str, scene: &Scene) -> sphsolid::run::RunResu
             assert!(&files[name] == bytes, "{tag}: {name} differs between the plain run and rank 0 of {ranks}");
         }
     }
-    std::fs::remove_dir_all(&tmp).unwrap();
+    // Clean-up only: a failure to remove the scratch folder is not the test's.
+    let _ = std::fs::remove_dir_all(&tmp);
     whole
 }
 

@@ -12,6 +12,7 @@ mod cli_input;
 mod cli_outputs;
 mod cli_resources;
 mod collision;
+mod density_contrast;
 mod distributed;
 mod kernel;
 mod long;

@@ -188,6 +188,40 @@ fn variable_resolution() {
     }
 }
 
+/// Under variable resolution a particle whose neighbours all share its support takes the
+/// constants of its h once (`simd::Scratch::own_support_only`) instead of per block: the same
+/// operations on h_J = h_I, so the step must be the same bit for bit as with the per-lane
+/// constants everywhere (the flags cleared after set-up and after every step; no rebuild
+/// happens in these steps, so none sets them again).
+#[test]
+fn one_lattice_constants_are_the_per_lane_ones() {
+    let scene = load("punch_offset_refined.toml");
+    let steps = 30;
+    for (backend, available) in [(Backend::Avx512, Backend::avx512_available()), (Backend::Avx2, Backend::avx2_available())] {
+        if !available {
+            eprintln!("SKIPPED one-lattice constants, {}: this CPU cannot run its loops", backend.name());
+            continue;
+        }
+        let opts = SimulationOptions { backend, packed_x_max_particles: PACKED_X_MAX_PARTICLES };
+        let mut flagged = Simulation::<3>::with_options(&scene, opts).unwrap();
+        let mut per_lane = Simulation::<3>::with_options(&scene, opts).unwrap();
+        let flags = &flagged.workspace.simd.own_support_only;
+        let own = flags.iter().filter(|f| **f).count();
+        eprintln!("one-lattice constants, {}: {own} of {} particles", backend.name(), flags.len());
+        assert!(own > 0 && own < flags.len(), "the refined punch has particles of both kinds: {own} of {}", flags.len());
+        let rebuilds = per_lane.state.order.rebuilds;
+        for _ in 0..steps {
+            per_lane.workspace.simd.own_support_only.clear();
+            flagged.step(f64::INFINITY).unwrap();
+            per_lane.step(f64::INFINITY).unwrap();
+        }
+        assert_eq!(per_lane.state.order.rebuilds, rebuilds, "a rebuild would set the flags again");
+        let (a, b) = (flagged.particles(), per_lane.particles());
+        assert!(a.position == b.position && a.velocity == b.velocity, "{}: the motion differs", backend.name());
+        assert!(a.stress == b.stress && a.density == b.density, "{}: the stress or density differs", backend.name());
+    }
+}
+
 /// Total-Lagrangian sums: 2D with hourglass control (the shipped plate), 3D with hourglass
 /// control, viscosity and a prescribed punch, and 3D without either. The hourglass force is
 /// the small difference (F_I + F_J) X_IJ − 2 x_IJ of two lengths of the pair's size, so the

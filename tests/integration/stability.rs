@@ -107,7 +107,11 @@ fn dt_3x_the_stable_step_is_stopped() {
 
 /// The second case: the head-on collision with A at 5000 m/s and no artificial
 /// viscosity used to end "completed" with negative strain energy and plastic dissipation. The
-/// rigid block is in contact from step 1; stopped within 10 steps, naming a particle of B.
+/// rigid block is in contact from step 1; stopped, naming a particle of B, before A has driven
+/// one kernel support (2.4 spacings) into B — the depth at which B's contact rows are overrun.
+/// (Until 25 Dec it stopped at step 5–10: the mass-weighted continuity (4.4) weighed B's
+/// contact rows by the steel's masses and their density crossed 2 sooner; with (4.4b) at step 15,
+/// A 2.0 spacings in, of a bound of 18 steps.)
 #[test]
 fn headon_at_5000_m_per_s_without_viscosity_is_stopped() {
     let scene = edited(
@@ -115,9 +119,11 @@ fn headon_at_5000_m_per_s_without_viscosity_is_stopped() {
         &[("[sph.artificial_viscosity]\nalpha = 0.5\nbeta = 0.0\n", ""), ("velocity = [0.0, 0.0, -0.1]", "velocity = [0.0, 0.0, -5000.0]")],
     );
     let mut sim = Simulation::<3>::new(&scene).unwrap();
+    let dx = scene.bodies.iter().find(|b| b.name == "B").unwrap().spacing;
+    let bound = (scene.sph.support_ratio * dx / (5000.0 * sim.stable_time_step())).ceil() as u64;
     let (steps, d) = run_until_stop(&mut sim, u64::MAX).expect("stopped");
-    eprintln!("head-on 5000 m/s, no viscosity: stopped at step {steps}: {}", d.message);
-    assert!(steps <= 10, "stopped at step {steps}");
+    eprintln!("head-on 5000 m/s, no viscosity: stopped at step {steps} (bound {bound}): {}", d.message);
+    assert!(steps <= bound, "stopped at step {steps}, A {:.1} spacings into B", steps as f64 / bound as f64 * scene.sph.support_ratio);
     assert_eq!(d.body.as_deref(), Some("B"));
     assert!(matches!(d.cause, Cause::DensityRatio | Cause::NegativeEnergy | Cause::NonFinite), "{:?}", d.cause);
 }

@@ -26,6 +26,8 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
 ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
     match pairs {
         None => sums::<D, K, _>(i, list, rec, cache, Uniform(Lanes::splat(k, &ViscConsts::default()))),
+        // One lattice around i: the constants once, the same bits as per block.
+        Some(p) if p.own_support_only(i) => sums::<D, K, _>(i, list, rec, cache, Uniform(PerPair::<D>::new(p, i).own())),
         Some(p) => sums::<D, K, _>(i, list, rec, cache, PerPair::<D>::new(p, i)),
     }
 }

@@ -309,12 +309,13 @@ impl<const D: usize> PerPair<D> {
             viscous: _mm256_set1_pd(if p.viscous { 1.0 } else { 0.0 }),
         }
     }
-}
 
-impl<const D: usize> Support for PerPair<D> {
+    /// The constants of h_IJ = ½(h_I + h_J) per lane.
+    ///
+    /// # Safety
+    /// The CPU must have the backend's features.
     #[inline(always)]
-    unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes {
-        let h_j = gather(j, self.support, 1, 0);
+    unsafe fn of_support(&self, h_j: __m256d) -> Lanes {
         // The operations of `PairKernel::support`: ½(h_I + h_J).
         let h = _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(self.h_i, h_j));
         let inv_h = _mm256_div_pd(_mm256_set1_pd(1.0), h);
@@ -332,5 +333,23 @@ impl<const D: usize> Support for PerPair<D> {
             l,
             eps_l2: _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.01), l), l),
         }
+    }
+
+    /// The constants of pairs whose h_J is particle I's own: [`Self::of_support`] with h_J = h_I
+    /// in every lane, the same bits as the per-lane path gives such pairs.
+    ///
+    /// # Safety
+    /// The CPU must have the backend's features.
+    #[inline(always)]
+    pub unsafe fn own(&self) -> Lanes {
+        self.of_support(self.h_i)
+    }
+}
+
+impl<const D: usize> Support for PerPair<D> {
+    #[inline(always)]
+    unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes {
+        let h_j = gather(j, self.support, 1, 0);
+        self.of_support(h_j)
     }
 }

@@ -10,7 +10,7 @@ use std::arch::x86_64::*;
 pub const MAX_PARTITION: usize = 256;
 
 /// Pass 1 sums of particle i from packed records: (Σ V_J (v_J − v_I) ⊗ ∇W,
-/// −Σ V_J x_IJ ⊗ ∇W, −Σ m_J (v_J − v_I)·∇W), matrices as [row][column], and the number of
+/// −Σ V_J x_IJ ⊗ ∇W, −Σ m_J (v_J − v_I)·∇W with m_J the record's continuity weight), matrices as [row][column], and the number of
 /// neighbours inside the support, which it moves to the front of `list` (order kept within
 /// both parts). The correction sum is symmetric, so only its upper triangle is accumulated.
 ///
@@ -35,6 +35,8 @@ pub unsafe fn velocity_gradient_sums_packed<const D: usize, K: Shape>(
 ) -> ([[f64; D]; D], [[f64; D]; D], f64, usize) {
     match pairs {
         None => sums::<D, K, _>(i, list, rec, cache, Uniform(Lanes::splat(k, &ViscConsts::default()))),
+        // One lattice around i: the constants once, the same bits as per block.
+        Some(p) if p.own_support_only(i) => sums::<D, K, _>(i, list, rec, cache, Uniform(PerPair::<D>::new(p, i).own())),
         Some(p) => sums::<D, K, _>(i, list, rec, cache, PerPair::<D>::new(p, i)),
     }
 }

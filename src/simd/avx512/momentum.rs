@@ -38,6 +38,9 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
 ) -> ([f64; D], [f64; D]) {
     match pairs {
         None => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(Lanes::splat(k, v))),
+        Some(p) if p.own_support_only(i) => {
+            sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(PerPair::<D>::new(p, i).own()))
+        }
         Some(p) => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, PerPair::<D>::new(p, i)),
     }
 }

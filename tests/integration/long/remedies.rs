@@ -20,6 +20,7 @@
 
 use crate::common;
 use common::edited_shipped_scene as edited;
+use sphsolid::kinematics::ContinuityForm;
 use sphsolid::scene::Scene;
 use sphsolid::Simulation;
 use std::path::Path;
@@ -86,10 +87,12 @@ fn tangent_hourglass_punch_force_against_fem() {
     assert!(balance < 0.05, "energy balance {balance}");
 }
 
-/// The 2 ms offset collision (paper_offset_collision_5ms capped): the default continuity density
-/// loses more than 0.5 % of B's volume beyond elastic compression (measured −0.62 % at 2 ms,
-/// −1.39 % at 5 ms); with the strain-rate density it stays below 0.5 % at every 100th step
-/// (measured −1.2e-6 at 5 ms), and the energy balance stays within the detector's 5 %.
+/// The 2 ms offset collision (paper_offset_collision_5ms capped), steel on aluminium through the
+/// SPH sums: the paper's mass-weighted continuity (4.4) loses more than 0.5 % of B's volume
+/// beyond elastic compression (measured −0.62 % at 2 ms, −1.39 % at 5 ms), most of it B's top rows
+/// weighed by the steel's masses; the default for two densities, (4.4b), and the strain-rate
+/// density (4.6) each hold it below 0.5 % at every 100th step (measured −0.029 % and −8.4e-7 at
+/// 2 ms; −0.109 % and −1.2e-6 at 5 ms), with the energy balance within the detector's 5 %.
 #[test]
 fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
     let cap = [("end_time = 5.0e-3", "end_time = 2.0e-3")];
@@ -99,20 +102,37 @@ fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
         &[cap[0], ("gradient_correction = true", "gradient_correction = true\ndensity_rate = \"strain_rate\"")],
     );
     let b_error = |sim: &Simulation<3>| sim.volume_errors().into_iter().find(|(n, _)| n == "B").unwrap().1;
-    let sim = run_to_end::<3>(&base, |_| {});
-    let before = b_error(&sim);
-    let mut worst: f64 = 0.0;
-    let sim = run_to_end::<3>(&remedy, |s| {
-        if s.steps() % 100 == 0 {
-            worst = worst.max(b_error(s).abs());
+    // The volume error at the end and the largest |error| at every 100th step, with the sum
+    // `form` (None: the scene's choice).
+    let run = |scene: &Scene, form: Option<ContinuityForm>| {
+        let mut sim = Simulation::<3>::new(scene).unwrap();
+        if let Some(form) = form {
+            sim.model.continuity = form;
         }
-    });
-    let after = b_error(&sim);
-    let balance = sim.health().largest_balance_error;
-    eprintln!("offset collision at 2 ms: volume error beyond elastic {:+.3} % (continuity), {:+.2e} (strain rate; largest {worst:.2e}); balance {balance:.2e}", 100.0 * before, after);
-    assert!(before.abs() > 0.005, "the default should show the loss: {before}");
-    assert!(worst.max(after.abs()) < 0.005, "remedy: {worst} / {after}");
-    assert!(balance < 0.05, "energy balance {balance}");
+        let mut worst: f64 = 0.0;
+        while sim.time() < scene.run.end_time * (1.0 - 1e-12) {
+            sim.step(scene.run.end_time - sim.time()).unwrap_or_else(|e| panic!("{}: {e}", scene.name));
+            if sim.steps().is_multiple_of(100) {
+                worst = worst.max(b_error(&sim).abs());
+            }
+        }
+        let (end, balance) = (b_error(&sim), sim.health().largest_balance_error);
+        (end, worst.max(end.abs()), balance, sim.model.continuity)
+    };
+    let (paper, _, _, _) = run(&base, Some(ContinuityForm::Mass));
+    let (default, default_worst, default_balance, chosen) = run(&base, None);
+    let (after, worst, balance, _) = run(&remedy, None);
+    eprintln!(
+        "offset collision at 2 ms: volume error beyond elastic {:+.3} % (paper's continuity (4.4)), {:+.3} % ({chosen:?}, largest {:.3} %), {after:+.2e} (strain rate; largest {worst:.2e}); balance {default_balance:.2e}, {balance:.2e}",
+        100.0 * paper,
+        100.0 * default,
+        100.0 * default_worst
+    );
+    assert_eq!(chosen, ContinuityForm::Volume);
+    assert!(paper.abs() > 0.005, "the paper's continuity should show the loss: {paper}");
+    assert!(default_worst < 0.005, "(4.4b): {default_worst}");
+    assert!(worst < 0.005, "remedy: {worst} / {after}");
+    assert!(default_balance < 0.05 && balance < 0.05, "energy balance {default_balance} / {balance}");
 }
 
 /// Updated-Lagrangian offset punch at 0.1 mm with and without the Shepard stress smoothing
