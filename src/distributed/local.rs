@@ -117,6 +117,8 @@ impl<const D: usize> Local<D> {
         // The reference positions X of (23.5) come with every force pass (`refresh_stress`).
         lws.first_particle = owned.start;
         lws.simd.packed_x_max_particles = ws.simd.packed_x_max_particles;
+        // A piece's list of particle k is the full list of owned particle k, renumbered.
+        lws.simd.own_support_only = ws.simd.own_support_only.get(owned.clone()).map(<[bool]>::to_vec).unwrap_or_default();
         Local { global, owned, state, ws: lws, own_lists, buf }
     }
 

@@ -98,6 +98,12 @@ impl<const D: usize> Simulation<D> {
         ws.force_work = carried.force_work;
         ws.simd.active_pairs.reset();
         self.state = state;
+        // The set-up's flags describe the set-up's lists, not the checkpoint's.
+        self.workspace.simd.own_support_only = if self.model.variable_resolution {
+            crate::simd::own_support_only(&self.workspace.sph_neighbours, &self.state.particles.support)
+        } else {
+            Vec::new()
+        };
         super::resort::material_constants(&self.model, &self.state, &mut self.workspace);
         Ok(())
     }

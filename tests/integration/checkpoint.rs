@@ -251,6 +251,19 @@ fn updated_lagrangian_plastic_contact_resorting_run_resumes_bit_for_bit() {
     }
 }
 
+/// The same run with a refined zone in the left block (0.5 mm in the 1 mm lattice, docs/theory.md
+/// §27): the resumed simulation takes the checkpoint's lists, in the order of its last re-sort,
+/// and must take its per-particle kernel constants for those lists, not for the set-up's.
+#[test]
+fn variable_resolution_resorting_run_resumes_bit_for_bit() {
+    let refined = BLOCKS.replace(
+        "max = [0.01, 0.006]\n",
+        "max = [0.01, 0.006]\n[[bodies.refine]]\nregion = { min = [0.006, 0.0], max = [0.01, 0.004] }\nspacing = 0.5e-3\n",
+    );
+    let (_, whole) = stop_and_resume("vr", &refined, "ckpt_blocks_refined", 137, 1);
+    assert!(whole.summary.resorts >= 5, "the run re-sorts ({} re-sorts)", whole.summary.resorts);
+}
+
 #[test]
 fn total_lagrangian_plastic_run_resumes_bit_for_bit() {
     let (full1, _) = stop_and_resume("tl1", PUNCH_TL, "ckpt_punch_tl", 250, 1);

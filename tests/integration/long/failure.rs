@@ -13,7 +13,7 @@
 //!   3.17 % L2 to 3 mm, both perforated at 2.50 mm; docs/theory.md §26);
 //! - the torn curve is reproducible: a third run at 2 m/s × (1 + 10⁻⁴), whose inertia differs from
 //!   the first's by 2·10⁻⁴ relative, agrees with it to 0.1 % through the tearing, to 3 mm (measured
-//!   0.000 %). Until 25 Dec it did not (6.5–9.3 % to 3 mm): the aluminium pipe's densities under
+//!   0.001 %). Until 25 Dec it did not (6.5–9.3 % to 3 mm): the aluminium pipe's densities under
 //!   the steel beam came from the paper's mass-weighted continuity sum (4.4), which weighs a steel
 //!   neighbour as aluminium of 2.9 times the volume; with (4.4b) the tearing is one well-defined
 //!   sequence, so what still separates 2 from 1 m/s after failure is the drive speed;
