@@ -109,7 +109,7 @@ fn dt_3x_the_stable_step_is_stopped() {
 /// viscosity used to end "completed" with negative strain energy and plastic dissipation. The
 /// rigid block is in contact from step 1; stopped, naming a particle of B, before A has driven
 /// one kernel support (2.4 spacings) into B — the depth at which B's contact rows are overrun.
-/// (Until 25 Dec it stopped at step 5–10: the mass-weighted continuity (4.4) weighed B's
+/// (Until 25 Dec it stopped at step 5, within the 10 steps the test then allowed: (4.4) weighed B's
 /// contact rows by the steel's masses and their density crossed 2 sooner; with (4.4b) at step 15,
 /// A 2.0 spacings in, of a bound of 18 steps.)
 #[test]
