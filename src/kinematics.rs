@@ -28,6 +28,17 @@ pub enum ContinuityForm {
     StrainRate,
 }
 
+impl ContinuityForm {
+    /// The name `summary.json` gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContinuityForm::Mass => "continuity",
+            ContinuityForm::Volume => "volume_weighted_continuity",
+            ContinuityForm::StrainRate => "strain_rate",
+        }
+    }
+}
+
 /// Computes L_I = [Σ_J V_J (v_J − v_I) ⊗ ∇_I W_IJ] · B_I and dρ_I/dt by `continuity`
 /// for the first `n_real` particles, with V_J = m_J/ρ_J and B_I the correction
 /// [Σ_J V_J (x_J − x_I) ⊗ ∇_I W_IJ]⁻¹ (identity without correction). B_I makes L exact for any

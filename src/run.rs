@@ -271,6 +271,8 @@ fn run_in<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunResu
     summary.neighbour_mean_count = sim.mean_neighbours();
     summary.neighbour_rebuilds = sim.rebuilds();
     summary.resorts = sim.resorts();
+    summary.density_rate =
+        if scene.sph.formulation == crate::scene::Formulation::TotalLagrangian { "reference" } else { sim.model.continuity.name() };
     summary.stage_time_s = sim.stage_times;
     summary.distributed = rank_load.map(|l| l.lock().expect("rank load").clone());
     if let RunStatus::WriteFailed(message) = &status {

@@ -18,6 +18,7 @@
 //!   "neighbour_mean_count": 56.3,
 //!   "neighbour_rebuilds": 41,
 //!   "resorts": 0,
+//!   "density_rate": "continuity",
 //!   "stage_time_s": { "neighbour_search": 3.1, "velocity_gradient": 9.0, "constitutive_update": 6.2,
 //!                     "forces": 17.5, "integration": 2.0, "output": 3.4 },
 //!   "status": "completed",
@@ -139,6 +140,10 @@ pub struct Summary {
     pub neighbour_rebuilds: u64,
     /// Re-sorts of the particles into spatial order (`sph.reorder`).
     pub resorts: u64,
+    /// How ρ was advanced (docs/theory.md §4): "continuity" (4.4), "volume_weighted_continuity"
+    /// (4.4b, bodies of different densities sharing the SPH sums), "strain_rate" (4.6), or
+    /// "reference" (total-Lagrangian, ρ₀/det F (12.4)).
+    pub density_rate: &'static str,
     pub stage_time_s: StageTimes,
     pub status: RunStatus,
     pub stability: StabilityRecord,
@@ -209,6 +214,7 @@ impl Summary {
             neighbour_mean_count: 0.0,
             neighbour_rebuilds: 0,
             resorts: 0,
+            density_rate: "continuity",
             stage_time_s: StageTimes::default(),
             status: RunStatus::Completed,
             stability: StabilityRecord::default(),

@@ -143,6 +143,14 @@ fn the_sum_is_chosen_by_the_densities_that_share_it() {
     // `sph.density_rate = "strain_rate"` is the user's choice, kept.
     let strain_rate = SCENE.replace("gradient_correction = true", "gradient_correction = true\ndensity_rate = \"strain_rate\"");
     assert_eq!(form(parse(&strain_rate)), ContinuityForm::StrainRate);
+    // summary.json names it.
+    let dir = std::env::temp_dir().join(format!("sphsolid-density-contrast-{}", std::process::id()));
+    let options = sphsolid::run::RunOptions { out_dir: dir.clone(), quiet: true, ..Default::default() };
+    let result = sphsolid::run::run(&parse(SCENE), &options).unwrap();
+    assert_eq!(result.summary.density_rate, "volume_weighted_continuity");
+    let written = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(written.contains("\"density_rate\": \"volume_weighted_continuity\""), "{written}");
+    let _ = std::fs::remove_dir_all(&dir);
     // The paper's collision: a steel block on aluminium, through the SPH sums.
     let scene = sphsolid::scene::load(&crate::common::shipped_scene_path("paper_offset_collision.toml")).unwrap();
     assert_eq!(Simulation::<3>::new(&scene).unwrap().model.continuity, ContinuityForm::Volume);
