@@ -134,6 +134,20 @@ fn two_blocks_2d_is_bit_identical_on_1_2_3_ranks() {
     check_scene::<2>(&scene, 120);
 }
 
+/// The same with a refined zone at the left block's contact face (0.5 mm in its 1 mm lattice,
+/// docs/theory.md §27): per-pair h_IJ, and the pieces' one-lattice flags taken from the full
+/// lists' (`simd::own_support_only`).
+#[test]
+fn refined_two_blocks_2d_is_bit_identical_on_1_2_3_ranks() {
+    let zone = "[bodies.shape]\ntype = \"box\"\nmin = [0.0, 0.0]\nmax = [0.01, 0.006]\n";
+    let scene = edited_shipped_scene(
+        "two_blocks_2d.toml",
+        &[(zone, &format!("{zone}[[bodies.refine]]\nregion = {{ min = [0.006, 0.0], max = [0.01, 0.006] }}\nspacing = 0.5e-3\n"))],
+    );
+    let sim = check_scene::<2>(&scene, 120);
+    assert!(sim.workspace.simd.own_support_only.iter().any(|f| *f), "some particles take the one-lattice constants");
+}
+
 /// The paper's offset collision: a rigid driven block, SPH contact, a fixed base, plasticity.
 #[test]
 fn offset_collision_is_bit_identical_on_1_2_3_ranks() {
