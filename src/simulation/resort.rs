@@ -3,7 +3,7 @@
 //! re-sort of each body's particles into Z-order of their search-radius cell, carrying every
 //! per-particle array and index.
 
-use super::Simulation;
+use super::{Model, Simulation};
 use crate::boundary::{GhostBand, Ghosts};
 use crate::math::Vector;
 use crate::neighbours::{CellGrid, NeighbourList};
@@ -60,8 +60,7 @@ impl<const D: usize> Simulation<D> {
                 (s, NeighbourList::empty(n_real))
             }
         };
-        ws.simd.own_support_only =
-            if model.variable_resolution { crate::simd::own_support_only(&sph, &state.particles.support) } else { Vec::new() };
+        ws.simd.own_support_only = one_lattice_flags(model, &sph, &state.particles.support);
         ws.sph_neighbours = sph;
         ws.contact_neighbours = contact;
         state.rebuild_position.clear();
@@ -251,6 +250,17 @@ impl<const D: usize> Simulation<D> {
 
 /// Sound speed and penalty modulus of every particle (ghosts included), from its body's
 /// material: set at every rebuild, and after a restart.
+/// The vectorised loops' per-particle flags for `lists` (`simd::Scratch::own_support_only`):
+/// under variable resolution, whether all of a particle's neighbours have its support; empty
+/// for one support radius.
+pub(super) fn one_lattice_flags<const D: usize>(model: &Model<D>, lists: &NeighbourList, support: &[f64]) -> Vec<bool> {
+    if model.variable_resolution {
+        crate::simd::own_support_only(lists, support)
+    } else {
+        Vec::new()
+    }
+}
+
 pub(super) fn material_constants<const D: usize>(
     model: &crate::simulation::Model<D>,
     state: &crate::state::State<D>,

@@ -99,11 +99,8 @@ impl<const D: usize> Simulation<D> {
         ws.simd.active_pairs.reset();
         self.state = state;
         // The set-up's flags describe the set-up's lists, not the checkpoint's.
-        self.workspace.simd.own_support_only = if self.model.variable_resolution {
-            crate::simd::own_support_only(&self.workspace.sph_neighbours, &self.state.particles.support)
-        } else {
-            Vec::new()
-        };
+        self.workspace.simd.own_support_only =
+            super::resort::one_lattice_flags(&self.model, &self.workspace.sph_neighbours, &self.state.particles.support);
         super::resort::material_constants(&self.model, &self.state, &mut self.workspace);
         Ok(())
     }
