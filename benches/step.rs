@@ -180,5 +180,33 @@ fn variable_resolution(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, shuffled, step, variable_resolution);
+/// The 10 k bench block (3D, plastic, viscosity, correction) with the artificial stress of
+/// docs/theory.md (7.1)–(7.3) (ε = 0.3, n = 4) against the same block without it, on one
+/// thread: `with` on the run's backend (the momentum pass takes the term vectorised since
+/// 25 Dec), `with_plain` on the plain loops, `without` on the run's backend. Run alone:
+/// `cargo bench --bench step -- artificial`.
+fn artificial_stress(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let without = scene(22);
+    let mut with = without.clone();
+    with.sph.artificial_stress = Some(sphsolid::scene::ArtificialStress { epsilon: 0.3, exponent: 4.0 });
+    let plain = SimulationOptions { backend: Backend::Plain, ..SimulationOptions::default() };
+    let mut group = c.benchmark_group("step_3d_artificial_stress");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    for (name, scene, opts) in [("with", &with, options()), ("with_plain", &with, plain), ("without", &without, options())] {
+        let mut sim = pool.install(|| Simulation::<3>::with_options(scene, opts).unwrap());
+        // Past the start, so the block is loaded and has tensile principal stresses.
+        for _ in 0..20 {
+            pool.install(|| sim.step(f64::INFINITY).unwrap());
+        }
+        let n = sim.n_real();
+        eprintln!("artificial stress {name}: {n} particles; pair loops: {}", sim.backend().name());
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_function(BenchmarkId::new(name, n), |b| b.iter(|| pool.install(|| sim.step(f64::INFINITY).unwrap())));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, shuffled, step, variable_resolution, artificial_stress);
 criterion_main!(benches);

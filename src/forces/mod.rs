@@ -93,9 +93,16 @@ pub fn accelerations<const D: usize>(
     let kernel = PairKernel::new(model.kernel, spacing, &support[..], model.variable_resolution);
     let sound_speed = model.sound_speed;
     let corrected = model.corrected;
-    // The vectorised loop covers the stress and viscosity terms; artificial stress runs plain.
-    // Variable resolution (§27): both vectorised loops take h_IJ per lane.
-    let fast = model.backend.vectorised() && model.artificial_stress.is_none() && D <= 3;
+    // The vectorised loops cover the stress, viscosity and artificial-stress terms; variable
+    // resolution (§27): h_IJ per lane. Artificial stress with a fractional exponent, or under
+    // variable resolution (its f_IJ needs W(Δp_IJ, h_IJ) per pair), runs the plain loop.
+    let art_fast = model.artificial_stress.is_none_or(|a| a.whole_exponent.is_some() && !model.variable_resolution);
+    let fast = model.backend.vectorised() && art_fast && D <= 3;
+    let art = model.artificial_stress.map_or(simd::ArtConsts::default(), |a| simd::ArtConsts {
+        norm: kernel.kernel.normalisation(),
+        inv_w: a.inv_w_spacing,
+        exponent: a.whole_exponent.unwrap_or(0) as u32,
+    });
     scratch.count_pass(fast);
     let consts = simd::KernelConsts::from(kernel.kernel);
     // X's records cost 64 bytes per particle: large scenes gather X instead (memory target).
@@ -130,6 +137,8 @@ pub fn accelerations<const D: usize>(
                     model,
                     &consts,
                     pair_spacing.as_ref(),
+                    r_art,
+                    &art,
                 )
             });
             // No other CPU resolves to the vectorised backend (`Backend::resolve`).
@@ -252,6 +261,8 @@ fn fast_sums<const D: usize>(
     model: &ForceModel<'_, D>,
     consts: &simd::KernelConsts,
     pairs: Option<&simd::PairSpacing<'_>>,
+    r_art: &[crate::math::Matrix<D>],
+    art: &simd::ArtConsts,
 ) -> (Vector<D>, Vector<D>) {
     {
         use crate::kernel::KernelKind;
@@ -264,14 +275,40 @@ fn fast_sums<const D: usize>(
         // arrays were packed for every particle; nalgebra matrices are contiguous f64
         // (column-major); every index in `list` is a particle.
         let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
+        let ar = if model.artificial_stress.is_some() { r_art.as_ptr() as *const f64 } else { std::ptr::null() };
         macro_rules! call {
             ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr) => {
-                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached>(i, list, kf, rec, xrec, f, w, c, consts, &v, pairs)
+                call!($m, $k, $visc, $xrec, $cached, false)
+            };
+            ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr, $art:expr) => {
+                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached, $art>(
+                    i, list, kf, rec, xrec, f, w, c, consts, &v, pairs, ar, art,
+                )
+            };
+        }
+        // Artificial stress: its weight takes the kernel's value, so the kind matters even
+        // with stored factors.
+        macro_rules! with_art {
+            ($m:ident, $k:ident) => {
+                match (cache.is_some(), model.viscosity.is_some(), pack_x) {
+                    (true, true, true) => call!($m, $k, true, true, true, true),
+                    (true, true, false) => call!($m, $k, true, false, true, true),
+                    (true, false, true) => call!($m, $k, false, true, true, true),
+                    (true, false, false) => call!($m, $k, false, false, true, true),
+                    (false, true, true) => call!($m, $k, true, true, false, true),
+                    (false, true, false) => call!($m, $k, true, false, false, true),
+                    (false, false, true) => call!($m, $k, false, true, false, true),
+                    (false, false, false) => call!($m, $k, false, false, false, true),
+                }
             };
         }
         macro_rules! dispatch {
             ($m:ident) => {
                 match (cache.is_some(), kernel_kind(model), model.viscosity.is_some(), pack_x) {
+                    _ if model.artificial_stress.is_some() => match kernel_kind(model) {
+                        KernelKind::CubicSpline => with_art!($m, Cubic),
+                        KernelKind::WendlandC2 => with_art!($m, Wendland),
+                    },
                     // The stored factors stand for the kernel: its kind no longer matters.
                     (true, _, true, true) => call!($m, Cubic, true, true, true),
                     (true, _, false, true) => call!($m, Cubic, false, true, true),

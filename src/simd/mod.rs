@@ -271,6 +271,20 @@ pub struct ViscConsts {
     pub eps_l2: f64,
 }
 
+/// The artificial stress's pair weight in the momentum pass (docs/theory.md (7.2)–(7.3)), one
+/// support radius: fⁿ with f = C·shape(r/h) / W(Δp) — the plain loop's `kernel.w(r) ·
+/// inv_w_spacing` — and n a whole number, raised by square-and-multiply as `f64::powi` does.
+/// Unused (zero) without artificial stress.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ArtConsts {
+    /// The kernel's C (1/m^D).
+    pub norm: f64,
+    /// 1/W(Δp) (m^D).
+    pub inv_w: f64,
+    /// n, from 1 to 16.
+    pub exponent: u32,
+}
+
 /// One particle's data for a pass, packed in a 64-byte cache line so that a block of 8
 /// neighbours is 8 aligned loads and an 8×8 transpose instead of one gather per quantity.
 /// Pass 1: x (D), v (D), the continuity weight (m, or V under (4.4b)), V = m/ρ; pass 2: x (D), v (D), m, ρ and a second record with X

@@ -4,7 +4,7 @@
 //! shows as "n/a". Adding a method is adding one entry.
 
 use crate::material::{Material, PlasticIntegrator};
-use crate::scene::{ArtificialStress, ContactModel, Formulation, HourglassScaling, Reorder, Scene};
+use crate::scene::{ArtificialStress, ContactModel, Formulation, HourglassScaling, Reorder, Scene, UlHourglass};
 
 /// One row of the map.
 #[derive(Clone, Copy, Debug)]
@@ -22,6 +22,24 @@ pub const METHODS: &[Method] = &[
     Method { key: "ul_plain", label: "updated-Lagrangian, plain", apply: ul_plain },
     Method { key: "ul_artificial_stress", label: "updated-Lagrangian + artificial stress", apply: ul_artificial_stress },
     Method { key: "ul_corrected", label: "updated-Lagrangian + kernel correction", apply: ul_corrected },
+    Method {
+        key: "ul_corrected_artificial_stress",
+        label: "updated-Lagrangian + kernel correction + artificial stress",
+        apply: |s| {
+            ul_corrected(s)?;
+            s.sph.artificial_stress = Some(ARTIFICIAL_STRESS);
+            Ok(())
+        },
+    },
+    Method {
+        key: "ul_corrected_hourglass_1",
+        label: "updated-Lagrangian + kernel correction + hourglass α = 1 tangent-scaled (23.5)",
+        apply: |s| {
+            ul_corrected(s)?;
+            s.sph.ul_hourglass = Some(UlHourglass { alpha: 1.0, scaling: HourglassScaling::Tangent });
+            Ok(())
+        },
+    },
     Method { key: "tl_hourglass_0", label: "total-Lagrangian, hourglass α = 0", apply: |s| total_lagrangian(s, 0.0) },
     Method { key: "tl_hourglass_1", label: "total-Lagrangian, hourglass α = 1", apply: |s| total_lagrangian(s, 1.0) },
     Method {
@@ -52,6 +70,7 @@ fn ul_plain(s: &mut Scene) -> Result<(), String> {
     s.sph.gradient_correction = false;
     s.sph.artificial_stress = None;
     s.sph.hourglass_control = 0.0;
+    s.sph.ul_hourglass = None;
     Ok(())
 }
 

@@ -144,12 +144,52 @@ fn punch() {
     compare::<3>("punch, uncorrected, Wendland C2", &punch, 30);
 }
 
-/// 2D, two bodies with penalty contact (the contact loop itself is plain in both); 2D with
-/// artificial stress (the momentum pass is then plain; the gradient pass vectorised).
+/// 2D, two bodies with penalty contact (the contact loop itself is plain in both).
 #[test]
 fn two_dimensional() {
     compare::<2>("two blocks 2D", &load("two_blocks_2d.toml"), 60);
-    compare::<2>("oscillating plate", &load("oscillating_plate_updated_lagrangian.toml"), 40);
+}
+
+/// The passes (vectorised, plain) that `steps` steps of `scene` run on `backend`.
+fn passes<const D: usize>(scene: &Scene, steps: usize, backend: Backend) -> (u64, u64) {
+    let mut sim =
+        Simulation::<D>::with_options(scene, SimulationOptions { backend, packed_x_max_particles: PACKED_X_MAX_PARTICLES }).unwrap();
+    let before = sim.passes_by_backend();
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    let after = sim.passes_by_backend();
+    (after.0 - before.0, after.1 - before.1)
+}
+
+/// Artificial stress (docs/theory.md (7.1)–(7.3)) in the vectorised momentum pass: the shipped
+/// 2D plate (ε = 0.3, n = 4, in bending: tensile and compressive principal stresses), the 3D
+/// punch with it (viscosity, plasticity, symmetry ghosts), and with Wendland C2, whose value
+/// the pair weight takes. Every pass of these runs vectorised; a fractional exponent (fⁿ by
+/// `powf`) keeps the momentum pass plain, as does variable resolution.
+#[test]
+fn artificial_stress() {
+    let plate = load("oscillating_plate_updated_lagrangian.toml");
+    assert!(plate.sph.artificial_stress.is_some());
+    compare::<2>("oscillating plate, artificial stress", &plate, 40);
+    let mut punch = load("punch_centred.toml");
+    punch.sph.artificial_stress = Some(scene::ArtificialStress { epsilon: 0.3, exponent: 4.0 });
+    compare::<3>("punch, artificial stress", &punch, 30);
+    let mut wendland = punch.clone();
+    wendland.sph.kernel = KernelKind::WendlandC2;
+    compare::<3>("punch, artificial stress, Wendland C2", &wendland, 30);
+    let mut fractional = punch.clone();
+    fractional.sph.artificial_stress = Some(scene::ArtificialStress { epsilon: 0.3, exponent: 2.5 });
+    compare::<3>("punch, artificial stress n = 2.5", &fractional, 10);
+    for (backend, available) in [(Backend::Avx512, Backend::avx512_available()), (Backend::Avx2, Backend::avx2_available())] {
+        if !available {
+            continue;
+        }
+        let name = backend.name();
+        assert_eq!(passes::<2>(&plate, 3, backend), (6, 0), "plate: the {name} backend ran plain passes");
+        assert_eq!(passes::<3>(&punch, 3, backend), (6, 0), "punch: the {name} backend ran plain passes");
+        assert_eq!(passes::<3>(&fractional, 3, backend), (3, 3), "n = 2.5: the {name} momentum pass is the plain one");
+    }
 }
 
 /// Variable resolution (docs/theory.md §27): the refined off-centre punch (1, 0.5 and 0.25 mm

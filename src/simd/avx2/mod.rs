@@ -49,6 +49,12 @@ pub trait Shape {
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     unsafe fn factor(s: __m256d, inv_r: __m256d, k: &Lanes) -> __m256d;
+    /// W/C at S = r/h (`kernel::cubic_spline::shape`, `kernel::wendland_c2::shape`): the
+    /// artificial stress's pair weight (7.2).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn value(s: __m256d) -> __m256d;
 }
 pub struct Cubic;
 pub struct Wendland;
@@ -63,6 +69,19 @@ impl Shape for Cubic {
         let is_inner = _mm256_cmp_pd::<_CMP_LE_OQ>(s, _mm256_set1_pd(0.5));
         _mm256_blendv_pd(outer, inner, is_inner)
     }
+    #[inline(always)]
+    unsafe fn value(s: __m256d) -> __m256d {
+        let t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), s), _mm256_setzero_pd());
+        let s2 = _mm256_mul_pd(s, s);
+        // (2/3)(1 − 6S² + 6S³) and (4/3)(1 − S)³
+        let inner = _mm256_mul_pd(
+            _mm256_set1_pd(2.0 / 3.0),
+            _mm256_fmadd_pd(_mm256_mul_pd(_mm256_set1_pd(6.0), s2), _mm256_sub_pd(s, _mm256_set1_pd(1.0)), _mm256_set1_pd(1.0)),
+        );
+        let outer = _mm256_mul_pd(_mm256_set1_pd(4.0 / 3.0), _mm256_mul_pd(_mm256_mul_pd(t, t), t));
+        let is_inner = _mm256_cmp_pd::<_CMP_LE_OQ>(s, _mm256_set1_pd(0.5));
+        _mm256_blendv_pd(outer, inner, is_inner)
+    }
 }
 
 impl Shape for Wendland {
@@ -70,6 +89,12 @@ impl Shape for Wendland {
     unsafe fn factor(s: __m256d, _inv_r: __m256d, k: &Lanes) -> __m256d {
         let t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), s), _mm256_setzero_pd());
         _mm256_mul_pd(k.inner, _mm256_mul_pd(_mm256_mul_pd(t, t), t))
+    }
+    #[inline(always)]
+    unsafe fn value(s: __m256d) -> __m256d {
+        let t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), s), _mm256_setzero_pd());
+        let t2 = _mm256_mul_pd(t, t);
+        _mm256_mul_pd(_mm256_mul_pd(t2, t2), _mm256_fmadd_pd(_mm256_set1_pd(4.0), s, _mm256_set1_pd(1.0)))
     }
 }
 
@@ -351,5 +376,22 @@ impl<const D: usize> Support for PerPair<D> {
     unsafe fn lanes(&self, j: &[u32; 4]) -> Lanes {
         let h_j = gather(j, self.support, 1, 0);
         self.of_support(h_j)
+    }
+}
+
+/// xⁿ by square-and-multiply, the operations of `f64::powi` for n ≥ 1 (the artificial
+/// stress's fⁿ, (7.2)).
+#[inline(always)]
+pub(super) unsafe fn powi(mut x: __m256d, mut n: u32) -> __m256d {
+    let mut r = _mm256_set1_pd(1.0);
+    loop {
+        if n & 1 == 1 {
+            r = _mm256_mul_pd(r, x);
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x = _mm256_mul_pd(x, x);
     }
 }

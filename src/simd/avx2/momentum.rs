@@ -1,7 +1,7 @@
 //! Pass 2 in blocks of 4: the momentum sum and the Monaghan viscosity.
 
 use super::*;
-use crate::simd::{KernelConsts, ViscConsts};
+use crate::simd::{ArtConsts, KernelConsts, ViscConsts};
 use std::arch::x86_64::*;
 
 /// Pass 2 sums of particle i, as `avx512::momentum_sums_packed` (the same contract and
@@ -16,7 +16,7 @@ use std::arch::x86_64::*;
 /// ℓ = ½h_IJ per pair, as the plain loop) holds a spacing for every particle; D ≤ 3.
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool>(
+pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool>(
     i: usize,
     list: &[u32],
     cache: *const f64,
@@ -28,19 +28,58 @@ pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, c
     k: &KernelConsts,
     v: &ViscConsts,
     pairs: Option<&PairSpacing<'_>>,
+    art_r: *const f64,
+    art: &ArtConsts,
 ) -> ([f64; D], [f64; D]) {
     match pairs {
-        None => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(Lanes::splat(k, v))),
-        Some(p) if p.own_support_only(i) => {
-            sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, Uniform(PerPair::<D>::new(p, i).own()))
-        }
-        Some(p) => sums::<D, K, VISC, XREC, CACHED, _>(i, list, cache, rec, xrec, factor, weight, sound, v, PerPair::<D>::new(p, i)),
+        None => sums::<D, K, VISC, XREC, CACHED, ART, _>(
+            i,
+            list,
+            cache,
+            rec,
+            xrec,
+            factor,
+            weight,
+            sound,
+            v,
+            art_r,
+            art,
+            Uniform(Lanes::splat(k, v)),
+        ),
+        Some(p) if p.own_support_only(i) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
+            i,
+            list,
+            cache,
+            rec,
+            xrec,
+            factor,
+            weight,
+            sound,
+            v,
+            art_r,
+            art,
+            Uniform(PerPair::<D>::new(p, i).own()),
+        ),
+        Some(p) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
+            i,
+            list,
+            cache,
+            rec,
+            xrec,
+            factor,
+            weight,
+            sound,
+            v,
+            art_r,
+            art,
+            PerPair::<D>::new(p, i),
+        ),
     }
 }
 
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, S: Support>(
+unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool, S: Support>(
     i: usize,
     list: &[u32],
     cache: *const f64,
@@ -50,6 +89,8 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     weight: *const f64,
     sound: *const f64,
     v: &ViscConsts,
+    art_r: *const f64,
+    art: &ArtConsts,
     sup: S,
 ) -> ([f64; D], [f64; D]) {
     let zero = _mm256_setzero_pd();
@@ -60,6 +101,10 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     let mut acc = [zero; D];
     let mut gsum = [zero; D];
     let mut num = [zero; D];
+    // Artificial stress: Σ m_J fⁿ g (R_I applied after the loop) and Σ m_J fⁿ R_J g.
+    let mut art_sum = [zero; D];
+    let mut art_acc = [zero; D];
+    let (art_norm, art_inv_w) = (_mm256_set1_pd(art.norm), _mm256_set1_pd(art.inv_w));
     let n = list.len();
     let mut c = 0;
     while c < n {
@@ -95,12 +140,9 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         } else {
             zero
         };
-        let fk = if CACHED {
-            cached_fk
-        } else {
-            let (s, inv_r) = scaled_distance(r2, k);
-            _mm256_and_pd(active(r2, k), K::factor(s, inv_r, k))
-        };
+        // S = r/h and 1/r, unless the stored factors make them unnecessary.
+        let (s_r, inv_r) = if !CACHED || ART { scaled_distance(r2, k) } else { (zero, zero) };
+        let fk = if CACHED { cached_fk } else { _mm256_and_pd(active(r2, k), K::factor(s_r, inv_r, k)) };
         let gw = _mm256_mul_pd(fk, wj);
         // Σ w_J (X_I + X_J) g = X_I Σ w_J g + Σ w_J X_J g: X_I applied once after the loop.
         for b in 0..D {
@@ -108,6 +150,18 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
             gsum[b] = _mm256_add_pd(gsum[b], gb);
             for a in 0..D {
                 acc[a] = _mm256_fmadd_pd(x_entry(b * D + a), gb, acc[a]);
+            }
+        }
+        if ART {
+            // fⁿ m_J g, zero outside the support (the pad lanes' S is NaN: masked).
+            let ratio = _mm256_mul_pd(_mm256_mul_pd(art_norm, K::value(s_r)), art_inv_w);
+            let w = _mm256_and_pd(active(r2, k), _mm256_mul_pd(_mm256_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
+            for b in 0..D {
+                let t = _mm256_mul_pd(dx[b], w);
+                art_sum[b] = _mm256_add_pd(art_sum[b], t);
+                for a in 0..D {
+                    art_acc[a] = _mm256_fmadd_pd(gather(&j, art_r, D * D, b * D + a), t, art_acc[a]);
+                }
             }
         }
         if VISC {
@@ -122,9 +176,18 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         vs[a] = acc[a];
         vs[D + a] = gsum[a];
         vs[2 * D + a] = num[a];
+        vs[3 * D + a] = art_sum[a];
+        vs[4 * D + a] = art_acc[a];
     }
-    let s = reduce_all(&vs, 3 * D);
+    let s = reduce_all(&vs, if ART { 5 * D } else { 3 * D });
     let ao = crate::simd::avx512::own_factor_applied::<D>(factor, i, &s[D..2 * D], &s[..D]);
-    let no: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
+    let mut no: [f64; D] = std::array::from_fn(|a| s[2 * D + a]);
+    if ART {
+        // + (R_I Σ m_J fⁿ g + Σ m_J fⁿ R_J g), R_I column-major as X_I.
+        let art = crate::simd::avx512::own_factor_applied::<D>(art_r, i, &s[3 * D..4 * D], &s[4 * D..5 * D]);
+        for a in 0..D {
+            no[a] += art[a];
+        }
+    }
     (ao, no)
 }

@@ -169,7 +169,7 @@ unsafe fn pass2<const XREC: bool, const CACHED: bool>(
     k: &KernelConsts,
     v: &ViscConsts,
 ) -> ([f64; 3], [f64; 3]) {
-    momentum_sums_packed::<3, Cubic, true, XREC, CACHED>(
+    momentum_sums_packed::<3, Cubic, true, XREC, CACHED, false>(
         0,
         list,
         cache.as_ptr(),
@@ -181,6 +181,8 @@ unsafe fn pass2<const XREC: bool, const CACHED: bool>(
         k,
         v,
         None,
+        std::ptr::null(),
+        &crate::simd::ArtConsts::default(),
     )
 }
 
@@ -267,5 +269,43 @@ fn select_within_equals_the_scalar_test() {
             .map(|t| idx[t])
             .collect();
         assert_eq!(got, expect, "{n} candidates");
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn shape_values<K: Shape>(s: &[f64; 4]) -> [f64; 4] {
+    lanes(K::value(_mm256_loadu_pd(s.as_ptr())))
+}
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn powers(x: &[f64; 4], n: u32) -> [f64; 4] {
+    lanes(powi(_mm256_loadu_pd(x.as_ptr()), n))
+}
+
+/// The artificial stress's pair weight (7.2): the kernel values equal the scalar shapes to
+/// round-off on both branches of the cubic spline and past the support, and xⁿ by
+/// square-and-multiply is `f64::powi` bit for bit.
+#[test]
+fn shape_values_and_powers_match_the_scalar_ones() {
+    if !available("Shape::value, powi") {
+        return;
+    }
+    for q in 0..30 {
+        let s: [f64; 4] = std::array::from_fn(|l| (4 * q + l) as f64 / 100.0);
+        // SAFETY: AVX2 checked above.
+        let (c, w) = unsafe { (shape_values::<Cubic>(&s), shape_values::<Wendland>(&s)) };
+        for l in 0..4 {
+            let (ec, ew) = (crate::kernel::cubic_spline::shape(s[l]), crate::kernel::wendland_c2::shape(s[l]));
+            assert!((c[l] - ec).abs() <= 4.0 * f64::EPSILON, "cubic at {}: {} against {ec}", s[l], c[l]);
+            assert!((w[l] - ew).abs() <= 4.0 * f64::EPSILON, "Wendland at {}: {} against {ew}", s[l], w[l]);
+        }
+    }
+    let x = [0.0, 0.37, 1.0, 1.9];
+    for n in 1..=16 {
+        // SAFETY: AVX2 checked above.
+        let p = unsafe { powers(&x, n) };
+        for l in 0..4 {
+            assert_eq!(p[l], x[l].powi(n as i32), "{}^{n}", x[l]);
+        }
     }
 }

@@ -30,6 +30,12 @@ pub trait Shape {
     /// # Safety
     /// The CPU must have AVX-512F.
     unsafe fn factor(s: __m512d, inv_r: __m512d, k: &Lanes) -> __m512d;
+    /// W/C at S = r/h (`kernel::cubic_spline::shape`, `kernel::wendland_c2::shape`): the
+    /// artificial stress's pair weight (7.2).
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F.
+    unsafe fn value(s: __m512d) -> __m512d;
 }
 pub struct Cubic;
 pub struct Wendland;
@@ -44,6 +50,19 @@ impl Shape for Cubic {
         let is_inner = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(s, _mm512_set1_pd(0.5));
         _mm512_mask_blend_pd(is_inner, outer, inner)
     }
+    #[inline(always)]
+    unsafe fn value(s: __m512d) -> __m512d {
+        let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
+        let s2 = _mm512_mul_pd(s, s);
+        // (2/3)(1 − 6S² + 6S³) and (4/3)(1 − S)³
+        let inner = _mm512_mul_pd(
+            _mm512_set1_pd(2.0 / 3.0),
+            _mm512_fmadd_pd(_mm512_mul_pd(_mm512_set1_pd(6.0), s2), _mm512_sub_pd(s, _mm512_set1_pd(1.0)), _mm512_set1_pd(1.0)),
+        );
+        let outer = _mm512_mul_pd(_mm512_set1_pd(4.0 / 3.0), _mm512_mul_pd(_mm512_mul_pd(t, t), t));
+        let is_inner = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(s, _mm512_set1_pd(0.5));
+        _mm512_mask_blend_pd(is_inner, outer, inner)
+    }
 }
 
 impl Shape for Wendland {
@@ -51,6 +70,12 @@ impl Shape for Wendland {
     unsafe fn factor(s: __m512d, _inv_r: __m512d, k: &Lanes) -> __m512d {
         let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
         _mm512_mul_pd(k.inner, _mm512_mul_pd(_mm512_mul_pd(t, t), t))
+    }
+    #[inline(always)]
+    unsafe fn value(s: __m512d) -> __m512d {
+        let t = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), s), _mm512_setzero_pd());
+        let t2 = _mm512_mul_pd(t, t);
+        _mm512_mul_pd(_mm512_mul_pd(t2, t2), _mm512_fmadd_pd(_mm512_set1_pd(4.0), s, _mm512_set1_pd(1.0)))
     }
 }
 
@@ -401,4 +426,21 @@ pub(super) unsafe fn own_position_velocity<const D: usize>(own: &[f64; 8]) -> ([
 #[inline(always)]
 pub(super) unsafe fn block_gradient<const D: usize>(grad: &[*const f64; D], c: usize, lanes: __mmask8) -> [__m512d; D] {
     std::array::from_fn(|b| _mm512_maskz_loadu_pd(lanes, grad[b].add(c)))
+}
+
+/// xⁿ by square-and-multiply, the operations of `f64::powi` for n ≥ 1 (the artificial
+/// stress's fⁿ, (7.2)).
+#[inline(always)]
+pub(super) unsafe fn powi(mut x: __m512d, mut n: u32) -> __m512d {
+    let mut r = _mm512_set1_pd(1.0);
+    loop {
+        if n & 1 == 1 {
+            r = _mm512_mul_pd(r, x);
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x = _mm512_mul_pd(x, x);
+    }
 }

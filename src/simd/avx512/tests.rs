@@ -181,3 +181,40 @@ fn select_within_equals_the_scalar_test() {
         assert_eq!(got, expect, "{n} candidates");
     }
 }
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn shape_values<K: Shape>(s: &[f64; 8]) -> [f64; 8] {
+    lanes(K::value(_mm512_loadu_pd(s.as_ptr())))
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn powers(x: &[f64; 8], n: u32) -> [f64; 8] {
+    lanes(powi(_mm512_loadu_pd(x.as_ptr()), n))
+}
+
+/// As the AVX2 test of the same name: the artificial stress's kernel values against the scalar
+/// shapes, and square-and-multiply against `f64::powi` bit for bit.
+#[test]
+fn shape_values_and_powers_match_the_scalar_ones() {
+    if !available("Shape::value, powi") {
+        return;
+    }
+    for q in 0..15 {
+        let s: [f64; 8] = std::array::from_fn(|l| (8 * q + l) as f64 / 100.0);
+        // SAFETY: AVX-512 checked above.
+        let (c, w) = unsafe { (shape_values::<Cubic>(&s), shape_values::<Wendland>(&s)) };
+        for l in 0..8 {
+            let (ec, ew) = (crate::kernel::cubic_spline::shape(s[l]), crate::kernel::wendland_c2::shape(s[l]));
+            assert!((c[l] - ec).abs() <= 4.0 * f64::EPSILON, "cubic at {}: {} against {ec}", s[l], c[l]);
+            assert!((w[l] - ew).abs() <= 4.0 * f64::EPSILON, "Wendland at {}: {} against {ew}", s[l], w[l]);
+        }
+    }
+    let x = [0.0, 0.37, 1.0, 1.9, 0.5, 2.0, 1e-3, 0.999];
+    for n in 1..=16 {
+        // SAFETY: AVX-512 checked above.
+        let p = unsafe { powers(&x, n) };
+        for l in 0..8 {
+            assert_eq!(p[l], x[l].powi(n as i32), "{}^{n}", x[l]);
+        }
+    }
+}
