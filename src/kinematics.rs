@@ -29,6 +29,32 @@ pub enum ContinuityForm {
 }
 
 impl ContinuityForm {
+    /// The sum a scene's run takes: `sph.density_rate`; under `contact.model = "sph"` with
+    /// bodies of different reference densities, (4.4b) instead of (4.4), whose m_J would weigh
+    /// a neighbour of another density as if it had the particle's.
+    pub fn for_scene(scene: &crate::scene::Scene) -> Self {
+        use crate::scene::{Body, ContactModel, DensityRate};
+        if scene.sph.density_rate == DensityRate::StrainRate {
+            return ContinuityForm::StrainRate;
+        }
+        let density = |b: &Body| scene.materials[b.material].elastic().density;
+        let shared = scene.contact.model == ContactModel::Sph;
+        match scene.bodies.split_first() {
+            Some((first, rest)) if shared && rest.iter().any(|b| density(b) != density(first)) => ContinuityForm::Volume,
+            _ => ContinuityForm::Mass,
+        }
+    }
+
+    /// One line for `sphsolid check`: the name and why.
+    pub fn describe(self) -> String {
+        let why = match self {
+            ContinuityForm::Mass => "the paper's sum (4.4)",
+            ContinuityForm::Volume => "(4.4b): bodies of different densities share the SPH sums (contact.model = \"sph\")",
+            ContinuityForm::StrainRate => "(4.6): sph.density_rate = \"strain_rate\"",
+        };
+        format!("density rate: {} — {why} (docs/theory.md §4)", self.name())
+    }
+
     /// The name `summary.json` gives it.
     pub fn name(self) -> &'static str {
         match self {

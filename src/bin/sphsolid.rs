@@ -371,6 +371,11 @@ fn main() -> ExitCode {
                     s.run.end_time
                 );
                 out!("{}", estimate.describe(&memory_budget(ignore_memory_limit), cores(), cores()));
+                if s.sph.formulation == sphsolid::scene::Formulation::UpdatedLagrangian {
+                    out!("{}", sphsolid::kinematics::ContinuityForm::for_scene(&s).describe());
+                } else {
+                    out!("density rate: reference — total-Lagrangian, ρ = ρ₀/det F (docs/theory.md (12.4))");
+                }
                 match std::fs::read_to_string(&scene) {
                     Ok(text) => sphsolid::scene::symmetry::check_lines(&s, &text).iter().for_each(|l| out!("{l}")),
                     Err(e) => out!("symmetry: not checked ({}: {e})", scene.display()),

@@ -140,7 +140,7 @@ impl<const D: usize> Simulation<D> {
             artificial_stress,
             search_radius,
             variable_resolution: variable,
-            continuity: continuity_form(scene),
+            continuity: ContinuityForm::for_scene(scene),
             backend,
         };
         let state = State { particles, n_real, plastic, ..State::default() };
@@ -223,21 +223,6 @@ impl<const D: usize> Simulation<D> {
             self.model.scene.sph.hourglass_control,
             self.model.scene.sph.hourglass_scaling == scene::HourglassScaling::Tangent,
         )
-    }
-}
-
-/// The density rate's sum (docs/theory.md (4.4)–(4.6)): `sph.density_rate`; under
-/// `contact.model = "sph"` with bodies of different reference densities, (4.4b) instead of
-/// (4.4), whose m_J would weigh a neighbour of another density as if it had the particle's.
-fn continuity_form(scene: &Scene) -> ContinuityForm {
-    if scene.sph.density_rate == scene::DensityRate::StrainRate {
-        return ContinuityForm::StrainRate;
-    }
-    let density = |b: &scene::Body| scene.materials[b.material].elastic().density;
-    let shared = scene.contact.model == scene::ContactModel::Sph;
-    match scene.bodies.split_first() {
-        Some((first, rest)) if shared && rest.iter().any(|b| density(b) != density(first)) => ContinuityForm::Volume,
-        _ => ContinuityForm::Mass,
     }
 }
 

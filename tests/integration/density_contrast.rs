@@ -155,3 +155,26 @@ fn the_sum_is_chosen_by_the_densities_that_share_it() {
     let scene = sphsolid::scene::load(&crate::common::shipped_scene_path("paper_offset_collision.toml")).unwrap();
     assert_eq!(Simulation::<3>::new(&scene).unwrap().model.continuity, ContinuityForm::Volume);
 }
+
+/// `sphsolid check` names the density rate a run will take, before it runs: (4.4b) for the
+/// paper's collision, (4.4) for one density or penalty contact, the reference density for a
+/// total-Lagrangian scene.
+#[test]
+fn check_names_the_density_rate() {
+    let check = |name: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_sphsolid"))
+            .arg("check")
+            .arg(crate::common::shipped_scene_path(name))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        text.lines()
+            .find(|l| l.starts_with("density rate: "))
+            .unwrap_or_else(|| panic!("{name}: no density-rate line in\n{text}"))
+            .to_string()
+    };
+    assert!(check("paper_offset_collision.toml").starts_with("density rate: volume_weighted_continuity — (4.4b)"));
+    assert!(check("two_blocks_2d.toml").starts_with("density rate: continuity — the paper's sum (4.4)"));
+    assert!(check("oscillating_plate.toml").starts_with("density rate: reference — total-Lagrangian"));
+}

@@ -6,6 +6,8 @@
 //!   (total-Lagrangian, α = 1, dx = 0.5 mm) the force at 0.1 mm against the FEM;
 //! - the strain-rate density (`sph.density_rate = "strain_rate"`): the volume error beyond
 //!   elastic compression (15.10) of the offset collision over its first 2 ms, default vs remedy;
+//! - the artificial stress (`[sph.artificial_stress]`, (7.1)–(7.3)) on the offset collision's
+//!   clumping over the 5 ms run (docs/theory.md §4, "Clumping");
 //! - Shepard stress smoothing (`[sph.stress_smoothing]`): the stress roughness (23.1) and the
 //!   force of the updated-Lagrangian offset punch with and without it;
 //! - updated-Lagrangian hourglass control (`[sph.ul_hourglass]`, (23.4)–(23.7)): roughness,
@@ -133,6 +135,53 @@ fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
     assert!(default_worst < 0.005, "(4.4b): {default_worst}");
     assert!(worst < 0.005, "remedy: {worst} / {after}");
     assert!(default_balance < 0.05 && balance < 0.05, "energy balance {default_balance} / {balance}");
+}
+
+/// The offset collision to 5 ms (the paper's Fig. 10 times) clumps: B's particles under A's
+/// centre line close to 0.002 dx here (0.0006 dx in the CLI run, whose steps land on the output
+/// times; docs/theory.md §4, "Clumping"). The artificial stress of the
+/// shipped updated-Lagrangian plate (ε = 0.3, n = 4) is the remedy: measured here (25 Dec) no
+/// same-body pair closer than the clumping distance (0.5 dx) at any check, B's volume error
+/// beyond elastic −0.124 % (−0.108 % without), the energy balance's largest error 1.8e-2 (1.4e-3
+/// without; bound 5 %), the fixed base's reaction 15.5 % apart (relative L2 over the run) from
+/// the run without it. Asserted: without the remedy the run clumps (a pair below 0.1 dx); with it no
+/// clumping warning, the volume within the 0.5 % of issue 11, item 3, and the balance inside the
+/// detector's bound (the run completes).
+#[test]
+fn artificial_stress_holds_the_offset_collisions_clumping() {
+    let base = edited("paper_offset_collision_5ms.toml", &[]);
+    let remedy =
+        edited("paper_offset_collision_5ms.toml", &[("[contact]", "[sph.artificial_stress]\nepsilon = 0.3\nexponent = 4.0\n\n[contact]")]);
+    assert!(base.sph.artificial_stress.is_none() && remedy.sph.artificial_stress.is_some());
+    let b_error = |sim: &Simulation<3>| sim.volume_errors().into_iter().find(|(n, _)| n == "B").unwrap().1;
+    let run = |scene: &Scene| {
+        let mut base_force = Vec::new();
+        let sim = run_to_end::<3>(scene, |sim| {
+            if sim.steps().is_multiple_of(1000) {
+                base_force.push(sim.boundary_groups[0].reaction[2]);
+            }
+        });
+        (sim, base_force)
+    };
+    let ((without, f0), (with, f1)) = (run(&base), run(&remedy));
+    let l2 = (f0.iter().zip(&f1).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / f0.iter().map(|a| a * a).sum::<f64>()).sqrt();
+    let (c0, c1) = (without.health().clumping, with.health().clumping);
+    eprintln!(
+        "offset collision at 5 ms: without / with artificial stress: clumping warnings {} / {}, smallest pair {:?} / {:?} dx, volume error {:+.3} / {:+.3} %, largest balance error {:.2e} / {:.2e}, base reaction L2 apart {:.1} %",
+        c0.warnings,
+        c1.warnings,
+        c0.smallest_distance_over_dx,
+        c1.smallest_distance_over_dx,
+        100.0 * b_error(&without),
+        100.0 * b_error(&with),
+        without.health().largest_balance_error,
+        with.health().largest_balance_error,
+        100.0 * l2
+    );
+    assert!(c0.smallest_distance_over_dx.is_some_and(|d| d < 0.1), "the paper's run no longer clumps: {c0:?}");
+    assert_eq!(c1.warnings, 0, "artificial stress: {c1:?}");
+    assert!(b_error(&with).abs() < 0.005, "volume error {}", b_error(&with));
+    assert!(with.health().largest_balance_error < 0.05, "balance {}", with.health().largest_balance_error);
 }
 
 /// Updated-Lagrangian offset punch at 0.1 mm with and without the Shepard stress smoothing
