@@ -269,21 +269,25 @@ fn fast_sums<const D: usize>(
         use crate::simd::{avx2, avx512};
         let v = simd::ViscConsts::from(model.viscosity);
         let (rec, xrec, f) = (records.as_ptr(), xrecords.as_ptr(), factor.as_ptr() as *const f64);
-        let (c, w) = (sound_speed.as_ptr(), weight.as_ptr());
         // SAFETY: only called for a resolved `Backend::Avx512` (AVX-512F/VL, AVX2, FMA) or
         // `Backend::Avx2` (AVX2, FMA), each calling its own loops, and D ≤ 3; both record
         // arrays were packed for every particle; nalgebra matrices are contiguous f64
         // (column-major); every index in `list` is a particle.
-        let kf = cache.map_or(std::ptr::null(), |c| c.as_ptr());
-        let ar = if model.artificial_stress.is_some() { r_art.as_ptr() as *const f64 } else { std::ptr::null() };
+        let arrays = simd::MomentumArrays {
+            cache: cache.map_or(std::ptr::null(), |c| c.as_ptr()),
+            rec,
+            xrec,
+            factor: f,
+            weight: weight.as_ptr(),
+            sound: sound_speed.as_ptr(),
+            art_r: if model.artificial_stress.is_some() { r_art.as_ptr() as *const f64 } else { std::ptr::null() },
+        };
         macro_rules! call {
             ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr) => {
                 call!($m, $k, $visc, $xrec, $cached, false)
             };
             ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr, $art:expr) => {
-                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached, $art>(
-                    i, list, kf, rec, xrec, f, w, c, consts, &v, pairs, ar, art,
-                )
+                $m::momentum_sums_packed::<D, $m::$k, $visc, $xrec, $cached, $art>(i, list, &arrays, consts, &v, pairs, art)
             };
         }
         // Artificial stress: its weight takes the kernel's value, so the kind matters even
@@ -325,7 +329,8 @@ fn fast_sums<const D: usize>(
                 }
             };
         }
-        // SAFETY: as above; `kf` (when used) holds one kernel factor per entry of `list`.
+        // SAFETY: as above; `arrays.cache` (when used) holds one kernel factor per entry of `list`,
+        // `arrays.art_r` (with artificial stress) D² values per particle.
         let (a, n) = unsafe {
             if model.backend == simd::Backend::Avx2 {
                 dispatch!(avx2)

@@ -271,6 +271,22 @@ pub struct ViscConsts {
     pub eps_l2: f64,
 }
 
+/// The arrays the momentum pass reads (the backends' `momentum_sums_packed`; what each must
+/// hold is in their safety contracts): the kernel factors pass 1 stored (`cache`, or null),
+/// the records x, v, m, ρ (`rec`) and X (`xrec`), X, w, c per particle (`factor`, D² values
+/// column-major; `weight`; `sound`), and R of the artificial stress (`art_r`, D² values, or
+/// null without it).
+#[derive(Clone, Copy, Debug)]
+pub struct MomentumArrays {
+    pub cache: *const f64,
+    pub rec: *const Record,
+    pub xrec: *const Record,
+    pub factor: *const f64,
+    pub weight: *const f64,
+    pub sound: *const f64,
+    pub art_r: *const f64,
+}
+
 /// The artificial stress's pair weight in the momentum pass (docs/theory.md (7.2)–(7.3)), one
 /// support radius: fⁿ with f = C·shape(r/h) / W(Δp) — the plain loop's `kernel.w(r) ·
 /// inv_w_spacing` — and n a whole number, raised by square-and-multiply as `f64::powi` does.

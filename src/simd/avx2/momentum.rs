@@ -1,98 +1,49 @@
-//! Pass 2 in blocks of 4: the momentum sum and the Monaghan viscosity.
+//! Pass 2 in blocks of 4: the momentum sum, the Monaghan viscosity and the artificial stress.
 
 use super::*;
-use crate::simd::{ArtConsts, KernelConsts, ViscConsts};
+use crate::simd::{ArtConsts, KernelConsts, MomentumArrays, ViscConsts};
 use std::arch::x86_64::*;
 
 /// Pass 2 sums of particle i, as `avx512::momentum_sums_packed` (the same contract and
-/// parameters: `XREC` X from the records, else from `factor`; `CACHED` the kernel factors of
-/// pass 1 from `cache`), in blocks of 4.
+/// parameters: `XREC` X from the records, else from `arrays.factor`; `CACHED` the kernel
+/// factors of pass 1 from `arrays.cache`; `ART` the artificial stress), in blocks of 4.
 ///
 /// # Safety
-/// The CPU must have AVX2 and FMA; for `i` and every index in `list`, `rec` holds the record
-/// x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c in 2D); `factor`
-/// holds D² values, `weight` and `sound` one per particle; with `CACHED`, `cache` holds
-/// `list.len()` kernel factors; `pairs` (variable resolution, docs/theory.md (27.1): h_IJ and
-/// ℓ = ½h_IJ per pair, as the plain loop) holds a spacing for every particle; D ≤ 3.
+/// The CPU must have AVX2 and FMA; for `i` and every index in `list`, `arrays.rec` holds the
+/// record x, v, m, ρ (current ρ) and, with `XREC`, `arrays.xrec` the record X (then w, c in
+/// 2D); `factor` holds D² values, `weight` and `sound` one per particle, and with `ART`
+/// `art_r` D² values; with `CACHED`, `cache` holds `list.len()` kernel factors; `pairs`
+/// (variable resolution, docs/theory.md (27.1): h_IJ and ℓ = ½h_IJ per pair, as the plain
+/// loop; not with `ART`) holds a spacing for every particle; D ≤ 3.
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool>(
     i: usize,
     list: &[u32],
-    cache: *const f64,
-    rec: *const crate::simd::Record,
-    xrec: *const crate::simd::Record,
-    factor: *const f64,
-    weight: *const f64,
-    sound: *const f64,
+    arrays: &MomentumArrays,
     k: &KernelConsts,
     v: &ViscConsts,
     pairs: Option<&PairSpacing<'_>>,
-    art_r: *const f64,
     art: &ArtConsts,
 ) -> ([f64; D], [f64; D]) {
     match pairs {
-        None => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            Uniform(Lanes::splat(k, v)),
-        ),
-        Some(p) if p.own_support_only(i) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            Uniform(PerPair::<D>::new(p, i).own()),
-        ),
-        Some(p) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            PerPair::<D>::new(p, i),
-        ),
+        None => sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, Uniform(Lanes::splat(k, v))),
+        Some(p) if p.own_support_only(i) => {
+            sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, Uniform(PerPair::<D>::new(p, i).own()))
+        }
+        Some(p) => sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, PerPair::<D>::new(p, i)),
     }
 }
 
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool, S: Support>(
     i: usize,
     list: &[u32],
-    cache: *const f64,
-    rec: *const crate::simd::Record,
-    xrec: *const crate::simd::Record,
-    factor: *const f64,
-    weight: *const f64,
-    sound: *const f64,
+    arrays: &MomentumArrays,
     v: &ViscConsts,
-    art_r: *const f64,
     art: &ArtConsts,
     sup: S,
 ) -> ([f64; D], [f64; D]) {
+    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r } = *arrays;
     let zero = _mm256_setzero_pd();
     let own = &(*rec.add(i)).0;
     let (xi, vi) = own_position_velocity::<D>(own);

@@ -169,21 +169,16 @@ unsafe fn pass2<const XREC: bool, const CACHED: bool>(
     k: &KernelConsts,
     v: &ViscConsts,
 ) -> ([f64; 3], [f64; 3]) {
-    momentum_sums_packed::<3, Cubic, true, XREC, CACHED, false>(
-        0,
-        list,
-        cache.as_ptr(),
-        rec.as_ptr(),
-        xrec.as_ptr(),
-        factor.as_ptr(),
-        weight.as_ptr(),
-        sound.as_ptr(),
-        k,
-        v,
-        None,
-        std::ptr::null(),
-        &crate::simd::ArtConsts::default(),
-    )
+    let arrays = crate::simd::MomentumArrays {
+        cache: cache.as_ptr(),
+        rec: rec.as_ptr(),
+        xrec: xrec.as_ptr(),
+        factor: factor.as_ptr(),
+        weight: weight.as_ptr(),
+        sound: sound.as_ptr(),
+        art_r: std::ptr::null(),
+    };
+    momentum_sums_packed::<3, Cubic, true, XREC, CACHED, false>(0, list, &arrays, k, v, None, &crate::simd::ArtConsts::default())
 }
 
 /// A particle and a scatter of neighbours, some inside the support, some in the skin:

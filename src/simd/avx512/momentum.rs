@@ -1,105 +1,58 @@
-//! Pass 2 in blocks of 8: the momentum sum and the Monaghan viscosity.
+//! Pass 2 in blocks of 8: the momentum sum, the Monaghan viscosity and the artificial stress.
 
 use super::*;
-use crate::simd::{ArtConsts, KernelConsts, PairSpacing, ViscConsts};
+use crate::simd::{ArtConsts, KernelConsts, MomentumArrays, PairSpacing, ViscConsts};
 use std::arch::x86_64::*;
 
-/// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W), over `list` (the
-/// active prefix from pass 1, or a whole list). X is column-major D×D per particle
-/// (nalgebra's layout). Without `VISC` the second sum is zero. With `XREC` X (then w, c in
-/// 2D) comes from the records `xrec`, without it (large scenes, to save their memory) it is
-/// gathered from `factor`, `weight` and `sound`.
+/// Pass 2 sums of particle i: (Σ w_J (X_I + X_J)·∇W, −Σ m_J Π_IJ ∇W + Σ m_J fⁿ (R_I + R_J)·∇W),
+/// over `list` (the active prefix from pass 1, or a whole list). X and R are column-major D×D
+/// per particle (nalgebra's layout). Without `VISC` the viscous term is zero, without `ART` the
+/// artificial stress (7.3) (`art`: its fⁿ, docs/theory.md (7.2)). With `XREC` X (then w, c in
+/// 2D) comes from the records `arrays.xrec`, without it (large scenes, to save their memory) it
+/// is gathered from `arrays.factor`, `weight` and `sound`.
 ///
-/// With `CACHED` the kernel factors come from `cache` (what pass 1 stored for these
+/// With `CACHED` the kernel factors come from `arrays.cache` (what pass 1 stored for these
 /// positions, one per entry of `list`) instead of being evaluated again: the same values,
-/// so the same sums, without the square root and the kernel per pair.
+/// so the same sums, without the square root and the kernel per pair (`ART` still takes r for
+/// its W(r)).
 ///
 /// # Safety
-/// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`, `rec`
-/// holds the record x, v, m, ρ (current ρ) and, with `XREC`, `xrec` the record X (then w, c
-/// in 2D); `factor` holds D² values, `weight` and `sound` one per particle; with `CACHED`,
-/// `cache` holds `list.len()` kernel factors; `pairs` (variable resolution, docs/theory.md
-/// (27.1): h_IJ and ℓ = ½h_IJ per pair, as the plain loop) holds a spacing for every particle;
-/// indices·D² < 2³¹; D ≤ 3.
+/// The CPU must have AVX-512F/VL, AVX2 and FMA; for `i` and every index in `list`,
+/// `arrays.rec` holds the record x, v, m, ρ (current ρ) and, with `XREC`, `arrays.xrec` the
+/// record X (then w, c in 2D); `factor` holds D² values, `weight` and `sound` one per
+/// particle, and with `ART` `art_r` D² values; with `CACHED`, `cache` holds `list.len()` kernel
+/// factors; `pairs` (variable resolution, docs/theory.md (27.1): h_IJ and ℓ = ½h_IJ per pair,
+/// as the plain loop; not with `ART`) holds a spacing for every particle; indices·D² < 2³¹;
+/// D ≤ 3.
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 pub unsafe fn momentum_sums_packed<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool>(
     i: usize,
     list: &[u32],
-    cache: *const f64,
-    rec: *const crate::simd::Record,
-    xrec: *const crate::simd::Record,
-    factor: *const f64,
-    weight: *const f64,
-    sound: *const f64,
+    arrays: &MomentumArrays,
     k: &KernelConsts,
     v: &ViscConsts,
     pairs: Option<&PairSpacing<'_>>,
-    art_r: *const f64,
     art: &ArtConsts,
 ) -> ([f64; D], [f64; D]) {
     match pairs {
-        None => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            Uniform(Lanes::splat(k, v)),
-        ),
-        Some(p) if p.own_support_only(i) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            Uniform(PerPair::<D>::new(p, i).own()),
-        ),
-        Some(p) => sums::<D, K, VISC, XREC, CACHED, ART, _>(
-            i,
-            list,
-            cache,
-            rec,
-            xrec,
-            factor,
-            weight,
-            sound,
-            v,
-            art_r,
-            art,
-            PerPair::<D>::new(p, i),
-        ),
+        None => sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, Uniform(Lanes::splat(k, v))),
+        Some(p) if p.own_support_only(i) => {
+            sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, Uniform(PerPair::<D>::new(p, i).own()))
+        }
+        Some(p) => sums::<D, K, VISC, XREC, CACHED, ART, _>(i, list, arrays, v, art, PerPair::<D>::new(p, i)),
     }
 }
 
 #[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, const CACHED: bool, const ART: bool, S: Support>(
     i: usize,
     list: &[u32],
-    cache: *const f64,
-    rec: *const crate::simd::Record,
-    xrec: *const crate::simd::Record,
-    factor: *const f64,
-    weight: *const f64,
-    sound: *const f64,
+    arrays: &MomentumArrays,
     v: &ViscConsts,
-    art_r: *const f64,
     art: &ArtConsts,
     sup: S,
 ) -> ([f64; D], [f64; D]) {
+    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r } = *arrays;
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
     let (xi, vi) = own_position_velocity::<D>(own);
