@@ -138,15 +138,20 @@ fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
 }
 
 /// The offset collision to 5 ms (the paper's Fig. 10 times) clumps: B's particles under A's
-/// centre line close to 0.002 dx here (0.0006 dx in the CLI run, whose steps land on the output
-/// times; docs/theory.md §4, "Clumping"). The artificial stress of the
-/// shipped updated-Lagrangian plate (ε = 0.3, n = 4) is the remedy: measured here (25 Dec) no
-/// same-body pair closer than the clumping distance (0.5 dx) at any check, B's volume error
-/// beyond elastic −0.124 % (−0.108 % without), the energy balance's largest error 1.8e-2 (1.4e-3
-/// without; bound 5 %), the fixed base's reaction 15.5 % apart (relative L2 over the run) from
-/// the run without it. Asserted: without the remedy the run clumps (a pair below 0.1 dx); with it no
-/// clumping warning, the volume within the 0.5 % of issue 11, item 3, and the balance inside the
-/// detector's bound (the run completes).
+/// centre line, in tension, close to 0.002 dx here (0.0006 dx in the CLI run, whose steps land on
+/// the output times; docs/theory.md §4, "Clumping"). The artificial stress of the shipped
+/// updated-Lagrangian plate (ε = 0.3, n = 4) holds the pairs apart, but it is not a clean
+/// remedy. Measured here (25 Dec): no same-body pair closer than the clumping distance (0.5 dx)
+/// at any check, B's volume error beyond elastic −0.124 % (−0.108 % without), the fixed base's
+/// reaction 15.5 % apart (relative L2 over the run) from the run without it. The term's own
+/// work is booked as numerical (16.6) and is negative: −0.49 J over the run (+0.018 J without),
+/// and B's plastic dissipation at 5 ms is 1.43 J against 0.85 J without it; and
+/// late in the run a particle of B beside A's edge is thrown off (285 m/s at 4.98 ms in the CLI
+/// run, the kinetic energy from 4 µJ to 0.14 J for one output interval), which takes the balance
+/// error to 1.8e-2 (1.4e-3 without; bound 5 %). Asserted: without the remedy the run clumps (a
+/// pair below 0.1 dx); with it no clumping warning, the volume within the 0.5 % of issue 11,
+/// item 3, the balance inside the detector's bound (the run completes), and the truth about its
+/// energy: numerical work below −10 % of the plastic dissipation.
 #[test]
 fn artificial_stress_holds_the_offset_collisions_clumping() {
     let base = edited("paper_offset_collision_5ms.toml", &[]);
@@ -156,18 +161,22 @@ fn artificial_stress_holds_the_offset_collisions_clumping() {
     let b_error = |sim: &Simulation<3>| sim.volume_errors().into_iter().find(|(n, _)| n == "B").unwrap().1;
     let run = |scene: &Scene| {
         let mut base_force = Vec::new();
+        let mut kinetic: f64 = 0.0;
         let sim = run_to_end::<3>(scene, |sim| {
             if sim.steps().is_multiple_of(1000) {
                 base_force.push(sim.boundary_groups[0].reaction[2]);
+                kinetic = kinetic.max(sim.energy_state().kinetic);
             }
         });
-        (sim, base_force)
+        (sim, base_force, kinetic)
     };
-    let ((without, f0), (with, f1)) = (run(&base), run(&remedy));
+    let ((without, f0, k0), (with, f1, k1)) = (run(&base), run(&remedy));
     let l2 = (f0.iter().zip(&f1).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / f0.iter().map(|a| a * a).sum::<f64>()).sqrt();
     let (c0, c1) = (without.health().clumping, with.health().clumping);
+    let numerical = |sim: &Simulation<3>| sim.state.energy.numerical_dissipation;
+    let plastic = |sim: &Simulation<3>| sim.energy_state().plastic;
     eprintln!(
-        "offset collision at 5 ms: without / with artificial stress: clumping warnings {} / {}, smallest pair {:?} / {:?} dx, volume error {:+.3} / {:+.3} %, largest balance error {:.2e} / {:.2e}, base reaction L2 apart {:.1} %",
+        "offset collision at 5 ms: without / with artificial stress: clumping warnings {} / {}, smallest pair {:?} / {:?} dx, volume error {:+.3} / {:+.3} %, largest balance error {:.2e} / {:.2e}, base reaction L2 apart {:.1} %, numerical dissipation {:.3e} / {:.3e} J against plastic {:.3e} / {:.3e} J, largest kinetic energy (every 1000 steps) {k0:.2e} / {k1:.2e} J",
         c0.warnings,
         c1.warnings,
         c0.smallest_distance_over_dx,
@@ -176,12 +185,17 @@ fn artificial_stress_holds_the_offset_collisions_clumping() {
         100.0 * b_error(&with),
         without.health().largest_balance_error,
         with.health().largest_balance_error,
-        100.0 * l2
+        100.0 * l2,
+        numerical(&without),
+        numerical(&with),
+        plastic(&without),
+        plastic(&with)
     );
     assert!(c0.smallest_distance_over_dx.is_some_and(|d| d < 0.1), "the paper's run no longer clumps: {c0:?}");
     assert_eq!(c1.warnings, 0, "artificial stress: {c1:?}");
     assert!(b_error(&with).abs() < 0.005, "volume error {}", b_error(&with));
     assert!(with.health().largest_balance_error < 0.05, "balance {}", with.health().largest_balance_error);
+    assert!(numerical(&with) < -0.1 * plastic(&with), "the term's work: {} J against {} J plastic", numerical(&with), plastic(&with));
 }
 
 /// Updated-Lagrangian offset punch at 0.1 mm with and without the Shepard stress smoothing
