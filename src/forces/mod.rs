@@ -138,6 +138,7 @@ pub fn accelerations<const D: usize>(
                     &consts,
                     pair_spacing.as_ref(),
                     r_art,
+                    pair_data.body,
                     &art,
                 )
             });
@@ -167,7 +168,9 @@ pub fn accelerations<const D: usize>(
                         );
                         a_num -= grad * (mass[j] * pi);
                     }
-                    if let Some(ast) = &model.artificial_stress {
+                    // Within a body only (docs/theory.md (7.3)): across a contact that shares the
+                    // sums the term is no tensile-instability fix but a repulsion that feeds energy.
+                    if let Some(ast) = model.artificial_stress.as_ref().filter(|_| pair_data.body[i] == pair_data.body[j]) {
                         let f = ast.pair_weight(&kernel, i, j, r);
                         a_num += ((r_art[i] + r_art[j]) * grad) * (mass[j] * f);
                     }
@@ -262,6 +265,7 @@ fn fast_sums<const D: usize>(
     consts: &simd::KernelConsts,
     pairs: Option<&simd::PairSpacing<'_>>,
     r_art: &[crate::math::Matrix<D>],
+    body: &[u32],
     art: &simd::ArtConsts,
 ) -> (Vector<D>, Vector<D>) {
     {
@@ -281,6 +285,7 @@ fn fast_sums<const D: usize>(
             weight: weight.as_ptr(),
             sound: sound_speed.as_ptr(),
             art_r: if model.artificial_stress.is_some() { r_art.as_ptr() as *const f64 } else { std::ptr::null() },
+            body: body.as_ptr(),
         };
         macro_rules! call {
             ($m:ident, $k:ident, $visc:expr, $xrec:expr, $cached:expr) => {

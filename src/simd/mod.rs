@@ -274,8 +274,8 @@ pub struct ViscConsts {
 /// The arrays the momentum pass reads (the backends' `momentum_sums_packed`; what each must
 /// hold is in their safety contracts): the kernel factors pass 1 stored (`cache`, or null),
 /// the records x, v, m, ρ (`rec`) and X (`xrec`), X, w, c per particle (`factor`, D² values
-/// column-major; `weight`; `sound`), and R of the artificial stress (`art_r`, D² values, or
-/// null without it).
+/// column-major; `weight`; `sound`), R of the artificial stress (`art_r`, D² values, or null
+/// without it) and the body of each particle (`body`: the artificial stress acts within a body).
 #[derive(Clone, Copy, Debug)]
 pub struct MomentumArrays {
     pub cache: *const f64,
@@ -285,6 +285,7 @@ pub struct MomentumArrays {
     pub weight: *const f64,
     pub sound: *const f64,
     pub art_r: *const f64,
+    pub body: *const u32,
 }
 
 /// The artificial stress's pair weight in the momentum pass (docs/theory.md (7.2)–(7.3)), one

@@ -164,8 +164,9 @@ fn passes<const D: usize>(scene: &Scene, steps: usize, backend: Backend) -> (u64
 
 /// Artificial stress (docs/theory.md (7.1)–(7.3)) in the vectorised momentum pass: the shipped
 /// 2D plate (ε = 0.3, n = 4, in bending: tensile and compressive principal stresses), the 3D
-/// punch with it (viscosity, plasticity, symmetry ghosts), and with Wendland C2, whose value
-/// the pair weight takes. Every pass of these runs vectorised; a fractional exponent (fⁿ by
+/// punch with it (viscosity, plasticity, symmetry ghosts), with Wendland C2, whose value the
+/// pair weight takes, and the paper's collision (two bodies sharing the sums: the term acts
+/// within each body only, a mask per lane). Every pass of these runs vectorised; a fractional exponent (fⁿ by
 /// `powf`) keeps the momentum pass plain, as does variable resolution.
 #[test]
 fn artificial_stress() {
@@ -178,6 +179,10 @@ fn artificial_stress() {
     let mut wendland = punch.clone();
     wendland.sph.kernel = KernelKind::WendlandC2;
     compare::<3>("punch, artificial stress, Wendland C2", &wendland, 30);
+    // Two bodies sharing the sums (the paper's collision): the term only within each body.
+    let mut collision = load("paper_offset_collision.toml");
+    collision.sph.artificial_stress = Some(scene::ArtificialStress { epsilon: 0.3, exponent: 4.0 });
+    compare::<3>("offset collision, artificial stress", &collision, 40);
     let mut fractional = punch.clone();
     fractional.sph.artificial_stress = Some(scene::ArtificialStress { epsilon: 0.3, exponent: 2.5 });
     compare::<3>("punch, artificial stress n = 2.5", &fractional, 10);

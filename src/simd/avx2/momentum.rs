@@ -43,7 +43,7 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     art: &ArtConsts,
     sup: S,
 ) -> ([f64; D], [f64; D]) {
-    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r } = *arrays;
+    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r, body } = *arrays;
     let zero = _mm256_setzero_pd();
     let own = &(*rec.add(i)).0;
     let (xi, vi) = own_position_velocity::<D>(own);
@@ -106,7 +106,11 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         if ART {
             // fⁿ m_J g, zero outside the support (the pad lanes' S is NaN: masked).
             let ratio = _mm256_mul_pd(_mm256_mul_pd(art_norm, K::value(s_r)), art_inv_w);
-            let w = _mm256_and_pd(active(r2, k), _mm256_mul_pd(_mm256_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
+            // Within i's body only (docs/theory.md (7.3)).
+            let lane = |l: usize| if *body.add(j[l] as usize) == *body.add(i) { -1i64 } else { 0 };
+            let same = _mm256_castsi256_pd(_mm256_setr_epi64x(lane(0), lane(1), lane(2), lane(3)));
+            let w =
+                _mm256_and_pd(_mm256_and_pd(active(r2, k), same), _mm256_mul_pd(_mm256_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
             for b in 0..D {
                 let t = _mm256_mul_pd(dx[b], w);
                 art_sum[b] = _mm256_add_pd(art_sum[b], t);

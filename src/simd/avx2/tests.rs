@@ -177,6 +177,7 @@ unsafe fn pass2<const XREC: bool, const CACHED: bool>(
         weight: weight.as_ptr(),
         sound: sound.as_ptr(),
         art_r: std::ptr::null(),
+        body: std::ptr::null(),
     };
     momentum_sums_packed::<3, Cubic, true, XREC, CACHED, false>(0, list, &arrays, k, v, None, &crate::simd::ArtConsts::default())
 }

@@ -52,7 +52,7 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     art: &ArtConsts,
     sup: S,
 ) -> ([f64; D], [f64; D]) {
-    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r } = *arrays;
+    let MomentumArrays { cache, rec, xrec, factor, weight, sound, art_r, body } = *arrays;
     let zero = _mm512_setzero_pd();
     let own = &(*rec.add(i)).0;
     let (xi, vi) = own_position_velocity::<D>(own);
@@ -112,7 +112,12 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         if ART {
             // fⁿ m_J g, zero outside the support (the pad lanes' S is NaN: masked).
             let ratio = _mm512_mul_pd(_mm512_mul_pd(art_norm, K::value(s_r)), art_inv_w);
-            let w = _mm512_maskz_mov_pd(active(r2, k), _mm512_mul_pd(_mm512_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
+            // Within i's body only (docs/theory.md (7.3)).
+            let mut same: __mmask8 = 0;
+            for (l, &jl) in j.iter().enumerate() {
+                same |= ((*body.add(jl as usize) == *body.add(i)) as u8) << l;
+            }
+            let w = _mm512_maskz_mov_pd(active(r2, k) & same, _mm512_mul_pd(_mm512_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
             let idr = scaled(idx, D * D);
             for b in 0..D {
                 let t = _mm512_mul_pd(dx[b], w);

@@ -140,18 +140,19 @@ fn strain_rate_density_holds_the_volume_of_the_offset_collision() {
 /// The offset collision to 5 ms (the paper's Fig. 10 times) clumps: B's particles under A's
 /// centre line, in tension, close to 0.002 dx here (0.0006 dx in the CLI run, whose steps land on
 /// the output times; docs/theory.md §4, "Clumping"). The artificial stress of the shipped
-/// updated-Lagrangian plate (ε = 0.3, n = 4) holds the pairs apart, but it is not a clean
-/// remedy. Measured here (25 Dec): no same-body pair closer than the clumping distance (0.5 dx)
-/// at any check, B's volume error beyond elastic −0.124 % (−0.108 % without), the fixed base's
-/// reaction 15.5 % apart (relative L2 over the run) from the run without it. The term's own
-/// work is booked as numerical (16.6) and is negative: −0.49 J over the run (+0.018 J without),
-/// and B's plastic dissipation at 5 ms is 1.43 J against 0.85 J without it; and
-/// late in the run a particle of B beside A's edge is thrown off (285 m/s at 4.98 ms in the CLI
-/// run, the kinetic energy from 4 µJ to 0.14 J for one output interval), which takes the balance
-/// error to 1.8e-2 (1.4e-3 without; bound 5 %). Asserted: without the remedy the run clumps (a
-/// pair below 0.1 dx); with it no clumping warning, the volume within the 0.5 % of issue 11,
-/// item 3, the balance inside the detector's bound (the run completes), and the truth about its
-/// energy: numerical work below −10 % of the plastic dissipation.
+/// updated-Lagrangian plate (ε = 0.3, n = 4), acting within each body (7.3), holds the pairs
+/// apart. Measured (25 Dec, the CLI run): no same-body pair closer than the clumping distance
+/// (0.5 dx), B's volume error beyond elastic −0.107 % (−0.109 % without), largest balance error
+/// 1.1e-3 (1.4e-3 without), the base reaction 8.5 % apart (relative L2) from the run without it,
+/// B's plastic dissipation 0.93 J (0.85 J without), the term's work −0.025 J. Acting across the
+/// contact with the steel as well (the code until 25 Dec) it fed −0.49 J, B's plastic
+/// dissipation rose to 1.43 J and a particle beside A's edge was thrown off at 4.98 ms (the
+/// kinetic energy 2600× the driven body's). Asserted: without the remedy the run clumps (a pair
+/// below 0.1 dx); with it no clumping warning, the volume within the 0.5 % of issue 11, item 3,
+/// the balance inside the detector's bound, the term's work within 5 % of the plastic
+/// dissipation (the energy balance's own scale: the term must not be a source comparable to the
+/// physics), and no burst: the largest kinetic energy within 100× the run's without it (which is
+/// the driven steel's, quasi-static).
 #[test]
 fn artificial_stress_holds_the_offset_collisions_clumping() {
     let base = edited("paper_offset_collision_5ms.toml", &[]);
@@ -195,7 +196,8 @@ fn artificial_stress_holds_the_offset_collisions_clumping() {
     assert_eq!(c1.warnings, 0, "artificial stress: {c1:?}");
     assert!(b_error(&with).abs() < 0.005, "volume error {}", b_error(&with));
     assert!(with.health().largest_balance_error < 0.05, "balance {}", with.health().largest_balance_error);
-    assert!(numerical(&with) < -0.1 * plastic(&with), "the term's work: {} J against {} J plastic", numerical(&with), plastic(&with));
+    assert!(numerical(&with).abs() < 0.05 * plastic(&with), "the term's work: {} J against {} J plastic", numerical(&with), plastic(&with));
+    assert!(k1 < 100.0 * k0, "a burst: largest kinetic energy {k1:.3e} J against {k0:.3e} J without the term");
 }
 
 /// Updated-Lagrangian offset punch at 0.1 mm with and without the Shepard stress smoothing
