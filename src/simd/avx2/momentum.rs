@@ -49,6 +49,8 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     let (xi, vi) = own_position_velocity::<D>(own);
     let rho_i = _mm256_set1_pd(own[2 * D + 1]);
     let c_i = _mm256_set1_pd(*sound.add(i));
+    // The artificial stress acts within i's body only (docs/theory.md (7.3)).
+    let body_i = if ART { *body.add(i) } else { 0 };
     let mut acc = [zero; D];
     let mut gsum = [zero; D];
     let mut num = [zero; D];
@@ -106,8 +108,7 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         if ART {
             // fⁿ m_J g, zero outside the support (the pad lanes' S is NaN: masked).
             let ratio = _mm256_mul_pd(_mm256_mul_pd(art_norm, K::value(s_r)), art_inv_w);
-            // Within i's body only (docs/theory.md (7.3)).
-            let lane = |l: usize| if *body.add(j[l] as usize) == *body.add(i) { -1i64 } else { 0 };
+            let lane = |l: usize| if *body.add(j[l] as usize) == body_i { -1i64 } else { 0 };
             let same = _mm256_castsi256_pd(_mm256_setr_epi64x(lane(0), lane(1), lane(2), lane(3)));
             let w =
                 _mm256_and_pd(_mm256_and_pd(active(r2, k), same), _mm256_mul_pd(_mm256_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));

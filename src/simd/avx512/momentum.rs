@@ -58,6 +58,8 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
     let (xi, vi) = own_position_velocity::<D>(own);
     let rho_i = _mm512_set1_pd(own[2 * D + 1]);
     let c_i = _mm512_set1_pd(*sound.add(i));
+    // The artificial stress acts within i's body only (docs/theory.md (7.3)).
+    let body_i = if ART { *body.add(i) } else { 0 };
     let mut acc = [zero; D];
     let mut gsum = [zero; D];
     let mut num = [zero; D];
@@ -112,18 +114,16 @@ unsafe fn sums<const D: usize, K: Shape, const VISC: bool, const XREC: bool, con
         if ART {
             // fⁿ m_J g, zero outside the support (the pad lanes' S is NaN: masked).
             let ratio = _mm512_mul_pd(_mm512_mul_pd(art_norm, K::value(s_r)), art_inv_w);
-            // Within i's body only (docs/theory.md (7.3)).
             let mut same: __mmask8 = 0;
             for (l, &jl) in j.iter().enumerate() {
-                same |= ((*body.add(jl as usize) == *body.add(i)) as u8) << l;
+                same |= ((*body.add(jl as usize) == body_i) as u8) << l;
             }
             let w = _mm512_maskz_mov_pd(active(r2, k) & same, _mm512_mul_pd(_mm512_mul_pd(powi(ratio, art.exponent), f[2 * D]), fk));
-            let idr = scaled(idx, D * D);
             for b in 0..D {
                 let t = _mm512_mul_pd(dx[b], w);
                 art_sum[b] = _mm512_add_pd(art_sum[b], t);
                 for a in 0..D {
-                    art_acc[a] = _mm512_fmadd_pd(gather(idr, art_r.add(b * D + a)), t, art_acc[a]);
+                    art_acc[a] = _mm512_fmadd_pd(gather(idf, art_r.add(b * D + a)), t, art_acc[a]);
                 }
             }
         }
